@@ -1,0 +1,6 @@
+"""Reference policies for InlineMooring-v0, acting through stable-baselines3's ``predict``."""
+
+from baselines.pd_tracker import PDPathTracker
+from baselines.random_policy import RandomPolicy
+
+__all__ = ["PDPathTracker", "RandomPolicy"]

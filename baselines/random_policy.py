@@ -1,0 +1,36 @@
+"""Uniform random actions behind stable-baselines3's ``predict`` signature (a lower bound)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+__all__ = ["RandomPolicy"]
+
+
+class RandomPolicy:
+    """Samples the action space; seeded, so runs are repeatable.
+
+    Args:
+        action_space: The env's action space.
+        seed: Seed of the action space's RNG.
+    """
+
+    def __init__(self, action_space: gym.spaces.Box, seed: int | None = None) -> None:
+        self.action_space = action_space
+        self.action_space.seed(seed)
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, None]:
+        """A random action (a batch of them for a batch of observations)."""
+        obs = np.asarray(observation)
+        if obs.ndim == 2:
+            return np.stack([self.action_space.sample() for _ in obs]), None
+        return self.action_space.sample(), None

@@ -1,0 +1,80 @@
+"""Single-env throughput of InlineMooring-v0 against Gymnasium's CartPole-v1, as JSON.
+
+Both are made with ``gymnasium.make`` (default wrappers: TimeLimit, OrderEnforcing,
+PassiveEnvChecker), stepped with pre-drawn random actions and reset on episode end, in the same
+process, alternating repeats so that machine noise hits both alike. Reports the median over repeats.
+
+    python benchmarks/bench_env.py [--steps 20000] [--repeats 5] [--out results.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import mooring_gym
+
+
+def steps_per_second(env_id: str, steps: int, seed: int, **kwargs: object) -> float:
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(1024)]
+    start = time.perf_counter()
+    for k in range(steps):
+        _, _, terminated, truncated, _ = env.step(actions[k & 1023])
+        if terminated or truncated:
+            env.reset()
+    elapsed = time.perf_counter() - start
+    env.close()
+    return steps / elapsed
+
+
+def main(argv: list[str] | None = None) -> dict[str, object]:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20000, help="steps per repeat")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--scenario", default="heavy", choices=sorted(mooring_gym.SCENARIOS))
+    parser.add_argument("--out", help="also write the JSON to this file")
+    args = parser.parse_args(argv)
+
+    mooring, cartpole = [], []
+    for r in range(args.repeats):
+        mooring.append(steps_per_second("InlineMooring-v0", args.steps, r, scenario=args.scenario))
+        cartpole.append(steps_per_second("CartPole-v1", args.steps, r))
+    med_m, med_c = statistics.median(mooring), statistics.median(cartpole)
+    result = {
+        "benchmark": "single_env_random_actions",
+        "env": "InlineMooring-v0",
+        "scenario": args.scenario,
+        "steps_per_repeat": args.steps,
+        "repeats": args.repeats,
+        "inline_mooring_steps_per_s": {"median": med_m, "min": min(mooring), "max": max(mooring)},
+        "cartpole_steps_per_s": {"median": med_c, "min": min(cartpole), "max": max(cartpole)},
+        "ratio_to_cartpole": med_m / med_c,
+        "target_steps_per_s": 20000,
+        "goal_steps_per_s": 50000,
+        "python": sys.version.split()[0],
+        "numpy": np.__version__,
+        "gymnasium": gym.__version__,
+        "machine": platform.machine(),
+        "cpus": os.cpu_count(),
+    }
+    text = json.dumps(result, indent=2)
+    print(text)
+    if args.out:
+        with open(args.out, "w") as fh:
+            fh.write(text + "\n")
+    return result
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,60 @@
+"""mooring-gym: train, evaluate and compare agents that moor an inland cargo vessel.
+
+Importing the package registers ``InlineMooring-v0`` with Gymnasium.
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from mooring_gym.berth import DEFAULT_PORT, MooringCriterion, PortLayout
+from mooring_gym.disturbances import SCENARIOS, Disturbance, Scenario
+from mooring_gym.envs.inline_mooring import (
+    CONTROL_DT,
+    OBSERVATION_FIELDS,
+    PLANT_DT,
+    InlineMooringEnv,
+    StartDistribution,
+)
+from mooring_gym.governor import SurgeProfile
+from mooring_gym.rewards import RewardWeights
+from mooring_gym.thrusters import PAPER_ACTUATORS, REALISTIC_ACTUATORS, ActuatorLimits
+from mooring_gym.vessel import KEMPENAAR_BALLAST, KEMPENAAR_LOADED, VesselParams
+from mooring_gym.wind import WindCoefficients
+
+__version__ = "0.1.0"
+
+ENV_ID = "InlineMooring-v0"
+MAX_EPISODE_STEPS = 1000
+"""800 s at 0.8 s per step: the default route takes the NMPC about 500 s including the hold."""
+
+if ENV_ID not in registry:
+    register(
+        id=ENV_ID,
+        entry_point="mooring_gym.envs.inline_mooring:InlineMooringEnv",
+        max_episode_steps=MAX_EPISODE_STEPS,
+        kwargs={"max_duration": MAX_EPISODE_STEPS * CONTROL_DT},
+    )
+
+__all__ = [
+    "CONTROL_DT",
+    "DEFAULT_PORT",
+    "ENV_ID",
+    "KEMPENAAR_BALLAST",
+    "KEMPENAAR_LOADED",
+    "MAX_EPISODE_STEPS",
+    "OBSERVATION_FIELDS",
+    "PAPER_ACTUATORS",
+    "PLANT_DT",
+    "REALISTIC_ACTUATORS",
+    "SCENARIOS",
+    "ActuatorLimits",
+    "Disturbance",
+    "InlineMooringEnv",
+    "MooringCriterion",
+    "PortLayout",
+    "RewardWeights",
+    "Scenario",
+    "StartDistribution",
+    "SurgeProfile",
+    "VesselParams",
+    "WindCoefficients",
+]

@@ -1,0 +1,335 @@
+"""The berth: quay, bollards, mooring-arm hooks and the mooring-success criterion (eqs. 20–21).
+
+The quay edge is a straight segment; the water lies on the side the berth is on. Hooks sit on the
+vessel's centreline, ``hook_bow`` metres forward and ``hook_stern`` metres aft of the CoG.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = [
+    "DEFAULT_PORT",
+    "MooringCriterion",
+    "PortLayout",
+    "QuayFrame",
+    "hook_positions",
+    "hull_outline",
+    "mooring_success",
+    "polygon_contains",
+    "quay_contact",
+    "route_bounds",
+]
+
+
+@dataclass(frozen=True)
+class MooringCriterion:
+    """Parameters of eqs. (20)–(21) and of the hold phase.
+
+    Attributes:
+        reach: r_reach, the mooring arm's reach from hook to bollard [m] (paper: 15 m).
+        safety_distance: s_safety, the least distance of each hook from the quay edge [m]
+            (paper: 6 m).
+        hook_bow: l_M,A, hook A's distance forward of the CoG [m]. [A] 20 m, i.e. 7.5 m aft of the
+            stem on the 55 m hull, where a deck-mounted arm clears the wheelhouse and the bow.
+        hook_stern: l_M,B, hook B's distance aft of the CoG [m]. [A] 20 m (symmetric).
+        arrival_distance: The hold phase starts once the CoG is within this distance of the berth
+            point [m] ... (the paper leaves T_f open; see ``arrival_speed``).
+        arrival_speed: ... and the speed over ground is below this [m/s].
+        hold_duration: Length of the hold phase that must pass the criterion at every check [s].
+    """
+
+    reach: float = 15.0
+    safety_distance: float = 6.0
+    hook_bow: float = 20.0
+    hook_stern: float = 20.0
+    arrival_distance: float = 1.0
+    arrival_speed: float = 0.1
+    hold_duration: float = 60.0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "reach",
+            "safety_distance",
+            "hook_bow",
+            "hook_stern",
+            "arrival_distance",
+            "arrival_speed",
+            "hold_duration",
+        ):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(
+                    f"MooringCriterion.{name} must be a finite number > 0, got {value!r}"
+                )
+
+
+class QuayFrame:
+    """Distances to a straight quay edge from its start point, in its own frame.
+
+    ``along`` runs from ``start`` to ``end``; ``offset`` is positive on the water side.
+    """
+
+    def __init__(self, start: Sequence[float], end: Sequence[float], water_side: float) -> None:
+        self.x0, self.y0 = float(start[0]), float(start[1])
+        dx, dy = float(end[0]) - self.x0, float(end[1]) - self.y0
+        self.length = math.hypot(dx, dy)
+        self.tx, self.ty = dx / self.length, dy / self.length
+        # Normal into the water: the edge direction turned 90° to starboard, times the side.
+        self.nx, self.ny = -self.ty * water_side, self.tx * water_side
+
+    def coordinates(self, x: float, y: float) -> tuple[float, float]:
+        """(along, offset) of a point [m]; offset > 0 on the water side."""
+        ex, ey = x - self.x0, y - self.y0
+        return ex * self.tx + ey * self.ty, ex * self.nx + ey * self.ny
+
+    def distance(self, x: float, y: float) -> float:
+        """Distance from a point to the quay edge segment (its nearest point A_quay) [m]."""
+        along, offset = self.coordinates(x, y)
+        if along < 0.0:
+            return math.hypot(along, offset)
+        if along > self.length:
+            return math.hypot(along - self.length, offset)
+        return abs(offset)
+
+
+@dataclass(frozen=True)
+class PortLayout:
+    """The route, quay and bollards of a port, in the earth frame [north, east] [m].
+
+    Attributes:
+        waypoints: Way-points w_0 … w_N of the route; the last one is the berth (CoG position),
+            and the berth heading is that of the last chord, which must run parallel to the quay.
+        quay_start: One end of the straight quay edge [m].
+        quay_end: The other end [m].
+        bollard_bow: Bollard A, paired with the bow hook [m].
+        bollard_stern: Bollard B, paired with the stern hook [m].
+        corridor_half_width: The navigable area: points within this distance of the route [m].
+        name: A label.
+    """
+
+    waypoints: tuple[tuple[float, float], ...]
+    quay_start: tuple[float, float]
+    quay_end: tuple[float, float]
+    bollard_bow: tuple[float, float]
+    bollard_stern: tuple[float, float]
+    corridor_half_width: float = 40.0
+    name: str = "custom"
+    _quay: QuayFrame = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        wps = tuple(tuple(float(c) for c in p) for p in self.waypoints)
+        object.__setattr__(self, "waypoints", wps)
+        for name in ("quay_start", "quay_end", "bollard_bow", "bollard_stern"):
+            value = tuple(float(c) for c in getattr(self, name))
+            if len(value) != 2 or not all(math.isfinite(c) for c in value):
+                raise ValueError(
+                    f"PortLayout.{name} must be a finite (north, east) pair [m], "
+                    f"got {getattr(self, name)!r}"
+                )
+            object.__setattr__(self, name, value)
+        if len(wps) < 2:
+            raise ValueError(f"PortLayout.waypoints needs at least 2 points, got {len(wps)}")
+        if math.dist(self.quay_start, self.quay_end) < 1.0:
+            raise ValueError("PortLayout.quay_start and quay_end must be at least 1 m apart")
+        if not (math.isfinite(self.corridor_half_width) and self.corridor_half_width > 0.0):
+            raise ValueError(
+                "PortLayout.corridor_half_width must be a finite number > 0, "
+                f"got {self.corridor_half_width!r}"
+            )
+        berth, before = wps[-1], wps[-2]
+        if math.dist(berth, before) < 1e-3:
+            raise ValueError("PortLayout.waypoints: the last two way-points repeat")
+        # The water side is where the berth lies.
+        probe = QuayFrame(self.quay_start, self.quay_end, 1.0)
+        _, offset = probe.coordinates(*berth)
+        if offset == 0.0:
+            raise ValueError(
+                "PortLayout.waypoints: the berth (last way-point) lies on the quay edge"
+            )
+        object.__setattr__(
+            self, "_quay", QuayFrame(self.quay_start, self.quay_end, 1.0 if offset > 0 else -1.0)
+        )
+
+    @property
+    def quay(self) -> QuayFrame:
+        """The quay edge's frame (water side towards the berth)."""
+        return self._quay
+
+    @property
+    def berth(self) -> tuple[float, float]:
+        """The berth point, the last way-point [m]."""
+        return self.waypoints[-1]
+
+    @property
+    def berth_heading(self) -> float:
+        """Heading of the final leg, the heading at the berth [rad]."""
+        (x0, y0), (x1, y1) = self.waypoints[-2], self.waypoints[-1]
+        return math.atan2(y1 - y0, x1 - x0)
+
+    def validate_berth(self, criterion: MooringCriterion, loa: float, beam: float) -> None:
+        """Raise ValueError unless the berth pose satisfies eq. (21) and clears the quay.
+
+        Checks that the final leg runs parallel to the quay (within 1°), that both hooks at the
+        berth pose are within reach of their bollards and at least s_safety from the quay, and that
+        the hull outline stays on the water side.
+        """
+        quay = self.quay
+        psi = self.berth_heading
+        cross = math.cos(psi) * quay.ty - math.sin(psi) * quay.tx
+        if abs(cross) > math.sin(math.radians(1.0)):
+            raise ValueError(
+                "PortLayout.waypoints: the final leg must run parallel to the quay edge "
+                f"(within 1°); it is {math.degrees(math.asin(min(1.0, abs(cross)))):.1f}° off"
+            )
+        (ax, ay), (bx, by) = hook_positions(*self.berth, psi, criterion)
+        for hook, (hx, hy), bollard in (
+            ("bow", (ax, ay), self.bollard_bow),
+            ("stern", (bx, by), self.bollard_stern),
+        ):
+            reach = math.dist((hx, hy), bollard)
+            if reach > criterion.reach:
+                raise ValueError(
+                    f"PortLayout.bollard_{hook}: {reach:.2f} m from the {hook} hook at the berth, "
+                    f"beyond the reach of {criterion.reach} m"
+                )
+            gap = quay.distance(hx, hy)
+            if gap < criterion.safety_distance:
+                raise ValueError(
+                    f"PortLayout.waypoints: at the berth the {hook} hook is {gap:.2f} m from the "
+                    f"quay, less than the safety distance of {criterion.safety_distance} m"
+                )
+        outline = hull_outline(*self.berth, psi, loa, beam)
+        if min(quay.coordinates(x, y)[1] for x, y in outline) <= 0.0:
+            raise ValueError("PortLayout.waypoints: at the berth the hull overlaps the quay")
+
+
+def hook_positions(
+    x: float, y: float, psi: float, criterion: MooringCriterion
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Hooks A_k = p + R(ψ)[l_M,A, 0]ᵀ and B_k = p − R(ψ)[l_M,B, 0]ᵀ of eq. (20) [m]."""
+    c, s = math.cos(psi), math.sin(psi)
+    return (
+        (x + criterion.hook_bow * c, y + criterion.hook_bow * s),
+        (x - criterion.hook_stern * c, y - criterion.hook_stern * s),
+    )
+
+
+def _hull_body(loa: float, beam: float) -> list[tuple[float, float]]:
+    """A simplified plan-view outline in the body frame [m]: square stern, tapered bow."""
+    half_l, half_b = 0.5 * loa, 0.5 * beam
+    return [
+        (half_l, 0.0),
+        (half_l - 0.06 * loa, 0.8 * half_b),
+        (half_l - 0.16 * loa, half_b),
+        (-half_l, half_b),
+        (-half_l, -half_b),
+        (half_l - 0.16 * loa, -half_b),
+        (half_l - 0.06 * loa, -0.8 * half_b),
+    ]
+
+
+def hull_outline(
+    x: float, y: float, psi: float, loa: float, beam: float
+) -> list[tuple[float, float]]:
+    """The hull outline's vertices in the earth frame [m] (convex, for the quay-contact test)."""
+    c, s = math.cos(psi), math.sin(psi)
+    return [(x + c * bx - s * by, y + s * bx + c * by) for bx, by in _hull_body(loa, beam)]
+
+
+def polygon_contains(polygon: Sequence[tuple[float, float]], x: float, y: float) -> bool:
+    """Whether (x, y) lies inside a convex polygon (vertices in either order)."""
+    sign = 0.0
+    n = len(polygon)
+    for i in range(n):
+        x0, y0 = polygon[i]
+        x1, y1 = polygon[(i + 1) % n]
+        cross = (x1 - x0) * (y - y0) - (y1 - y0) * (x - x0)
+        if cross != 0.0:
+            if sign == 0.0:
+                sign = cross
+            elif (cross > 0.0) != (sign > 0.0):
+                return False
+    return True
+
+
+def quay_contact(port: PortLayout, outline: Sequence[tuple[float, float]]) -> bool:
+    """Whether the hull outline touches or crosses the quay edge segment."""
+    quay = port.quay
+    for x, y in outline:
+        along, offset = quay.coordinates(x, y)
+        if offset <= 0.0 and 0.0 <= along <= quay.length:
+            return True
+    return polygon_contains(outline, *port.quay_start) or polygon_contains(outline, *port.quay_end)
+
+
+def mooring_success(
+    port: PortLayout, criterion: MooringCriterion, x: float, y: float, psi: float
+) -> tuple[bool, tuple[float, float, float, float]]:
+    """The criterion of eq. (21) at one time step.
+
+    Returns:
+        (success, (‖A_k − A_bollard‖, ‖B_k − B_bollard‖, ‖A_k − A_quay‖, ‖B_k − B_quay‖)) [m].
+    """
+    (ax, ay), (bx, by) = hook_positions(x, y, psi, criterion)
+    reach_a = math.dist((ax, ay), port.bollard_bow)
+    reach_b = math.dist((bx, by), port.bollard_stern)
+    gap_a = port.quay.distance(ax, ay)
+    gap_b = port.quay.distance(bx, by)
+    ok = (
+        reach_a <= criterion.reach
+        and reach_b <= criterion.reach
+        and gap_a >= criterion.safety_distance
+        and gap_b >= criterion.safety_distance
+    )
+    return ok, (reach_a, reach_b, gap_a, gap_b)
+
+
+def _default_port() -> PortLayout:
+    # The route samples, every 50 m, a line of 150 m north, a 45° starboard turn of radius 120 m,
+    # 140 m north-east, a second 45° turn of radius 120 m and a final leg east along the quay;
+    # the spline through these points stays within 0.7 m of those lines and arcs.
+    # Berth heading east (090°) with the quay on the starboard side. The CoG berths 7.0 m off the
+    # quay edge: hooks 7.0 m from the quay (safety 6 m), hull side 3.7 m clear. Bollards 20 m
+    # either side of the berth point, abeam of the hooks at the berth, so a hook stays within the
+    # 15 m reach for up to 13 m of surge error.
+    berth_n, berth_e, gap = 368.5, 360.0, 7.0
+    quay_n = berth_n - gap
+    return PortLayout(
+        name="default",
+        waypoints=(
+            (0.0, 0.0),
+            (50.0, 0.0),
+            (100.0, 0.0),
+            (150.0, 0.0),
+            (198.6, 10.5),
+            (238.9, 39.7),
+            (274.3, 75.1),
+            (309.7, 110.5),
+            (344.2, 146.6),
+            (365.3, 191.7),
+            (berth_n, 241.5),
+            (berth_n, 300.0),
+            (berth_n, berth_e),
+        ),
+        quay_start=(quay_n, 290.0),
+        quay_end=(quay_n, 440.0),
+        bollard_bow=(quay_n, berth_e + 20.0),
+        bollard_stern=(quay_n, berth_e - 20.0),
+        corridor_half_width=40.0,
+    )
+
+
+DEFAULT_PORT = _default_port()
+"""The embedded default port: a 615 m route with two 45° bends (north, north-east, east), ending
+at a berth alongside a 150 m straight quay with two bollards."""
+
+
+def route_bounds(port: PortLayout, margin: float = 30.0) -> np.ndarray:
+    """[[north_min, east_min], [north_max, east_max]] around the route and quay [m]."""
+    pts = np.array([*port.waypoints, port.quay_start, port.quay_end])
+    return np.stack([pts.min(axis=0) - margin, pts.max(axis=0) + margin])

@@ -1,0 +1,204 @@
+"""The one definition of the vessel dynamics (eqs. 1–6) and its RK4 discretisation.
+
+State x = [x, y, ψ, u_r, v_r, r]: CoG position north and east [m], heading [rad] (eq. 1's η), and
+the velocity *relative to the water* in the body frame, ν_r = [u_r, v_r, r] [m/s, m/s, rad/s]
+(eq. 3).
+Input u = [F_T, F_B, α] [N, N, rad]. Disturbance: wind velocity v_a and current velocity v_c in the
+earth frame (the velocities the air and the water move with) [m/s], constant within a step.
+
+We integrate ν_r, the paper's eq. (2), and the kinematics over ground η̇ = R(ψ) ν_r + v_c, which
+is eq. (1) with the current added back (ν = ν_r + R(ψ)ᵀ v_c, eq. 3). Taken literally, η̇ = R(ψ) ν_r
+would let the current have no effect on the position. With a constant, irrotational current this
+relative-velocity form is exact for a model without Coriolis terms.
+
+Everything is written with arithmetic operators and ``ops.sin/cos/sqrt`` only, with the 3×3
+products expanded by hand, so that the same function runs on Python floats (``math``), on NumPy
+arrays of a batch (``numpy``) and on CasADi symbols (``casadi``) for the NMPC.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from types import ModuleType
+from typing import Any
+
+from mooring_gym.thrusters import thrust_forces
+from mooring_gym.vessel import VesselParams
+from mooring_gym.wind import WindCoefficients, wind_load
+
+__all__ = [
+    "ModelCoefficients",
+    "rk4_step",
+    "state_derivative",
+    "velocity_over_ground",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class ModelCoefficients:
+    """The flat numbers the dynamics need, derived once from a vessel and its wind coefficients.
+
+    Attributes:
+        minv11, minv22, minv23, minv32, minv33: Non-zero entries of M⁻¹ [1/kg, 1/(kg·m), 1/(kg·m²)].
+        d11, d22, d23, d32, d33: Entries of D_L [N·s/m, N·s, N·m·s].
+        l_azimuth, l_bow: Thruster positions from the CoG [m].
+        q_x, q_y, q_n: Wind constants ½ρ c_x A_x [kg/m], ½ρ c_y A_y [kg/m], ½ρ c_n A_y L_OA [kg].
+    """
+
+    minv11: float
+    minv22: float
+    minv23: float
+    minv32: float
+    minv33: float
+    d11: float
+    d22: float
+    d23: float
+    d32: float
+    d33: float
+    l_azimuth: float
+    l_bow: float
+    q_x: float
+    q_y: float
+    q_n: float
+
+    @classmethod
+    def from_params(cls, vessel: VesselParams, wind: WindCoefficients) -> ModelCoefficients:
+        """Derive the coefficients of ``vessel`` with the wind coefficients ``wind``."""
+        minv = vessel.mass_matrix_inv
+        half_rho = 0.5 * vessel.rho_air
+        return cls(
+            minv11=float(minv[0, 0]),
+            minv22=float(minv[1, 1]),
+            minv23=float(minv[1, 2]),
+            minv32=float(minv[2, 1]),
+            minv33=float(minv[2, 2]),
+            d11=vessel.d11,
+            d22=vessel.d22,
+            d23=vessel.d23,
+            d32=vessel.d32,
+            d33=vessel.d33,
+            l_azimuth=vessel.l_azimuth,
+            l_bow=vessel.l_bow,
+            q_x=half_rho * wind.c_x * vessel.area_frontal,
+            q_y=half_rho * wind.c_y * vessel.area_lateral,
+            q_n=half_rho * wind.c_n * vessel.area_lateral * vessel.loa,
+        )
+
+
+def state_derivative(
+    state: Sequence[Any],
+    inputs: Sequence[Any],
+    wind: Sequence[Any],
+    current: Sequence[Any],
+    coeffs: ModelCoefficients,
+    ops: ModuleType = math,
+) -> tuple[Any, Any, Any, Any, Any, Any]:
+    """ẋ = f(x, u, v_a, v_c) of eqs. (1)–(6).
+
+    Args:
+        state: [x, y, ψ, u_r, v_r, r] (see the module docstring).
+        inputs: [F_T, F_B, α] [N, N, rad].
+        wind: Wind velocity v_a in the earth frame [north, east] [m/s].
+        current: Current velocity v_c in the earth frame [north, east] [m/s].
+        coeffs: Model coefficients.
+        ops: ``math``, ``numpy`` or ``casadi``; elements may be scalars, arrays or symbols.
+    """
+    tau = thrust_forces(inputs[0], inputs[1], inputs[2], coeffs.l_azimuth, coeffs.l_bow, ops)
+    return _derivative(state, tau, wind, current, coeffs, ops)
+
+
+def _derivative(
+    state: Sequence[Any],
+    tau: Sequence[Any],
+    wind: Sequence[Any],
+    current: Sequence[Any],
+    coeffs: ModelCoefficients,
+    ops: ModuleType,
+) -> tuple[Any, Any, Any, Any, Any, Any]:
+    """:func:`state_derivative` with the body-frame thrust τ = [τ_u, τ_v, τ_r] already formed."""
+    _, _, psi, u_r, v_r, r = state
+    c = ops.cos(psi)
+    s = ops.sin(psi)
+    # eq. (1) with eq. (3): η̇ = R(ψ) ν_r + v_c.
+    x_dot = c * u_r - s * v_r + current[0]
+    y_dot = s * u_r + c * v_r + current[1]
+    # eq. (5): relative wind R(ψ)ᵀ (v_a − v_n) with v_n = R(ψ) ν_r + v_c.
+    air_n = wind[0] - current[0]
+    air_e = wind[1] - current[1]
+    w_x = c * air_n + s * air_e - u_r
+    w_y = -s * air_n + c * air_e - v_r
+    x_wind, y_wind, n_wind = wind_load(w_x, w_y, coeffs.q_x, coeffs.q_y, coeffs.q_n, ops)
+    # eq. (2): ν̇_r = M⁻¹ (τ + τ_wind − D_L ν_r), surge decoupled from sway-yaw.
+    f_u = tau[0] + x_wind - coeffs.d11 * u_r
+    f_v = tau[1] + y_wind - coeffs.d22 * v_r - coeffs.d23 * r
+    f_r = tau[2] + n_wind - coeffs.d32 * v_r - coeffs.d33 * r
+    return (
+        x_dot,
+        y_dot,
+        r,
+        coeffs.minv11 * f_u,
+        coeffs.minv22 * f_v + coeffs.minv23 * f_r,
+        coeffs.minv32 * f_v + coeffs.minv33 * f_r,
+    )
+
+
+def rk4_step(
+    state: Sequence[Any],
+    inputs: Sequence[Any],
+    wind: Sequence[Any],
+    current: Sequence[Any],
+    coeffs: ModelCoefficients,
+    dt: float,
+    ops: ModuleType = math,
+) -> tuple[Any, Any, Any, Any, Any, Any]:
+    """One classical Runge–Kutta step of :func:`state_derivative`, inputs held over ``dt`` [s]."""
+    # Unrolled over the six states: this is the env's hot path, and it stays backend-agnostic.
+    # The inputs are held over the step, so the thrust is formed once.
+    tau = thrust_forces(inputs[0], inputs[1], inputs[2], coeffs.l_azimuth, coeffs.l_bow, ops)
+    x0, x1, x2, x3, x4, x5 = state
+    h = 0.5 * dt
+    a0, a1, a2, a3, a4, a5 = _derivative(state, tau, wind, current, coeffs, ops)
+    b0, b1, b2, b3, b4, b5 = _derivative(
+        (x0 + h * a0, x1 + h * a1, x2 + h * a2, x3 + h * a3, x4 + h * a4, x5 + h * a5),
+        tau,
+        wind,
+        current,
+        coeffs,
+        ops,
+    )
+    c0, c1, c2, c3, c4, c5 = _derivative(
+        (x0 + h * b0, x1 + h * b1, x2 + h * b2, x3 + h * b3, x4 + h * b4, x5 + h * b5),
+        tau,
+        wind,
+        current,
+        coeffs,
+        ops,
+    )
+    d0, d1, d2, d3, d4, d5 = _derivative(
+        (x0 + dt * c0, x1 + dt * c1, x2 + dt * c2, x3 + dt * c3, x4 + dt * c4, x5 + dt * c5),
+        tau,
+        wind,
+        current,
+        coeffs,
+        ops,
+    )
+    k = dt / 6.0
+    return (
+        x0 + k * (a0 + 2.0 * (b0 + c0) + d0),
+        x1 + k * (a1 + 2.0 * (b1 + c1) + d1),
+        x2 + k * (a2 + 2.0 * (b2 + c2) + d2),
+        x3 + k * (a3 + 2.0 * (b3 + c3) + d3),
+        x4 + k * (a4 + 2.0 * (b4 + c4) + d4),
+        x5 + k * (a5 + 2.0 * (b5 + c5) + d5),
+    )
+
+
+def velocity_over_ground(
+    psi: Any, u_r: Any, v_r: Any, current: Sequence[Any], ops: ModuleType = math
+) -> tuple[Any, Any]:
+    """Body-frame velocity over ground (u, v) = ν_r + R(ψ)ᵀ v_c (eq. 3) [m/s]."""
+    c = ops.cos(psi)
+    s = ops.sin(psi)
+    return u_r + c * current[0] + s * current[1], v_r - s * current[0] + c * current[1]

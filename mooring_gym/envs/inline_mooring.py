@@ -1,0 +1,704 @@
+"""InlineMooring-v0: approach a quay along a route and hold at the berth (the paper's task)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from mooring_gym.berth import (
+    DEFAULT_PORT,
+    MooringCriterion,
+    PortLayout,
+    hook_positions,
+    hull_outline,
+    mooring_success,
+    quay_contact,
+    route_bounds,
+)
+from mooring_gym.disturbances import Disturbance, Scenario, resolve_scenario, sample_disturbance
+from mooring_gym.dynamics import ModelCoefficients, rk4_step, velocity_over_ground
+from mooring_gym.governor import SurgeProfile
+from mooring_gym.metrics import ApproachStats, cross_track_error, heading_error
+from mooring_gym.path import Route
+from mooring_gym.rewards import (
+    REWARD_TERMS,
+    RewardWeights,
+    resolve_reward_weights,
+    saturated_square,
+)
+from mooring_gym.thrusters import (
+    ActuatorLimits,
+    rate_limit_azimuth,
+    resolve_actuators,
+    wrap_angle,
+)
+from mooring_gym.vessel import VesselParams, resolve_vessel
+from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
+
+__all__ = [
+    "CONTROL_DT",
+    "OBSERVATION_FIELDS",
+    "PLANT_DT",
+    "InlineMooringEnv",
+    "StartDistribution",
+    "observation_bounds",
+]
+
+CONTROL_DT = 0.8
+"""Control interval T_s^MPC: one env step [s] (the paper's setting)."""
+PLANT_DT = 0.4
+"""Plant integration step T_s^dyn [s] (the paper's setting): two RK4 steps per env step."""
+
+OBSERVATION_FIELDS: tuple[tuple[str, str, str], ...] = (
+    ("cross_track_error", "m", "CTE of eq. (18) w.r.t. the closest route point, > 0 to starboard"),
+    ("heading_error", "rad", "HE of eq. (19), wrapped to [-π, π)"),
+    ("remaining_distance", "m", "d = L (1 - s*) of eq. (13)"),
+    ("path_parameter", "-", "s* of eq. (12), in [0, 1]"),
+    ("surge", "m/s", "surge speed over ground u"),
+    ("sway", "m/s", "sway speed over ground v, > 0 to starboard"),
+    ("yaw_rate", "rad/s", "yaw rate r, > 0 turning to starboard"),
+    ("desired_surge", "m/s", "u_d of eq. (14)"),
+    ("path_turn_25m", "rad", "route heading 25 m ahead minus ψ_r, wrapped"),
+    ("path_turn_50m", "rad", "route heading 50 m ahead minus ψ_r, wrapped"),
+    ("berth_forward", "m", "berth point relative to the CoG, body x"),
+    ("berth_starboard", "m", "berth point relative to the CoG, body y"),
+    ("berth_heading_error", "rad", "ψ minus the berth heading, wrapped"),
+    ("relative_wind_surge", "m/s", "air velocity relative to the vessel, body x (eq. 5)"),
+    ("relative_wind_sway", "m/s", "air velocity relative to the vessel, body y (eq. 5)"),
+    ("current_surge", "m/s", "current velocity in the body frame, x"),
+    ("current_sway", "m/s", "current velocity in the body frame, y"),
+    ("previous_azimuth_force", "-", "previous action[0]"),
+    ("previous_bow_force", "-", "previous action[1]"),
+    ("previous_azimuth_command", "-", "previous action[2]"),
+    ("azimuth_cos", "-", "cos of the actual (rate-limited) azimuth angle α"),
+    ("azimuth_sin", "-", "sin of the actual azimuth angle α"),
+    ("bow_hook_to_bollard_forward", "m", "bollard A minus hook A, body x"),
+    ("bow_hook_to_bollard_starboard", "m", "bollard A minus hook A, body y"),
+    ("stern_hook_to_bollard_forward", "m", "bollard B minus hook B, body x"),
+    ("stern_hook_to_bollard_starboard", "m", "bollard B minus hook B, body y"),
+    ("hold_phase", "-", "1 in the hold phase, else 0"),
+    ("hold_progress", "-", "elapsed hold time / hold duration"),
+)
+"""Observation vector: (name, unit, meaning), in order."""
+
+
+def observation_bounds(
+    route_extent: float, route_length: float, corridor: float, cruise_speed: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Finite bounds of the observation [units of OBSERVATION_FIELDS].
+
+    Positions are bounded by the port's size plus a margin beyond the corridor, angles by π,
+    speeds by 100 m/s (the "paper" thrusters' terminal surge speed is ≈ 44 m/s) and relative wind
+    by 200 m/s. Observations are clipped to these bounds (only an unphysical state reaches them).
+    """
+    far = route_extent + corridor + 100.0
+    speed, wind, current = 100.0, 200.0, 20.0
+    bounds = {
+        "cross_track_error": corridor + 100.0,
+        "heading_error": math.pi,
+        "remaining_distance": (0.0, route_length),
+        "path_parameter": (0.0, 1.0),
+        "surge": speed,
+        "sway": speed,
+        "yaw_rate": math.pi,
+        "desired_surge": (0.0, cruise_speed),
+        "path_turn_25m": math.pi,
+        "path_turn_50m": math.pi,
+        "berth_forward": far,
+        "berth_starboard": far,
+        "berth_heading_error": math.pi,
+        "relative_wind_surge": wind,
+        "relative_wind_sway": wind,
+        "current_surge": current,
+        "current_sway": current,
+        "previous_azimuth_force": 1.0,
+        "previous_bow_force": 1.0,
+        "previous_azimuth_command": 1.0,
+        "azimuth_cos": 1.0,
+        "azimuth_sin": 1.0,
+        "bow_hook_to_bollard_forward": far,
+        "bow_hook_to_bollard_starboard": far,
+        "stern_hook_to_bollard_forward": far,
+        "stern_hook_to_bollard_starboard": far,
+        "hold_phase": (0.0, 1.0),
+        "hold_progress": (0.0, 1.0),
+    }
+    low, high = [], []
+    for name, _, _ in OBSERVATION_FIELDS:
+        b = bounds[name]
+        lo, hi = b if isinstance(b, tuple) else (-b, b)
+        low.append(lo)
+        high.append(hi)
+    return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
+
+
+@dataclass(frozen=True)
+class StartDistribution:
+    """The seeded random start state, near the first way-point.
+
+    The vessel starts U(0, along_track) metres along the route from w_0, U(−cross_track,
+    cross_track) metres to the side of it, with heading along the route ± U(heading), a surge
+    speed through the water of ``surge`` and no sway or yaw rate. All zero: a fixed start at w_0.
+
+    Attributes:
+        along_track: [m].
+        cross_track: [m].
+        heading: [rad].
+        surge: Initial surge speed through the water u_r [m/s].
+    """
+
+    along_track: float = 10.0
+    cross_track: float = 5.0
+    heading: float = math.radians(5.0)
+    surge: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("along_track", "cross_track", "heading", "surge"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"start.{name} must be a finite number >= 0, got {value!r}")
+
+
+_OUTCOMES = ("moored", "mooring_failed", "quay_contact", "left_area", "time_limit")
+
+
+class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
+    """Moor a CEMT class II inland cargo vessel alongside a quay after a port approach.
+
+    ## Description
+    A 55 m "Kempenaar" follows a spline route through way-points into a port and stops alongside
+    a straight quay, where it must hold still long enough for mooring arms on its deck to reach
+    two bollards (the task of "Adaptive Pure Pursuit NMPC for Autonomous Mooring of Inland Cargo
+    Vessels"). The plant is the 3-DOF low-speed model of eqs. (1)–(6): water-relative velocity
+    with a constant current, linear damping, wind loads from a coefficient model; a stern azimuth
+    thruster and a bow tunnel thruster. Earth frame North-East, heading clockwise from north.
+
+    ## Action Space
+    ``Box(-1, 1, (3,), float32)``: ``[a_T, a_B, a_α]`` maps to the azimuth-thruster force
+    F_T = a_T · F_T,max [N], the bow-thruster force F_B = a_B · F_B,max [N] (> 0 pushes the bow to
+    starboard) and the *commanded* azimuth angle α_cmd = a_α · π [rad] (0 pushes ahead, π/2 pushes
+    the stern to starboard). The actual angle turns towards α_cmd the shorter way at no more than
+    the rate limit (15 °/s: 6° per plant step). Finite actions outside [-1, 1] are clipped;
+    NaN or infinite actions raise ``ValueError``. Inputs are held over the 0.8 s step.
+
+    ## Observation Space
+    ``Box(float32, (28,))``, in physical units (see ``OBSERVATION_FIELDS`` for names, units and
+    meanings, and ``observation_bounds`` for the finite bounds it is clipped to; normalise with
+    e.g. ``VecNormalize`` for learning). It is Markov for the task: the
+    route is fixed, the state enters relative to the path and the berth, and the actual azimuth
+    angle, the previous action and the hold-phase clock are included.
+
+    ## Rewards
+    The sum of the named terms of ``info["reward_terms"]`` (see ``RewardWeights``): progress along
+    the route, saturated-square penalties on cross-track error, heading error, surge-speed tracking
+    error and action changes (mirroring the NMPC cost), a bonus per hold check that meets eq. (21),
+    a bonus on mooring success and penalties on quay contact or leaving the navigable corridor.
+
+    ## Starting State
+    See ``StartDistribution``: near the first way-point with a seeded perturbation. Wind and
+    current of the scenario blow in directions drawn uniformly per episode from ``np_random``.
+
+    ## Episode End
+    Approach phase until arrival (CoG within ``criterion.arrival_distance`` of the berth and speed
+    over ground below ``criterion.arrival_speed``), then the hold phase: eq. (21) is checked every
+    step (0.8 s). Terminated with ``outcome="moored"`` after ``criterion.hold_duration`` seconds of
+    passed checks, ``"mooring_failed"`` on the first failed check, ``"quay_contact"`` when the hull
+    outline touches the quay edge, ``"left_area"`` when the vessel is farther than the corridor
+    half-width from the route. Truncated (``"time_limit"``) after ``max_duration`` seconds;
+    ``gymnasium.make`` also wraps a ``TimeLimit`` of the same length. The last ``info`` carries
+    ``outcome`` and ``episode`` (the KPIs of the paper's §5).
+
+    ## Arguments
+    ``scenario`` ("none" | "mild" | "heavy" | Scenario), ``vessel`` ("loaded" | "ballast" |
+    VesselParams), ``actuators`` ("paper" | "realistic" | ActuatorLimits), ``port`` (PortLayout),
+    ``wind`` / ``current`` (fixed (north, east) velocities in m/s overriding the scenario's draw),
+    ``wind_coefficients`` (WindCoefficients), ``randomize_wind_coefficients`` (bool: draw c_x, c_y,
+    c_n uniformly from their ranges per episode), ``criterion`` (MooringCriterion),
+    ``surge_profile`` (SurgeProfile), ``reward_weights`` (RewardWeights or a dict of overrides),
+    ``start`` (StartDistribution), ``max_duration`` (s), ``render_mode``.
+    ``reset(options=...)`` accepts ``"disturbance"`` (a Disturbance: this episode's wind and
+    current) and ``"state"`` ([x, y, ψ, u_r, v_r, r]: the start state instead of the random draw;
+    the random numbers are drawn all the same, so the rest of the episode is unchanged).
+
+    ## Version History
+    * v0: initial release.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    ACCEPTED_KWARGS: ClassVar[tuple[str, ...]] = (
+        "scenario",
+        "vessel",
+        "actuators",
+        "port",
+        "wind",
+        "current",
+        "wind_coefficients",
+        "randomize_wind_coefficients",
+        "criterion",
+        "surge_profile",
+        "reward_weights",
+        "start",
+        "max_duration",
+        "render_mode",
+    )
+    RESET_OPTIONS: ClassVar[tuple[str, ...]] = ("disturbance", "state")
+
+    def __init__(
+        self,
+        scenario: str | Scenario = "none",
+        vessel: str | VesselParams = "loaded",
+        actuators: str | ActuatorLimits = "paper",
+        port: PortLayout | None = None,
+        wind: Sequence[float] | None = None,
+        current: Sequence[float] | None = None,
+        wind_coefficients: WindCoefficients = BLENDERMANN_CARGO_LOADED,
+        randomize_wind_coefficients: bool = False,
+        criterion: MooringCriterion | None = None,
+        surge_profile: SurgeProfile | None = None,
+        reward_weights: RewardWeights | Mapping[str, float] | None = None,
+        start: StartDistribution | None = None,
+        max_duration: float = 800.0,
+        render_mode: str | None = None,
+        **unknown: Any,
+    ) -> None:
+        if unknown:
+            raise ValueError(
+                f"InlineMooring-v0: unknown option(s) {sorted(unknown)}; accepted: "
+                f"{sorted(self.ACCEPTED_KWARGS)}"
+            )
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or "
+                f"None, got {render_mode!r}"
+            )
+        if not (math.isfinite(max_duration) and max_duration >= CONTROL_DT):
+            raise ValueError(
+                f"max_duration must be a finite number >= {CONTROL_DT} s, got {max_duration!r}"
+            )
+        self.scenario = resolve_scenario(scenario)
+        self.vessel = resolve_vessel(vessel)
+        self.actuators = resolve_actuators(actuators)
+        self.port = DEFAULT_PORT if port is None else port
+        if not isinstance(self.port, PortLayout):
+            raise ValueError(f"port must be a PortLayout or None, got {type(port).__name__}")
+        self.criterion = MooringCriterion() if criterion is None else criterion
+        self.surge_profile = SurgeProfile() if surge_profile is None else surge_profile
+        self.reward_weights = resolve_reward_weights(reward_weights)
+        self.start = StartDistribution() if start is None else start
+        self.wind_coefficients = wind_coefficients
+        self.randomize_wind_coefficients = bool(randomize_wind_coefficients)
+        self.fixed_wind = None if wind is None else Disturbance(wind=tuple(wind)).wind
+        self.fixed_current = (
+            None if current is None else Disturbance(current=tuple(current)).current
+        )
+        self.max_duration = float(max_duration)
+        self.render_mode = render_mode
+
+        self.port.validate_berth(self.criterion, self.vessel.loa, self.vessel.beam)
+        self.route = Route(self.port.waypoints)
+        self.control_dt = CONTROL_DT
+        self.plant_dt = PLANT_DT
+        self._substeps = round(CONTROL_DT / PLANT_DT)
+
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        extent = float(np.linalg.norm(np.ptp(route_bounds(self.port, margin=0.0), axis=0)))
+        low, high = observation_bounds(
+            extent,
+            self.route.length,
+            self.port.corridor_half_width,
+            self.surge_profile.cruise_speed,
+        )
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self._obs_low, self._obs_high = low, high
+
+        self._berth_x, self._berth_y = self.port.berth
+        self._berth_psi = self.port.berth_heading
+        self._hull_radius = 0.5 * math.hypot(self.vessel.loa, self.vessel.beam)
+        self._renderer: Any = None
+        self._needs_reset = True
+        self._set_disturbance(Disturbance(coefficients=self.wind_coefficients))
+
+    # ------------------------------------------------------------------ public
+    @property
+    def disturbance(self) -> Disturbance:
+        """This episode's wind and current."""
+        return self._disturbance
+
+    @property
+    def model(self) -> ModelCoefficients:
+        """The dynamics coefficients of this episode (vessel + wind coefficients)."""
+        return self._coeffs
+
+    @property
+    def physical_state(self) -> tuple[float, ...]:
+        """[x, y, ψ, u_r, v_r, r] with water-relative velocities (see ``mooring_gym.dynamics``)."""
+        return tuple(self._state)
+
+    @property
+    def azimuth_angle(self) -> float:
+        """The actual (rate-limited) azimuth angle α [rad]."""
+        return self._alpha
+
+    def scale_action(self, action: np.ndarray) -> tuple[float, float, float]:
+        """Physical (F_T [N], F_B [N], α_cmd [rad]) of a normalised action (clipped to [-1, 1])."""
+        a0, a1, a2 = self._check_action(action)
+        return (
+            a0 * self.actuators.max_azimuth_force,
+            a1 * self.actuators.max_bow_force,
+            a2 * math.pi,
+        )
+
+    # ------------------------------------------------------------- gym API
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode: draw the disturbance and the start state from ``np_random``."""
+        super().reset(seed=seed)
+        options = {} if options is None else dict(options)
+        unknown = sorted(set(options) - set(self.RESET_OPTIONS))
+        if unknown:
+            raise ValueError(
+                f"reset options: unknown key(s) {unknown}; accepted: {list(self.RESET_OPTIONS)}"
+            )
+        rng = self.np_random
+        drawn = sample_disturbance(
+            self.scenario, rng, self.randomize_wind_coefficients, self.wind_coefficients
+        )
+        if "disturbance" in options:
+            disturbance = options["disturbance"]
+            if not isinstance(disturbance, Disturbance):
+                raise ValueError("reset option 'disturbance' must be a Disturbance")
+        else:
+            disturbance = Disturbance(
+                wind=drawn.wind if self.fixed_wind is None else self.fixed_wind,
+                current=drawn.current if self.fixed_current is None else self.fixed_current,
+                coefficients=drawn.coefficients,
+            )
+        self._set_disturbance(disturbance)
+
+        # Start pose: along the route from w_0, sideways, and heading noise (all uniform).
+        start = self.start
+        along, side, dpsi = (float(v) for v in rng.uniform(-1.0, 1.0, size=3))
+        s0 = self.route.advance(0.0, 0.5 * (along + 1.0) * start.along_track)
+        x0, y0 = self.route.point(s0)
+        psi_path = self.route.heading(s0)
+        offset = side * start.cross_track
+        x0 -= offset * math.sin(psi_path)
+        y0 += offset * math.cos(psi_path)
+        psi0 = wrap_angle(psi_path + dpsi * start.heading)
+        self._state = [x0, y0, psi0, start.surge, 0.0, 0.0]
+        if "state" in options:
+            state = [float(v) for v in np.asarray(options["state"], dtype=float).ravel()]
+            if len(state) != 6 or not all(math.isfinite(v) for v in state):
+                raise ValueError(
+                    "reset option 'state' must be 6 finite numbers "
+                    "[x, y, psi, u_r, v_r, r] (m, m, rad, m/s, m/s, rad/s)"
+                )
+            self._state = state
+        self._alpha = 0.0
+        self._alpha_cmd = 0.0
+        self._forces = (0.0, 0.0)
+        self._prev_action = (0.0, 0.0, 0.0)
+        self._s = self.route.closest_point_global(self._state[0], self._state[1])
+        self._time = 0.0
+        self._steps = 0
+        self._phase = "approach"
+        self._hold_elapsed = 0.0
+        self._hold_checks = 0
+        self._stats = ApproachStats()
+        self._arrival_time = math.nan
+        self._quay_contacts = 0
+        self._track = [(self._state[0], self._state[1])]
+        self._needs_reset = False
+        self._update_kinematics()
+        self._last_terms = dict.fromkeys(REWARD_TERMS, 0.0)
+        info = self._info()
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(), info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Apply the action for one 0.8 s control interval (two RK4 plant steps of 0.4 s)."""
+        if self._needs_reset:
+            raise RuntimeError("InlineMooring-v0: call reset() before step() after an episode ends")
+        a0, a1, a2 = self._check_action(action)
+        lim = self.actuators
+        f_t = a0 * lim.max_azimuth_force
+        f_b = a1 * lim.max_bow_force
+        alpha_cmd = a2 * math.pi
+        max_turn = lim.max_azimuth_rate * self.plant_dt
+        wind, current, coeffs = self._wind, self._current, self._coeffs
+        state = self._state
+        alpha = self._alpha
+        for _ in range(self._substeps):
+            alpha = rate_limit_azimuth(alpha, alpha_cmd, max_turn)
+            state = rk4_step(state, (f_t, f_b, alpha), wind, current, coeffs, self.plant_dt)
+        self._state = list(state)
+        if self.render_mode is not None:
+            self._track.append((state[0], state[1]))
+        self._alpha = alpha
+        self._alpha_cmd = alpha_cmd
+        self._forces = (f_t, f_b)
+        self._steps += 1
+        self._time = self._steps * self.control_dt  # no round-off build-up over an episode
+        d_prev = self._remaining
+        self._update_kinematics()
+
+        w = self.reward_weights
+        terms = dict.fromkeys(REWARD_TERMS, 0.0)
+        terms["progress"] = w.progress * (d_prev - self._remaining)
+        terms["cross_track"] = -w.cross_track * saturated_square(self._cte, w.cross_track_scale)
+        terms["heading"] = -w.heading * saturated_square(self._he, w.heading_scale)
+        terms["surge_tracking"] = -w.surge_tracking * saturated_square(
+            self._surge - self._u_d, self.surge_profile.cruise_speed
+        )
+        p0, p1, p2 = self._prev_action
+        terms["input_change"] = (
+            -w.input_change * ((a0 - p0) ** 2 + (a1 - p1) ** 2 + (a2 - p2) ** 2) / 12.0
+        )
+        self._prev_action = (a0, a1, a2)
+
+        outcome = None
+        x, y, psi = state[0], state[1], state[2]
+        if self._phase == "approach":
+            self._stats.add(self._cte, self._he)
+            speed = math.hypot(self._surge, self._sway)
+            near = (
+                math.hypot(x - self._berth_x, y - self._berth_y) <= self.criterion.arrival_distance
+            )
+            if near and speed <= self.criterion.arrival_speed:
+                self._phase = "hold"
+                self._arrival_time = self._time
+        else:
+            ok, _ = mooring_success(self.port, self.criterion, x, y, psi)
+            if ok:
+                self._hold_checks += 1
+                self._hold_elapsed += self.control_dt
+                terms["hold"] = w.hold
+                if self._hold_elapsed >= self.criterion.hold_duration - 1e-9:
+                    outcome = "moored"
+                    terms["success"] = w.success
+            else:
+                outcome = "mooring_failed"
+        # The hull lies within its circumscribed circle: test the outline only near the quay.
+        near_quay = self.port.quay.distance(x, y) <= self._hull_radius
+        if near_quay and quay_contact(
+            self.port, hull_outline(x, y, psi, self.vessel.loa, self.vessel.beam)
+        ):
+            self._quay_contacts += 1
+            outcome = "quay_contact"
+            terms["quay_contact"] = -w.quay_contact
+        elif self._route_distance > self.port.corridor_half_width:
+            outcome = "left_area"
+            terms["left_area"] = -w.left_area
+        terminated = outcome is not None
+        truncated = not terminated and self._time >= self.max_duration - 1e-9
+        if truncated:
+            outcome = "time_limit"
+        self._last_terms = terms
+        reward = sum(terms.values())
+        info = self._info()
+        if outcome is not None:
+            info["outcome"] = outcome
+            info["episode"] = self.episode_summary(outcome)
+            self._needs_reset = True
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(), reward, terminated, truncated, info
+
+    def episode_summary(self, outcome: str | None = None) -> dict[str, Any]:
+        """The KPIs of the paper's §5 so far: mean/max |CTE| and |HE| over the approach, MS."""
+        summary: dict[str, Any] = dict(self._stats.summary())
+        summary.update(
+            outcome=outcome,
+            mooring_success=outcome == "moored",
+            approach_steps=self._stats.steps,
+            arrival_time_s=self._arrival_time,
+            hold_checks_passed=self._hold_checks,
+            hold_elapsed_s=self._hold_elapsed,
+            quay_contacts=self._quay_contacts,
+            duration_s=self._time,
+            steps=self._steps,
+        )
+        return summary
+
+    def render(self) -> np.ndarray | None:
+        """Draw the top-down view: an RGB array (``rgb_array``) or a window (``human``)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode= to make()")
+            return None
+        if self._renderer is None:
+            from mooring_gym.render import TopDownRenderer
+
+            self._renderer = TopDownRenderer(
+                self.port,
+                self.route,
+                self.vessel,
+                self.criterion,
+                human=self.render_mode == "human",
+                fps=self.metadata["render_fps"],
+            )
+        return self._renderer.draw(self._render_frame())
+
+    def close(self) -> None:
+        """Close the render window, if any."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # -------------------------------------------------------------- internals
+    def _set_disturbance(self, disturbance: Disturbance) -> None:
+        self._disturbance = disturbance
+        self._wind = disturbance.wind
+        self._current = disturbance.current
+        self._coeffs = ModelCoefficients.from_params(self.vessel, disturbance.coefficients)
+        self._disturbance_info = disturbance.as_dict()
+
+    def _check_action(self, action: Any) -> tuple[float, float, float]:
+        arr = np.asarray(action, dtype=np.float64)
+        if arr.shape != (3,):
+            raise ValueError(f"action must have shape (3,) [a_T, a_B, a_alpha], got {arr.shape}")
+        a0, a1, a2 = arr.tolist()
+        if not (math.isfinite(a0) and math.isfinite(a1) and math.isfinite(a2)):
+            raise ValueError(f"action must be finite, got {arr.tolist()}")
+        return (min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0), min(max(a2, -1.0), 1.0))
+
+    def _update_kinematics(self) -> None:
+        """Closest point, reference, errors and over-ground speeds of the current state."""
+        x, y, psi, u_r, v_r, _ = self._state
+        route = self.route
+        self._surge, self._sway = velocity_over_ground(psi, u_r, v_r, self._current)
+        # The local search window exceeds what the vessel can sail in one step.
+        window = 5.0 + 2.0 * self.control_dt * math.hypot(self._surge, self._sway)
+        self._s = s = route.closest_point_local(x, y, self._s, window)
+        xr, yr, dxr, dyr, _, _ = route.evaluate(s)
+        self._ref = (xr, yr, math.atan2(dyr, dxr))
+        self._route_distance = math.hypot(x - xr, y - yr)
+        self._cte = cross_track_error(x, y, xr, yr, self._ref[2])
+        self._he = heading_error(psi, self._ref[2])
+        self._remaining = route.remaining_distance(s)
+        self._u_d = self.surge_profile.desired_surge(self._remaining, self._surge)
+
+    def _observation(self) -> np.ndarray:
+        x, y, psi, u_r, v_r, r = self._state
+        c, s = math.cos(psi), math.sin(psi)
+        route = self.route
+        psi_r = self._ref[2]
+        turn25 = wrap_angle(route.heading_ahead(self._s, 25.0) - psi_r)
+        turn50 = wrap_angle(route.heading_ahead(self._s, 50.0) - psi_r)
+        bx, by = self._berth_x - x, self._berth_y - y
+        wn, we = self._wind
+        cn, ce = self._current
+        # eq. (5) in the body frame: R(ψ)ᵀ (v_a − v_c) − ν_r.
+        air_n, air_e = wn - cn, we - ce
+        (ax, ay), (sx, sy) = hook_positions(x, y, psi, self.criterion)
+        pa = self.port.bollard_bow
+        pb = self.port.bollard_stern
+        dax, day = pa[0] - ax, pa[1] - ay
+        dbx, dby = pb[0] - sx, pb[1] - sy
+        hold = self._phase == "hold"
+        obs = np.array(
+            [
+                self._cte,
+                self._he,
+                self._remaining,
+                self._s,
+                self._surge,
+                self._sway,
+                r,
+                self._u_d,
+                turn25,
+                turn50,
+                c * bx + s * by,
+                -s * bx + c * by,
+                wrap_angle(psi - self._berth_psi),
+                c * air_n + s * air_e - u_r,
+                -s * air_n + c * air_e - v_r,
+                c * cn + s * ce,
+                -s * cn + c * ce,
+                *self._prev_action,
+                math.cos(self._alpha),
+                math.sin(self._alpha),
+                c * dax + s * day,
+                -s * dax + c * day,
+                c * dbx + s * dby,
+                -s * dbx + c * dby,
+                1.0 if hold else 0.0,
+                min(self._hold_elapsed / self.criterion.hold_duration, 1.0),
+            ],
+            dtype=np.float32,
+        )
+        # Two in-place ufuncs are cheaper than np.clip on a vector this short.
+        np.minimum(obs, self._obs_high, out=obs)
+        return np.maximum(obs, self._obs_low, out=obs)
+
+    def _info(self) -> dict[str, Any]:
+        x, y, psi, u_r, v_r, r = self._state
+        xr, yr, psi_r = self._ref
+        stats = self._stats
+        n = stats.steps
+        return {
+            "time": self._time,
+            "phase": self._phase,
+            "state": {
+                "x": x,
+                "y": y,
+                "psi": psi,
+                "u_r": u_r,
+                "v_r": v_r,
+                "r": r,
+                "u": self._surge,
+                "v": self._sway,
+                "azimuth_angle": self._alpha,
+            },
+            "reference": {
+                "x": xr,
+                "y": yr,
+                "psi": psi_r,
+                "u": self._u_d,
+                "v": 0.0,
+                "r": 0.0,
+                "s": self._s,
+                "remaining_distance": self._remaining,
+            },
+            "input": {
+                "azimuth_force": self._forces[0],
+                "bow_force": self._forces[1],
+                "azimuth_angle": self._alpha,
+                "azimuth_command": self._alpha_cmd,
+            },
+            "disturbance": dict(self._disturbance_info),
+            "reward_terms": self._last_terms,
+            "kpis": {
+                "cte_m": self._cte,
+                "he_deg": math.degrees(self._he),
+                "mean_cte_m": stats.sum_abs_cte / n if n else 0.0,
+                "max_cte_m": stats.max_abs_cte,
+                "mean_he_deg": math.degrees(stats.sum_abs_he / n) if n else 0.0,
+                "max_he_deg": math.degrees(stats.max_abs_he),
+                "hold_checks_passed": self._hold_checks,
+                "hold_elapsed_s": self._hold_elapsed,
+            },
+        }
+
+    def _render_frame(self) -> dict[str, Any]:
+        return {
+            "state": tuple(self._state),
+            "track": self._track,
+            "azimuth_angle": self._alpha,
+            "forces": self._forces,
+            "reference": self._ref,
+            "wind": self._wind,
+            "current": self._current,
+            "time": self._time,
+            "phase": self._phase,
+            "max_azimuth_force": self.actuators.max_azimuth_force,
+            "max_bow_force": self.actuators.max_bow_force,
+        }

@@ -1,0 +1,90 @@
+"""Reward terms of InlineMooring: dense terms mirroring the NMPC cost, plus progress and events."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = ["REWARD_TERMS", "RewardWeights", "resolve_reward_weights"]
+
+REWARD_TERMS = (
+    "progress",
+    "cross_track",
+    "heading",
+    "surge_tracking",
+    "input_change",
+    "hold",
+    "success",
+    "quay_contact",
+    "left_area",
+)
+"""Names of the reward terms in ``info["reward_terms"]``; they sum to the reward."""
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """Weights of the reward terms (each term's sign is fixed; weights are ≥ 0).
+
+    The dense terms mirror the NMPC cost of eq. (7): position (the cross-track error, eq. 18, is
+    the position error with respect to the reference point at the current instant), heading
+    (eq. 19), surge-speed tracking of eq. (14) and input changes Δu; each is a saturated square so
+    that one bad step cannot dominate an episode.
+
+    Attributes:
+        progress: Per metre of remaining distance d (eq. 13) gained in the step [1/m].
+        cross_track: −weight · min((CTE / cross_track_scale)², 1) per step.
+        cross_track_scale: [m].
+        heading: −weight · min((HE / heading_scale)², 1) per step.
+        heading_scale: [rad].
+        surge_tracking: −weight · min(((u − u_d) / u_c)², 1) per step, u over ground.
+        input_change: −weight · mean((a_k − a_{k−1})²)/4 per step, a the normalised action.
+        hold: Per hold-phase check that meets eq. (21).
+        success: Once, when mooring succeeds (the hold phase completes).
+        quay_contact: Once (subtracted), when the hull touches the quay.
+        left_area: Once (subtracted), when the vessel leaves the navigable corridor.
+    """
+
+    progress: float = 0.05
+    cross_track: float = 0.05
+    cross_track_scale: float = 10.0
+    heading: float = 0.05
+    heading_scale: float = math.radians(30.0)
+    surge_tracking: float = 0.02
+    input_change: float = 0.01
+    hold: float = 0.1
+    success: float = 100.0
+    quay_contact: float = 100.0
+    left_area: float = 100.0
+
+    def __post_init__(self) -> None:
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(
+                    f"reward_weights.{field.name} must be a finite number >= 0, got {value!r}"
+                )
+        for name in ("cross_track_scale", "heading_scale"):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"reward_weights.{name} must be > 0")
+
+
+def resolve_reward_weights(weights: RewardWeights | Mapping[str, Any] | None) -> RewardWeights:
+    """Accept a RewardWeights, a mapping of overrides (keys checked) or None (defaults)."""
+    if weights is None:
+        return RewardWeights()
+    if isinstance(weights, RewardWeights):
+        return weights
+    accepted = sorted(f.name for f in dataclasses.fields(RewardWeights))
+    unknown = sorted(set(weights) - set(accepted))
+    if unknown:
+        raise ValueError(f"reward_weights: unknown key(s) {unknown}; accepted: {accepted}")
+    return RewardWeights(**{k: float(v) for k, v in weights.items()})
+
+
+def saturated_square(error: float, scale: float) -> float:
+    """min((error/scale)², 1)."""
+    q = (error / scale) ** 2
+    return q if q < 1.0 else 1.0

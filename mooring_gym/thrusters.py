@@ -1,0 +1,139 @@
+"""Actuators: thrust allocation of the stern azimuth and bow tunnel thruster, limits, rate limit.
+
+The allocation (the thrust part of eq. 2) is written once, with the transcendental functions taken
+from a namespace argument ``ops`` (``math``, ``numpy`` or ``casadi``), so that the env, the batched
+env and the NMPC's symbolic model evaluate the same expression.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from types import ModuleType
+from typing import Any
+
+__all__ = [
+    "ACTUATOR_PRESETS",
+    "PAPER_ACTUATORS",
+    "REALISTIC_ACTUATORS",
+    "ActuatorLimits",
+    "allocate_thrust",
+    "rate_limit_azimuth",
+    "resolve_actuators",
+    "thrust_forces",
+    "wrap_angle",
+]
+
+
+@dataclass(frozen=True)
+class ActuatorLimits:
+    """Bounds of the inputs u = [F_T, F_B, α] (the paper's Table 1).
+
+    Attributes:
+        name: Preset name.
+        max_azimuth_force: |F_T| ≤ this [N]; F_T < 0 is reverse thrust along the azimuth angle.
+        max_bow_force: |F_B| ≤ this [N]; positive pushes the bow to starboard.
+        max_azimuth_rate: |α̇| ≤ this [rad/s]; a commanded angle is reached no faster.
+    """
+
+    name: str
+    max_azimuth_force: float
+    max_bow_force: float
+    max_azimuth_rate: float
+
+    def __post_init__(self) -> None:
+        for field in ("max_azimuth_force", "max_bow_force", "max_azimuth_rate"):
+            value = getattr(self, field)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(
+                    f"ActuatorLimits.{field} must be a finite number > 0, got {value!r}"
+                )
+
+    def replace(self, **changes: float | str) -> ActuatorLimits:
+        """Return a copy with some fields overridden (validated like the original)."""
+        return dataclasses.replace(self, **changes)
+
+
+PAPER_ACTUATORS = ActuatorLimits(
+    # [S] the paper's Table 1. 6-14x what a Kempenaar's engines deliver; kept as the default so
+    # that the paper's results can be reproduced.
+    name="paper",
+    max_azimuth_force=7.0e5,
+    max_bow_force=1.5e5,
+    max_azimuth_rate=math.radians(15.0),
+)
+
+REALISTIC_ACTUATORS = ActuatorLimits(
+    # [D] bollard pull from installed power (main 240-300 kW, bow ≈ 130 kW).
+    name="realistic",
+    max_azimuth_force=5.0e4,
+    max_bow_force=2.0e4,
+    max_azimuth_rate=math.radians(15.0),
+)
+
+ACTUATOR_PRESETS: dict[str, ActuatorLimits] = {
+    "paper": PAPER_ACTUATORS,
+    "realistic": REALISTIC_ACTUATORS,
+}
+
+
+def resolve_actuators(actuators: str | ActuatorLimits) -> ActuatorLimits:
+    """Return the preset named ``actuators`` or the object itself; unknown names raise."""
+    if isinstance(actuators, ActuatorLimits):
+        return actuators
+    if actuators not in ACTUATOR_PRESETS:
+        raise ValueError(
+            f"actuators must be one of {sorted(ACTUATOR_PRESETS)} or an ActuatorLimits, "
+            f"got {actuators!r}"
+        )
+    return ACTUATOR_PRESETS[actuators]
+
+
+def thrust_forces(
+    azimuth_force: Any,
+    bow_force: Any,
+    azimuth_angle: Any,
+    l_azimuth: float,
+    l_bow: float,
+    ops: ModuleType = math,
+) -> tuple[Any, Any, Any]:
+    """Body-frame thrust τ = [τ_u, τ_v, τ_r] of the two thrusters (the thrust term of eq. 2).
+
+    τ_u = F_T cos α, τ_v = F_B + F_T sin α, τ_r = l_T F_T sin α + l_B F_B.
+    """
+    along = azimuth_force * ops.cos(azimuth_angle)
+    athwart = azimuth_force * ops.sin(azimuth_angle)
+    return along, bow_force + athwart, l_azimuth * athwart + l_bow * bow_force
+
+
+def allocate_thrust(
+    tau_u: float, tau_v: float, tau_r: float, l_azimuth: float, l_bow: float
+) -> tuple[float, float, float]:
+    """Invert :func:`thrust_forces`: the unique (F_T ≥ 0, F_B, α) producing a body force τ.
+
+    Two thrusters give three forces exactly (the sway/yaw pair fixes F_B and F_T sin α, the surge
+    component fixes F_T cos α). Limits are not applied here.
+    """
+    athwart = (tau_r - l_bow * tau_v) / (l_azimuth - l_bow)
+    bow_force = tau_v - athwart
+    return math.hypot(tau_u, athwart), bow_force, math.atan2(athwart, tau_u)
+
+
+def wrap_angle(angle: float) -> float:
+    """Wrap an angle to [-π, π) [rad]."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def rate_limit_azimuth(current: float, commanded: float, max_step: float) -> float:
+    """Move the azimuth angle from ``current`` towards ``commanded`` by at most ``max_step`` [rad].
+
+    The thruster is fully rotatable, so it turns the shorter way round; the result is wrapped to
+    [-π, π). Called once per plant step with ``max_step = max_azimuth_rate · sim_dt``.
+    """
+    delta = wrap_angle(commanded - current)
+    if delta > max_step:
+        delta = max_step
+    elif delta < -max_step:
+        delta = -max_step
+    return wrap_angle(current + delta)

@@ -1,0 +1,108 @@
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from mooring_gym.berth import (
+    DEFAULT_PORT,
+    MooringCriterion,
+    hook_positions,
+    hull_outline,
+    mooring_success,
+    quay_contact,
+)
+from mooring_gym.governor import SurgeProfile
+from mooring_gym.metrics import ApproachStats, cross_track_error, heading_error
+
+CRIT = MooringCriterion()
+BERTH = DEFAULT_PORT.berth
+PSI = DEFAULT_PORT.berth_heading
+
+
+def test_hooks_follow_eq20():
+    (ax, ay), (bx, by) = hook_positions(10.0, 20.0, math.pi / 2, CRIT)
+    assert (ax, ay) == pytest.approx((10.0, 40.0))
+    assert (bx, by) == pytest.approx((10.0, 0.0))
+
+
+def test_success_at_the_berth_and_its_limits():
+    ok, (ra, rb, ga, gb) = mooring_success(DEFAULT_PORT, CRIT, *BERTH, PSI)
+    assert ok
+    assert ra == pytest.approx(7.0) and rb == pytest.approx(7.0)
+    assert ga == pytest.approx(7.0) and gb == pytest.approx(7.0)
+    # 1.5 m closer to the quay (south): hooks 5.5 m from the edge < s_safety = 6 m.
+    ok, (_, _, ga, _) = mooring_success(DEFAULT_PORT, CRIT, BERTH[0] - 1.5, BERTH[1], PSI)
+    assert not ok and ga == pytest.approx(5.5)
+    # 13 m ahead the bow hook is sqrt(7² + 13²) = 14.76 m from its bollard: still in reach.
+    assert mooring_success(DEFAULT_PORT, CRIT, BERTH[0], BERTH[1] + 13.0, PSI)[0]
+    # 14 m ahead: 15.65 m, out of reach.
+    ok, (ra, _, _, _) = mooring_success(DEFAULT_PORT, CRIT, BERTH[0], BERTH[1] + 14.0, PSI)
+    assert not ok and ra == pytest.approx(math.hypot(7.0, 14.0))
+
+
+def test_quay_contact():
+    loa, beam = 55.0, 6.6
+    assert not quay_contact(DEFAULT_PORT, hull_outline(*BERTH, PSI, loa, beam))
+    # Hull side at 3.7 m from the edge: 3.6 m towards the quay still clear, 3.8 m touches.
+    assert not quay_contact(DEFAULT_PORT, hull_outline(BERTH[0] - 3.6, BERTH[1], PSI, loa, beam))
+    assert quay_contact(DEFAULT_PORT, hull_outline(BERTH[0] - 3.8, BERTH[1], PSI, loa, beam))
+    # Bow poking across the quay's end point (quay ends at east 440 m).
+    assert quay_contact(DEFAULT_PORT, hull_outline(BERTH[0] - 7.0, 440.0 + 27.0, PSI, loa, beam))
+    # Beyond the quay's end the hull is free.
+    assert not quay_contact(DEFAULT_PORT, hull_outline(BERTH[0] - 7.0, 500.0, PSI, loa, beam))
+
+
+def test_port_validation_names_the_field():
+    with pytest.raises(ValueError, match="bollard_bow"):
+        dataclasses.replace(
+            DEFAULT_PORT, bollard_bow=(BERTH[0] - 7.0, BERTH[1] + 40.0)
+        ).validate_berth(CRIT, 55.0, 6.6)
+    with pytest.raises(ValueError, match="parallel"):
+        wps = (*DEFAULT_PORT.waypoints[:-1], (BERTH[0] + 3.0, BERTH[1]))
+        dataclasses.replace(DEFAULT_PORT, waypoints=wps).validate_berth(CRIT, 55.0, 6.6)
+    with pytest.raises(ValueError, match="safety"):
+        wps = [(n - 2.0, e) if n == BERTH[0] else (n, e) for n, e in DEFAULT_PORT.waypoints]
+        dataclasses.replace(DEFAULT_PORT, waypoints=tuple(wps)).validate_berth(CRIT, 55.0, 6.6)
+    with pytest.raises(ValueError, match="waypoints"):
+        dataclasses.replace(DEFAULT_PORT, waypoints=((0.0, 0.0),))
+    with pytest.raises(ValueError, match="reach"):
+        MooringCriterion(reach=-1.0)
+
+
+def test_cross_track_and_heading_error_on_known_geometry():
+    # Path heading north at the origin: a point 2 m east is 2 m to starboard.
+    assert cross_track_error(0.0, 2.0, 0.0, 0.0, 0.0) == pytest.approx(2.0)
+    # Path heading east: a point 3 m north is 3 m to port.
+    assert cross_track_error(3.0, 5.0, 0.0, 5.0, math.pi / 2) == pytest.approx(-3.0)
+    # Along-track offsets do not count.
+    assert cross_track_error(7.0, 0.0, 0.0, 0.0, 0.0) == pytest.approx(0.0)
+    assert math.degrees(heading_error(math.radians(179), math.radians(-179))) == pytest.approx(-2.0)
+    assert math.degrees(heading_error(math.radians(-179), math.radians(179))) == pytest.approx(2.0)
+
+
+def test_approach_stats_on_a_hand_made_trajectory():
+    cte = np.array([1.0, -3.0, 2.0, 0.0])
+    he = np.radians([0.5, -1.0, 0.0, 0.25])
+    s = ApproachStats.from_arrays(cte, he).summary()
+    assert s["mean_cte_m"] == pytest.approx(1.5)
+    assert s["max_cte_m"] == pytest.approx(3.0)
+    assert s["mean_he_deg"] == pytest.approx(0.4375)
+    assert s["max_he_deg"] == pytest.approx(1.0)
+    assert math.isnan(ApproachStats().summary()["mean_cte_m"])
+
+
+@pytest.mark.parametrize(
+    ("d", "u", "expected"),
+    [
+        (100.0, 0.3, 2.0),  # cruise, whatever the current speed
+        (60.0, 1.0, 2.0),  # d = L_d: still cruise
+        (30.0, 2.0, 2.0 * math.cos(math.pi / 4)),  # halfway: u_c cos(π/4)
+        (30.0, 1.0, 1.0),  # never above the current surge speed
+        (6.0, 5.0, 2.0 * math.cos(0.45 * math.pi)),
+        (0.014, 1.0, 0.0),  # d ≤ δ
+        (0.0, 1.0, 0.0),
+    ],
+)
+def test_surge_profile_eq14(d, u, expected):
+    assert SurgeProfile().desired_surge(d, u) == pytest.approx(expected)
