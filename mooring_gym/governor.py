@@ -1,11 +1,19 @@
-"""The reference governor's desired surge profile (eq. 14)."""
+"""The reference governor: desired surge (eq. 14) and the rolled-forward reference (eqs. 15–17).
+
+Shared by the env (observation, reward) and the NMPC (its horizon reference).
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-__all__ = ["SurgeProfile"]
+import numpy as np
+
+from mooring_gym.path import Route
+from mooring_gym.thrusters import wrap_angle
+
+__all__ = ["SurgeProfile", "reference_horizon"]
 
 
 @dataclass(frozen=True)
@@ -45,3 +53,46 @@ class SurgeProfile:
             0.5 * math.pi * (self.deceleration_length - remaining) / self.deceleration_length
         )
         return min(surge, ramp)
+
+
+def reference_horizon(
+    route: Route,
+    s_now: float,
+    surge: float,
+    heading: float,
+    profile: SurgeProfile,
+    dt: float,
+    steps: int,
+) -> np.ndarray:
+    """The reference x_r(k+j), j = 0 … N, of eqs. (15)–(17) rolled forward along the route.
+
+    s_0 = s*(k); s_j = min(s_{j−1} + u_d(k+j−1) T_s / v_c(s_{j−1}), 1) (eq. 16) with the path
+    speed v_c(s) = ‖r′(s)‖ (eq. 15); u_d(k+j) is eq. (14) at the rolled-forward remaining distance
+    d(k+j) = L (1 − s_j) and the measured surge u(k).
+
+    Args:
+        route: The spline route.
+        s_now: s*(k), the closest-point parameter of the current position.
+        surge: Measured surge speed over ground u(k) [m/s].
+        heading: Measured heading ψ(k) [rad]; the reference heading is unwrapped around it, so
+            the cost stays smooth across ±π.
+        profile: The surge profile of eq. (14).
+        dt: T_s, the roll-forward step [s].
+        steps: N.
+
+    Returns:
+        (N+1, 5) array of [x_r, y_r, ψ_r, u_d, s] per step [m, m, rad, m/s, -]; v_r = r_r = 0.
+    """
+    out = np.empty((steps + 1, 5))
+    s = s_now
+    psi_prev = heading
+    u_d = 0.0
+    for j in range(steps + 1):
+        if j:
+            s = min(s + u_d * dt / route.path_speed(s), 1.0)  # eq. (16), u_d of step j-1
+        x, y, dx, dy, _, _ = route.evaluate(s)
+        psi = psi_prev + wrap_angle(math.atan2(dy, dx) - psi_prev)  # eq. (17), unwrapped
+        u_d = profile.desired_surge(route.remaining_distance(s), surge)
+        out[j] = (x, y, psi, u_d, s)
+        psi_prev = psi
+    return out

@@ -129,7 +129,7 @@ def rate_limit_azimuth(current: float, commanded: float, max_step: float) -> flo
     """Move the azimuth angle from ``current`` towards ``commanded`` by at most ``max_step`` [rad].
 
     The thruster is fully rotatable, so it turns the shorter way round; the result is wrapped to
-    [-π, π). Called once per plant step with ``max_step = max_azimuth_rate · sim_dt``.
+    [-π, π). The env calls it once per control step with ``max_step = max_azimuth_rate · T_s``.
     """
     delta = wrap_angle(commanded - current)
     if delta > max_step:

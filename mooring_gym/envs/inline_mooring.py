@@ -46,6 +46,7 @@ __all__ = [
     "OBSERVATION_FIELDS",
     "PLANT_DT",
     "InlineMooringEnv",
+    "Measurement",
     "StartDistribution",
     "observation_bounds",
 ]
@@ -143,14 +144,15 @@ class StartDistribution:
     """The seeded random start state, near the first way-point.
 
     The vessel starts U(0, along_track) metres along the route from w_0, U(−cross_track,
-    cross_track) metres to the side of it, with heading along the route ± U(heading), a surge
-    speed through the water of ``surge`` and no sway or yaw rate. All zero: a fixed start at w_0.
+    cross_track) metres to the side of it, with heading along the route ± U(heading), moving
+    *over ground* at ``surge`` ahead with no sway or yaw rate (so its velocity through the water
+    already compensates the current). All zero: a fixed start at w_0, at rest over ground.
 
     Attributes:
         along_track: [m].
         cross_track: [m].
         heading: [rad].
-        surge: Initial surge speed through the water u_r [m/s].
+        surge: Initial surge speed over ground [m/s].
     """
 
     along_track: float = 10.0
@@ -163,6 +165,28 @@ class StartDistribution:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"start.{name} must be a finite number >= 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What a model-based controller measures beyond the observation (ideal measurements).
+
+    Attributes:
+        state: [x, y, ψ, u_r, v_r, r] with water-relative velocities [m, m, rad, m/s, m/s, rad/s].
+        applied_input: The input of the last step (F_T [N], F_B [N], α [rad]); α is the actual
+            azimuth angle, from which the next step's rate limit counts.
+        path_parameter: s*(k), the closest point of eq. (12) as the env tracks it.
+        surge: Surge speed over ground u(k) [m/s].
+        disturbance: This episode's wind, current and wind coefficients.
+        time: Time since the episode's start [s].
+    """
+
+    state: tuple[float, float, float, float, float, float]
+    applied_input: tuple[float, float, float]
+    path_parameter: float
+    surge: float
+    disturbance: Disturbance
+    time: float
 
 
 _OUTCOMES = ("moored", "mooring_failed", "quay_contact", "left_area", "time_limit")
@@ -183,9 +207,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     ``Box(-1, 1, (3,), float32)``: ``[a_T, a_B, a_α]`` maps to the azimuth-thruster force
     F_T = a_T · F_T,max [N], the bow-thruster force F_B = a_B · F_B,max [N] (> 0 pushes the bow to
     starboard) and the *commanded* azimuth angle α_cmd = a_α · π [rad] (0 pushes ahead, π/2 pushes
-    the stern to starboard). The actual angle turns towards α_cmd the shorter way at no more than
-    the rate limit (15 °/s: 6° per plant step). Finite actions outside [-1, 1] are clipped;
-    NaN or infinite actions raise ``ValueError``. Inputs are held over the 0.8 s step.
+    the stern to starboard). The actual angle turns towards α_cmd the shorter way by no more than
+    the rate limit times the step (15 °/s · 0.8 s = 12° per step), the paper's |Δα| constraint.
+    Finite actions outside [-1, 1] are clipped; NaN or infinite actions raise ``ValueError``.
+    All inputs are held over the 0.8 s step (two RK4 plant steps of 0.4 s).
 
     ## Observation Space
     ``Box(float32, (28,))``, in physical units (see ``OBSERVATION_FIELDS`` for names, units and
@@ -346,6 +371,17 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         """The actual (rate-limited) azimuth angle α [rad]."""
         return self._alpha
 
+    def measurement(self) -> Measurement:
+        """The full physical state and disturbance, as the paper's NMPC measures them."""
+        return Measurement(
+            state=tuple(self._state),  # type: ignore[arg-type]
+            applied_input=(self._forces[0], self._forces[1], self._alpha),
+            path_parameter=self._s,
+            surge=self._surge,
+            disturbance=self._disturbance,
+            time=self._time,
+        )
+
     def scale_action(self, action: np.ndarray) -> tuple[float, float, float]:
         """Physical (F_T [N], F_B [N], α_cmd [rad]) of a normalised action (clipped to [-1, 1])."""
         a0, a1, a2 = self._check_action(action)
@@ -393,7 +429,13 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         x0 -= offset * math.sin(psi_path)
         y0 += offset * math.cos(psi_path)
         psi0 = wrap_angle(psi_path + dpsi * start.heading)
-        self._state = [x0, y0, psi0, start.surge, 0.0, 0.0]
+        # Start under way at the given speed *over ground* (at rest over ground by default):
+        # ν_r = [surge, 0] − R(ψ)ᵀ v_c, so a current does not sweep the vessel off at t = 0.
+        cn, ce = disturbance.current
+        c0, s0_ = math.cos(psi0), math.sin(psi0)
+        u_r0 = start.surge - (c0 * cn + s0_ * ce)
+        v_r0 = -(-s0_ * cn + c0 * ce)
+        self._state = [x0, y0, psi0, u_r0, v_r0, 0.0]
         if "state" in options:
             state = [float(v) for v in np.asarray(options["state"], dtype=float).ravel()]
             if len(state) != 6 or not all(math.isfinite(v) for v in state):
@@ -415,6 +457,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._stats = ApproachStats()
         self._arrival_time = math.nan
         self._quay_contacts = 0
+        self._hold_check: bool | None = None
         self._track = [(self._state[0], self._state[1])]
         self._needs_reset = False
         self._update_kinematics()
@@ -433,13 +476,15 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         f_t = a0 * lim.max_azimuth_force
         f_b = a1 * lim.max_bow_force
         alpha_cmd = a2 * math.pi
-        max_turn = lim.max_azimuth_rate * self.plant_dt
+        # The azimuth angle is held over the control interval, like the NMPC's inputs, and moves
+        # between intervals by at most rate x interval (the paper's |Δα| ≤ 15 °/s · T_s).
+        alpha = rate_limit_azimuth(self._alpha, alpha_cmd,
+                                   lim.max_azimuth_rate * self.control_dt)
         wind, current, coeffs = self._wind, self._current, self._coeffs
         state = self._state
-        alpha = self._alpha
+        inputs = (f_t, f_b, alpha)
         for _ in range(self._substeps):
-            alpha = rate_limit_azimuth(alpha, alpha_cmd, max_turn)
-            state = rk4_step(state, (f_t, f_b, alpha), wind, current, coeffs, self.plant_dt)
+            state = rk4_step(state, inputs, wind, current, coeffs, self.plant_dt)
         self._state = list(state)
         if self.render_mode is not None:
             self._track.append((state[0], state[1]))
@@ -466,6 +511,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._prev_action = (a0, a1, a2)
 
         outcome = None
+        self._hold_check = None
         x, y, psi = state[0], state[1], state[2]
         if self._phase == "approach":
             self._stats.add(self._cte, self._he)
@@ -478,6 +524,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 self._arrival_time = self._time
         else:
             ok, _ = mooring_success(self.port, self.criterion, x, y, psi)
+            self._hold_check = ok
             if ok:
                 self._hold_checks += 1
                 self._hold_elapsed += self.control_dt
@@ -685,6 +732,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 "max_he_deg": math.degrees(stats.max_abs_he),
                 "hold_checks_passed": self._hold_checks,
                 "hold_elapsed_s": self._hold_elapsed,
+                "hold_check": self._hold_check,
             },
         }
 

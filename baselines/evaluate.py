@@ -1,0 +1,407 @@
+"""Evaluate any policy on InlineMooring-v0 with the paper's protocol (its §6).
+
+    python -m baselines.evaluate --policy nmpc --episodes 30          # the paper's 3 x 30 runs
+    python -m baselines.evaluate --policy pd --scenarios heavy --episodes 5 --workers 2
+
+Every policy acts in the same env (``gymnasium.make("InlineMooring-v0", ...)``); episode i of a
+scenario is reset with seed ``--seed + i``, so wind and current directions are random per
+episode but the same for every policy. Writes to ``--out``: ``summary.json`` (schema in the
+README), ``episodes.csv`` (one row per episode), ``trajectories/<scenario>_<i>.csv`` (one row per
+0.8 s step), ``report.md`` (the paper's Tables 3 and 4 and the time per control iteration, beside
+the paper's figures) and, unless ``--no-figures``, the figures of ``baselines.plots``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import multiprocessing
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import mooring_gym
+from baselines.policies import make_policy
+from baselines.report import render_report, summarize
+from mooring_gym import StartDistribution
+
+__all__ = ["TRAJECTORY_COLUMNS", "EvalConfig", "evaluate", "main", "run_episode"]
+
+TRAJECTORY_COLUMNS = (
+    "time_s",
+    "phase",
+    "x_m",
+    "y_m",
+    "psi_rad",
+    "u_r_mps",
+    "v_r_mps",
+    "r_radps",
+    "u_mps",
+    "v_mps",
+    "x_ref_m",
+    "y_ref_m",
+    "psi_ref_rad",
+    "u_ref_mps",
+    "s_ref",
+    "remaining_m",
+    "azimuth_force_N",
+    "bow_force_N",
+    "azimuth_angle_rad",
+    "azimuth_command_rad",
+    "wind_north_mps",
+    "wind_east_mps",
+    "current_north_mps",
+    "current_east_mps",
+    "cte_m",
+    "he_deg",
+    "hold_check",
+    "reward",
+    "decision_time_ms",
+    "solver_status",
+    "solver_iterations",
+)
+"""Columns of a trajectory file: the state after each step, the reference point of eq. (17) at
+that instant, the input applied during the step, the disturbance, the phase and per-step KPIs."""
+
+START_CHOICES = ("paper", "random")
+
+
+@dataclass(frozen=True)
+class EvalConfig:
+    """One evaluation run.
+
+    Attributes:
+        policy: Policy spec (see ``baselines.policies``).
+        scenarios: Scenario names.
+        episodes: Episodes per scenario.
+        seed: Base seed; episode i uses seed + i.
+        actuators: Actuator preset.
+        vessel: Vessel preset.
+        start: "paper" (start on the route at w_0, at rest: runs differ only in the disturbance)
+            or "random" (the env's default start perturbation).
+        nmpc: NMPCConfig overrides (for ``--policy nmpc``).
+    """
+
+    policy: str = "nmpc"
+    scenarios: tuple[str, ...] = ("none", "mild", "heavy")
+    episodes: int = 30
+    seed: int = 0
+    actuators: str = "paper"
+    vessel: str = "loaded"
+    start: str = "paper"
+    nmpc: dict[str, Any] = field(default_factory=dict)
+
+    def env_kwargs(self, scenario: str) -> dict[str, Any]:
+        """The kwargs of ``gymnasium.make`` for one scenario."""
+        kwargs: dict[str, Any] = {
+            "scenario": scenario,
+            "actuators": self.actuators,
+            "vessel": self.vessel,
+        }
+        if self.start == "paper":
+            kwargs["start"] = StartDistribution(0.0, 0.0, 0.0, 0.0)
+        return kwargs
+
+
+def run_episode(env: gym.Env, policy: Any, seed: int) -> tuple[dict[str, Any], list[list[Any]]]:
+    """Run one episode; returns the episode record and its trajectory rows."""
+    obs, info = env.reset(seed=seed)
+    if hasattr(policy, "reset"):
+        policy.reset()
+    rows: list[list[Any]] = []
+    times: list[float] = []
+    episode_start = np.ones(1, dtype=bool)
+    state = None
+    while True:
+        t0 = time.perf_counter()
+        action, state = policy.predict(
+            obs, state=state, episode_start=episode_start, deterministic=True
+        )
+        elapsed = (time.perf_counter() - t0) * 1e3
+        episode_start = np.zeros(1, dtype=bool)
+        times.append(elapsed)
+        obs, reward, terminated, truncated, info = env.step(action)
+        solver = getattr(policy, "last_info", {}) or {}
+        s, ref, inp, dist, k = (
+            info["state"],
+            info["reference"],
+            info["input"],
+            info["disturbance"],
+            info["kpis"],
+        )
+        hold = k["hold_check"]
+        rows.append(
+            [
+                info["time"],
+                info["phase"],
+                s["x"],
+                s["y"],
+                s["psi"],
+                s["u_r"],
+                s["v_r"],
+                s["r"],
+                s["u"],
+                s["v"],
+                ref["x"],
+                ref["y"],
+                ref["psi"],
+                ref["u"],
+                ref["s"],
+                ref["remaining_distance"],
+                inp["azimuth_force"],
+                inp["bow_force"],
+                inp["azimuth_angle"],
+                inp["azimuth_command"],
+                dist["wind_north"],
+                dist["wind_east"],
+                dist["current_north"],
+                dist["current_east"],
+                k["cte_m"],
+                k["he_deg"],
+                "" if hold is None else int(hold),
+                reward,
+                elapsed,
+                solver.get("solver_status", ""),
+                solver.get("solver_iterations", ""),
+            ]
+        )
+        if terminated or truncated:
+            break
+    episode = dict(info["episode"])
+    if episode.get("outcome") is None:  # truncated by an outer TimeLimit only
+        episode["outcome"] = "time_limit"
+    record = {
+        "seed": seed,
+        **{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in episode.items()},
+        "disturbance": info["disturbance"],
+        "decision_time_ms": _stats(times),
+        "solver_failures": int((getattr(policy, "last_info", {}) or {}).get("solver_failures", 0)),
+    }
+    return record, rows
+
+
+def _stats(values: list[float]) -> dict[str, float]:
+    a = np.asarray(values, dtype=float)
+    return {
+        "median": float(np.median(a)),
+        "p95": float(np.percentile(a, 95)),
+        "max": float(a.max()),
+        "mean": float(a.mean()),
+    }
+
+
+# One env and policy per scenario and worker process: the NMPC's NLP is built once per worker.
+_CACHE: dict[str, tuple[gym.Env, Any]] = {}
+_CONFIG: EvalConfig | None = None
+
+
+def _init_worker(config: EvalConfig) -> None:
+    global _CONFIG
+    _CONFIG = config
+    _CACHE.clear()
+
+
+def _work(task: tuple[str, int, int]) -> tuple[str, int, dict[str, Any], list[list[Any]]]:
+    scenario, index, seed = task
+    assert _CONFIG is not None
+    if scenario not in _CACHE:
+        env = gym.make(mooring_gym.ENV_ID, **_CONFIG.env_kwargs(scenario))
+        env.reset(seed=seed)
+        _CACHE[scenario] = (env, make_policy(_CONFIG.policy, env, seed=seed, **_CONFIG.nmpc))
+    env, policy = _CACHE[scenario]
+    record, rows = run_episode(env, policy, seed)
+    record["scenario"], record["episode"] = scenario, index
+    return scenario, index, record, rows
+
+
+def evaluate(
+    config: EvalConfig, out: Path, workers: int = 1, figures: bool = True, quiet: bool = False
+) -> dict[str, Any]:
+    """Run the evaluation and write its folder; returns the summary."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "trajectories").mkdir(exist_ok=True)
+    tasks = [(sc, i, config.seed + i) for sc in config.scenarios for i in range(config.episodes)]
+    records: list[dict[str, Any]] = []
+    start = time.perf_counter()
+
+    def done(result: tuple[str, int, dict[str, Any], list[list[Any]]]) -> None:
+        scenario, index, record, rows = result
+        with open(out / "trajectories" / f"{scenario}_{index:03d}.csv", "w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(TRAJECTORY_COLUMNS)
+            writer.writerows(rows)
+        records.append(record)
+        if not quiet:
+            elapsed = time.perf_counter() - start
+            eta = elapsed / len(records) * (len(tasks) - len(records))
+            mean_cte = record["mean_cte_m"]
+            cte_text = "n/a" if mean_cte is None else f"{mean_cte:.3f} m"
+            print(
+                f"[{len(records)}/{len(tasks)}] {scenario} episode {index} (seed "
+                f"{record['seed']}): {record['outcome']}, mean|CTE| {cte_text}, decision "
+                f"{record['decision_time_ms']['median']:.2f} ms median; elapsed {elapsed:.0f} s,"
+                f" ETA {eta:.0f} s",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    if workers <= 1:
+        _init_worker(config)
+        for task in tasks:
+            done(_work(task))
+    else:
+        ctx = multiprocessing.get_context("spawn")
+        with ctx.Pool(workers, initializer=_init_worker, initargs=(config,)) as pool:
+            for result in pool.imap_unordered(_work, tasks):
+                done(result)
+    records.sort(key=lambda r: (config.scenarios.index(r["scenario"]), r["episode"]))
+    _write_episodes(out / "episodes.csv", records)
+    summary = summarize(records, config.scenarios)
+    summary["config"] = asdict(config)
+    summary["config"]["scenarios"] = list(config.scenarios)
+    summary["wall_time_s"] = time.perf_counter() - start
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "report.md").write_text(render_report(summary))
+    if figures:
+        from baselines.plots import plot_run
+
+        plot_run(out)
+    return summary
+
+
+def _write_episodes(path: Path, records: list[dict[str, Any]]) -> None:
+    columns = [
+        "scenario",
+        "episode",
+        "seed",
+        "outcome",
+        "mooring_success",
+        "mean_cte_m",
+        "max_cte_m",
+        "mean_he_deg",
+        "max_he_deg",
+        "arrival_time_s",
+        "duration_s",
+        "steps",
+        "hold_checks_passed",
+        "quay_contacts",
+        "solver_failures",
+        "decision_median_ms",
+        "decision_p95_ms",
+        "decision_max_ms",
+        "wind_north",
+        "wind_east",
+        "current_north",
+        "current_east",
+    ]
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(columns)
+        for r in records:
+            d, t = r["disturbance"], r["decision_time_ms"]
+            writer.writerow(
+                [
+                    r["scenario"],
+                    r["episode"],
+                    r["seed"],
+                    r["outcome"],
+                    int(r["mooring_success"]),
+                    r["mean_cte_m"],
+                    r["max_cte_m"],
+                    r["mean_he_deg"],
+                    r["max_he_deg"],
+                    r["arrival_time_s"],
+                    r["duration_s"],
+                    r["steps"],
+                    r["hold_checks_passed"],
+                    r["quay_contacts"],
+                    r["solver_failures"],
+                    t["median"],
+                    t["p95"],
+                    t["max"],
+                    d["wind_north"],
+                    d["wind_east"],
+                    d["current_north"],
+                    d["current_east"],
+                ]
+            )
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    """Command-line entry point (``mooring-gym-evaluate``)."""
+    parser = argparse.ArgumentParser(
+        prog="python -m baselines.evaluate", description=__doc__.splitlines()[0]
+    )
+    parser.add_argument(
+        "--policy",
+        default="nmpc",
+        help="nmpc | pd | random | ALGO:PATH (SB3 model) | module:factory",
+    )
+    parser.add_argument(
+        "--scenarios",
+        nargs="+",
+        default=["none", "mild", "heavy"],
+        choices=sorted(mooring_gym.SCENARIOS),
+    )
+    parser.add_argument("--episodes", type=int, default=30, help="episodes per scenario")
+    parser.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
+    parser.add_argument("--workers", type=int, default=1, help="parallel processes")
+    parser.add_argument(
+        "--out", type=Path, default=None, help="run folder (default runs/eval-<policy>-<actuators>)"
+    )
+    parser.add_argument("--actuators", default="paper", choices=["paper", "realistic"])
+    parser.add_argument("--vessel", default="loaded", choices=["loaded", "ballast"])
+    parser.add_argument(
+        "--start",
+        default="paper",
+        choices=START_CHOICES,
+        help="paper: start on the route at rest; random: the env's default",
+    )
+    parser.add_argument("--horizon", type=int, default=None, help="NMPC horizon N_p")
+    parser.add_argument("--solver", default=None, choices=["ipopt", "fatrop"], help="NMPC solver")
+    parser.add_argument("--substeps", type=int, default=None, help="NMPC RK4 steps per stage")
+    parser.add_argument("--no-figures", action="store_true")
+    args = parser.parse_args(argv)
+    if args.episodes < 1:
+        parser.error("--episodes must be >= 1")
+    nmpc = {
+        k: v
+        for k, v in (
+            ("horizon", args.horizon),
+            ("solver", args.solver),
+            ("stage_substeps", args.substeps),
+        )
+        if v is not None
+    }
+    if nmpc and args.policy != "nmpc":
+        parser.error("--horizon, --solver and --substeps apply to --policy nmpc only")
+    config = EvalConfig(
+        policy=args.policy,
+        scenarios=tuple(args.scenarios),
+        episodes=args.episodes,
+        seed=args.seed,
+        actuators=args.actuators,
+        vessel=args.vessel,
+        start=args.start,
+        nmpc=nmpc,
+    )
+    label = args.policy.replace(":", "-").replace("/", "_")
+    out = args.out or Path("runs") / f"eval-{label}-{args.actuators}"
+    summary = evaluate(config, out, workers=args.workers, figures=not args.no_figures)
+    print(render_report(summary))
+    print(
+        f"wrote {out}/summary.json, report.md, episodes.csv, trajectories/"
+        + ("" if args.no_figures else ", figures")
+    )
+    return summary
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,470 @@
+"""The adaptive pure-pursuit NMPC of the source paper (eq. 7) as a policy for InlineMooring-v0.
+
+Formulation (multiple shooting, stage-wise). Stage state z = [x, y, ψ, u_r, v_r, r, F_T⁻, F_B⁻,
+α⁻]: the vessel state of ``mooring_gym.dynamics`` augmented with the previous input, so that the
+input-change cost and the azimuth rate limit couple only neighbouring stages (which keeps the
+problem stage-wise for fatrop and sparse for IPOPT). Stage input u = [F_T, F_B, α].
+
+    min  Σ_{i=1..N} e_iᵀ Q e_i + Σ_{i=0..N-1} Δu_iᵀ S Δu_i,   e = [x − x_r, y − y_r, ψ − ψ_r]
+    s.t. z_0 = [x(k), u(k−1)],  x_{i+1} = F_RK4(x_i, u_i),  |α_i − α_{i−1}| ≤ α̇_max T_s,
+         |F_T| ≤ F_T,max, |F_B| ≤ F_B,max, α ∈ [−π, π]
+
+with the prediction model F_RK4 = the package's one ``rk4_step`` evaluated on CasADi symbols,
+``stage_substeps`` RK4 steps per 0.8 s stage: the default 1 is the paper's single RK4 step;
+2 is the plant's own 0.4 s discretisation, so that a prediction equals the env's step exactly
+(it doubles the Hessian's cost: 6.5 ms instead of 3.5 ms median per solve).
+
+Weights. Q = diag(1e6, 1e6, 1e8) [1/m², 1/m², 1/rad²] (velocity entries 0) and
+S = diag(1e3, 1e3, 1e6) as the paper prints them, with the force entries of S read per kN² (per
+N² they would make a 10 kN thrust change cost as much as 316 m of position error, and the vessel
+crawls). For conditioning the forces are decision variables in units of 1e5 N and the objective
+is multiplied by 1e-6; neither changes the optimum.
+
+Heading. The reference heading is unwrapped around the measured heading before it enters the
+cost, so the cost is smooth across ±π; the predicted heading is not wrapped either.
+
+Azimuth at ±π. The paper's Table 1 bounds α to [−π, π] with F_T ∈ [−7e5, 7e5] N. Any bound on
+α is a cut the rate-limited angle cannot cross: measured with [−π, π], IPOPT drifted to α = −π with
+F_T < 0 in scenario "none", the bound then blocked the lateral thrust of one sign, the vessel
+tracked with 15° of heading error and touched the quay (2 of 2 episodes); with [−π/2, π/2] the
+same happened in 5 of 30 heavy episodes when braking in a beam current needed α to pass ±90°. The
+thruster is fully rotatable, so by default (``azimuth_limit=None``) α is a continuous, unbounded
+angle in the NMPC: the measured angle is unwrapped next to the previous plan, only the rate
+limit |Δα| ≤ α̇_max T_s constrains it, and the command sent to the env is wrapped to [−π, π)
+(the env turns the shorter way, which is the same move since |Δα| ≤ 12°).
+``azimuth_limit=math.pi`` restores the paper's bounds.
+
+What the policy reads beside the observation (``env.unwrapped.measurement()``): the physical
+state, the last applied input, the env's closest-point parameter s*, and the episode's wind,
+current and wind coefficients: the paper's ideal measurements, with the disturbance known to the
+predictor (``know_disturbance=False`` hides it: the predictor then assumes still air and water).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import casadi
+import numpy as np
+
+from mooring_gym.dynamics import ModelCoefficients, rk4_step
+from mooring_gym.envs.inline_mooring import CONTROL_DT
+from mooring_gym.governor import reference_horizon
+from mooring_gym.thrusters import wrap_angle
+
+__all__ = ["NMPCConfig", "NMPCPolicy", "cache_dir", "compiled_library"]
+
+SOLVERS = ("ipopt", "fatrop")
+
+
+@dataclass(frozen=True)
+class NMPCConfig:
+    """Settings of the NMPC; the paper's where it gives them.
+
+    Attributes:
+        horizon: N_p, prediction horizon in 0.8 s stages (the paper leaves it open).
+        stage_substeps: RK4 steps per stage (1: the paper's single 0.8 s step).
+        position_weight: Q_x = Q_y [1/m²].
+        heading_weight: Q_ψ [1/rad²].
+        force_change_weight: S for F_T and F_B [1/kN²] (see the module docstring).
+        azimuth_change_weight: S_α [1/rad²].
+        solver: "ipopt" or "fatrop" (structure-exploiting interior point, stage-wise problem).
+        max_iter: Iteration limit per solve; reaching it counts as a failure.
+        tol: Solver tolerance on the scaled problem.
+        know_disturbance: Whether the predictor knows wind and current (the paper: yes).
+        force_unit: Scale of the force decision variables [N].
+        cost_scale: Factor on the objective.
+        warm_start_multipliers: Also shift the previous solution's multipliers (IPOPT).
+        azimuth_limit: |α| ≤ this [rad] (the paper: π), or None for a continuous angle (default;
+            see the module docstring).
+        compiled: Generate C code of the NLP's functions, compile it with the system's C compiler
+            (``$CC``, default ``gcc``; about 20 s) and cache the library on disk under
+            ``$MOORING_GYM_CACHE`` (default ``~/.cache/mooring-gym``), keyed by a hash of the
+            code, so the compile cost is paid once per machine and problem.
+    """
+
+    horizon: int = 20
+    stage_substeps: int = 1
+    position_weight: float = 1e6
+    heading_weight: float = 1e8
+    force_change_weight: float = 1e3
+    azimuth_change_weight: float = 1e6
+    solver: str = "ipopt"
+    max_iter: int = 100
+    tol: float = 1e-6
+    know_disturbance: bool = True
+    force_unit: float = 1e5
+    cost_scale: float = 1e-6
+    warm_start_multipliers: bool = True
+    azimuth_limit: float | None = None
+    compiled: bool = False
+
+    def __post_init__(self) -> None:
+        if self.azimuth_limit is not None and not 0.0 < self.azimuth_limit <= math.pi:
+            raise ValueError(
+                f"NMPCConfig.azimuth_limit must lie in (0, π], got {self.azimuth_limit!r}"
+            )
+        if self.solver not in SOLVERS:
+            raise ValueError(
+                f"NMPCConfig.solver must be one of {list(SOLVERS)}, got {self.solver!r}"
+            )
+        for name in ("horizon", "stage_substeps", "max_iter"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                raise ValueError(f"NMPCConfig.{name} must be an integer >= 1, got {value!r}")
+        for name in (
+            "position_weight",
+            "heading_weight",
+            "force_change_weight",
+            "azimuth_change_weight",
+            "tol",
+            "force_unit",
+            "cost_scale",
+        ):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"NMPCConfig.{name} must be a finite number > 0, got {value!r}")
+
+
+def cache_dir() -> Path:
+    """Where compiled NMPC libraries are kept (``$MOORING_GYM_CACHE`` or ~/.cache/mooring-gym)."""
+    root = os.environ.get("MOORING_GYM_CACHE")
+    return Path(root) if root else Path.home() / ".cache" / "mooring-gym"
+
+
+def compiled_library(solver: casadi.Function, name: str) -> Path:
+    """C code of ``solver``'s NLP functions, compiled once and cached by the code's hash."""
+    directory = cache_dir() / "nmpc"
+    directory.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        source = Path(tmp) / "nmpc.c"
+        cwd = os.getcwd()
+        os.chdir(tmp)  # generate_dependencies writes into the working directory
+        try:
+            solver.generate_dependencies("nmpc.c")
+        finally:
+            os.chdir(cwd)
+        code = source.read_bytes()
+        key = hashlib.sha256(code + casadi.__version__.encode()).hexdigest()[:16]
+        library = directory / f"{name}_{key}.so"
+        if library.exists():
+            return library
+        compiler = os.environ.get("CC", "gcc")
+        if shutil.which(compiler) is None:
+            raise RuntimeError(
+                f"NMPCConfig(compiled=True) needs a C compiler: {compiler!r} not found (set $CC)"
+            )
+        partial = library.with_suffix(f".{os.getpid()}.tmp")
+        subprocess.run(
+            [compiler, "-fPIC", "-shared", "-O1", str(source), "-o", str(partial), "-lm"],
+            check=True,
+            capture_output=True,
+        )
+        partial.replace(library)  # atomic: parallel workers never load a half-written file
+    return library
+
+
+@dataclass
+class SolveStats:
+    """Counters of one episode."""
+
+    solves: int = 0
+    failures: int = 0
+    times_ms: list[float] = field(default_factory=list)
+    iterations: list[int] = field(default_factory=list)
+
+
+class NMPCPolicy:
+    """The paper's NMPC behind stable-baselines3's ``predict`` signature.
+
+    Build it from the env it controls: ``NMPCPolicy(env)``; it reads the vessel, actuators, port,
+    route and surge profile once, and the measurement (state, last input, s*, disturbance) at
+    every call (see the module docstring). The NLP is built once; each call solves it from the
+    shifted previous solution. On a solver failure it applies the next input of the previous plan
+    (shifted), counts the failure and carries on. ``last_info`` holds the solver status,
+    iterations, solve time and failure count of the latest call.
+
+    Args:
+        env: An InlineMooring env (wrapped or not).
+        config: NMPC settings.
+    """
+
+    def __init__(self, env: Any, config: NMPCConfig | None = None) -> None:
+        self.env = env.unwrapped
+        self.config = config = NMPCConfig() if config is None else config
+        self.route = self.env.route
+        self.profile = self.env.surge_profile
+        self.actuators = self.env.actuators
+        vessel = self.env.vessel
+        self._n = config.horizon
+        self._dt = CONTROL_DT
+        self._build(vessel)
+        self.stats = SolveStats()
+        self.last_info: dict[str, Any] = {}
+        self._plan: np.ndarray | None = None  # (N, 3) inputs in physical units
+        self._warm: dict[str, np.ndarray] | None = None
+        self._last_time = -math.inf
+
+    # ------------------------------------------------------------------ build
+    def _build(self, vessel: Any) -> None:
+        cfg = self.config
+        n, nz, nu = self._n, 9, 3
+        fu = cfg.force_unit
+        lim = self.actuators
+        # Symbols for one stage, then the stage functions, then the NLP.
+        z = casadi.SX.sym("z", nz)
+        u = casadi.SX.sym("u", nu)
+        env_p = casadi.SX.sym("env", 7)  # wind (2), current (2), q_x, q_y, q_n
+        base = ModelCoefficients.from_params(vessel, self.env.disturbance.coefficients)
+        # The wind constants are parameters, so episodes with other coefficients reuse the NLP.
+        coeffs = ModelCoefficients(
+            base.minv11,
+            base.minv22,
+            base.minv23,
+            base.minv32,
+            base.minv33,
+            base.d11,
+            base.d22,
+            base.d23,
+            base.d32,
+            base.d33,
+            base.l_azimuth,
+            base.l_bow,
+            env_p[4],
+            env_p[5],
+            env_p[6],
+        )
+        x = [z[i] for i in range(6)]
+        inputs = [u[0] * fu, u[1] * fu, u[2]]
+        wind, current = [env_p[0], env_p[1]], [env_p[2], env_p[3]]
+        h = self._dt / cfg.stage_substeps
+        for _ in range(cfg.stage_substeps):
+            x = list(rk4_step(x, inputs, wind, current, coeffs, h, casadi))
+        step = casadi.Function("stage", [z, u, env_p], [casadi.vertcat(*x, u)])
+        self.prediction = step
+
+        # Force entries of S per kN², forces in units of fu: per unit² that is S · (fu/1e3)².
+        s_force = cfg.force_change_weight * (fu / 1e3) ** 2 * cfg.cost_scale
+        s_alpha = cfg.azimuth_change_weight * cfg.cost_scale
+        q_pos = cfg.position_weight * cfg.cost_scale
+        q_psi = cfg.heading_weight * cfg.cost_scale
+
+        p_z0 = casadi.SX.sym("z0", nz)
+        p_ref = casadi.SX.sym("ref", 3, n)  # x_r, y_r, ψ_r at stages 1..N
+        zs = [casadi.SX.sym(f"z{k}", nz) for k in range(n + 1)]
+        us = [casadi.SX.sym(f"u{k}", nu) for k in range(n)]
+        w, g, lbg, ubg, lbw, ubw, equality = [], [], [], [], [], [], []
+        cost = 0
+        max_turn = lim.max_azimuth_rate * self._dt
+        for k in range(n):
+            w += [zs[k], us[k]]
+            a_max = np.inf if cfg.azimuth_limit is None else cfg.azimuth_limit
+            lbw += [-np.inf] * nz + [-lim.max_azimuth_force / fu, -lim.max_bow_force / fu, -a_max]
+            ubw += [np.inf] * nz + [lim.max_azimuth_force / fu, lim.max_bow_force / fu, a_max]
+            # Stage-wise constraint order (fatrop): dynamics gap, then this stage's path
+            # constraints (the initial condition belongs to stage 0).
+            g.append(zs[k + 1] - step(zs[k], us[k], env_p))
+            lbg += [0.0] * nz
+            ubg += [0.0] * nz
+            equality += [True] * nz
+            if k == 0:
+                g.append(zs[0] - p_z0)
+                lbg += [0.0] * nz
+                ubg += [0.0] * nz
+                equality += [True] * nz
+            g.append(us[k][2] - zs[k][8])
+            lbg.append(-max_turn)
+            ubg.append(max_turn)
+            equality.append(False)
+            du = us[k] - zs[k][6:9]
+            cost += s_force * (du[0] ** 2 + du[1] ** 2) + s_alpha * du[2] ** 2
+            zn = zs[k + 1]
+            ref = p_ref[:, k]
+            cost += q_pos * ((zn[0] - ref[0]) ** 2 + (zn[1] - ref[1]) ** 2)
+            cost += q_psi * (zn[2] - ref[2]) ** 2
+        w.append(zs[n])
+        lbw += [-np.inf] * nz
+        ubw += [np.inf] * nz
+        nlp = {
+            "x": casadi.vertcat(*w),
+            "p": casadi.vertcat(p_z0, casadi.vec(p_ref), env_p),
+            "f": cost,
+            "g": casadi.vertcat(*g),
+        }
+        opts: dict[str, Any] = {"expand": True, "print_time": False, "error_on_fail": False}
+        if cfg.solver == "ipopt":
+            opts["ipopt"] = {
+                "print_level": 0,
+                "max_iter": cfg.max_iter,
+                "tol": cfg.tol,
+                "sb": "yes",
+                "warm_start_init_point": "yes" if cfg.warm_start_multipliers else "no",
+                "mu_strategy": "adaptive",
+                "hessian_approximation": "exact",
+            }
+        else:
+            opts["structure_detection"] = "auto"
+            opts["equality"] = equality
+            opts["fatrop"] = {
+                "print_level": 0,
+                "max_iter": cfg.max_iter,
+                "tol": cfg.tol,
+                "mu_init": 1e-1,
+            }
+        self.solver = casadi.nlpsol("nmpc", cfg.solver, nlp, opts)
+        if cfg.compiled:
+            library = compiled_library(self.solver, cfg.solver)
+            del opts["expand"]
+            self.solver = casadi.nlpsol("nmpc", cfg.solver, str(library), opts)
+        self._equality = equality
+        self._lbw, self._ubw = np.array(lbw), np.array(ubw)
+        self._lbg, self._ubg = np.array(lbg), np.array(ubg)
+        self._stage = nz + nu
+        self._nw = nlp["x"].numel()
+
+    # ---------------------------------------------------------------- control
+    def reset(self) -> None:
+        """Forget the previous plan and the episode's counters (call at an episode start)."""
+        self._plan = None
+        self._warm = None
+        self._last_time = -math.inf
+        self.stats = SolveStats()
+        self.last_info = {}
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, None]:
+        """The first input of the optimal plan for the env's current measurement.
+
+        ``observation`` is accepted for interface compatibility; the NMPC acts on the env's
+        measurement (it must be the env this policy was built for). ``episode_start`` true, or
+        the env's clock going back (a new episode), resets the warm start and the counters.
+        """
+        if episode_start is not None and np.any(episode_start):
+            self.reset()
+        inputs = self.solve()
+        lim = self.actuators
+        action = np.array(
+            [
+                inputs[0] / lim.max_azimuth_force,
+                inputs[1] / lim.max_bow_force,
+                wrap_angle(inputs[2]) / math.pi,
+            ],
+            dtype=np.float32,
+        )
+        return np.clip(action, -1.0, 1.0), None
+
+    def solve(self) -> np.ndarray:
+        """Solve the NMPC for the env's current measurement; returns (F_T, F_B, α) [N, N, rad]."""
+        cfg = self.config
+        m = self.env.measurement()
+        if m.time <= self._last_time:
+            self.reset()  # a new episode: the previous plan means nothing
+        self._last_time = m.time
+        x0 = np.array(m.state, dtype=float)
+        u_last = np.array(m.applied_input, dtype=float)
+        if self._plan is not None:
+            # The env wraps α; continue the plan's continuous angle instead.
+            u_last[2] = self._last_alpha + wrap_angle(u_last[2] - self._last_alpha)
+        ref = reference_horizon(
+            self.route, m.path_parameter, m.surge, x0[2], self.profile, self._dt, self._n
+        )
+        d = m.disturbance
+        c = ModelCoefficients.from_params(self.env.vessel, d.coefficients)
+        if cfg.know_disturbance:
+            env_p = [*d.wind, *d.current, c.q_x, c.q_y, c.q_n]
+        else:
+            env_p = [0.0, 0.0, 0.0, 0.0, c.q_x, c.q_y, c.q_n]
+        fu = cfg.force_unit
+        z0 = np.concatenate([x0, [u_last[0] / fu, u_last[1] / fu, u_last[2]]])
+        p = np.concatenate([z0, ref[1:, :3].T.ravel(order="F"), env_p])
+        guess = self._initial_guess(z0, ref)
+        args: dict[str, Any] = {
+            "x0": guess,
+            "p": p,
+            "lbx": self._lbw,
+            "ubx": self._ubw,
+            "lbg": self._lbg,
+            "ubg": self._ubg,
+        }
+        if self._warm is not None and cfg.warm_start_multipliers:
+            args["lam_x0"] = self._warm["lam_x"]
+            args["lam_g0"] = self._warm["lam_g"]
+        t0 = time.perf_counter()
+        sol = self.solver(**args)
+        elapsed = (time.perf_counter() - t0) * 1e3
+        st = self.solver.stats()
+        ok = bool(st.get("success", False))
+        iters = int(st.get("iter_count", -1))
+        self.stats.solves += 1
+        self.stats.times_ms.append(elapsed)
+        self.stats.iterations.append(iters)
+        if ok:
+            w = np.array(sol["x"]).ravel()
+            self._store(w, np.array(sol["lam_x"]).ravel(), np.array(sol["lam_g"]).ravel())
+            plan_first = self._plan[0]
+            applied = plan_first.copy()
+        else:
+            self.stats.failures += 1
+            applied = self._fallback(u_last)
+        self._last_alpha = float(applied[2])
+        self.last_info = {
+            "solver_status": st.get("return_status", "unknown"),
+            "solver_success": ok,
+            "solver_iterations": iters,
+            "solve_time_ms": elapsed,
+            "solver_failures": self.stats.failures,
+            "solves": self.stats.solves,
+            "reference": ref,
+        }
+        return applied
+
+    # -------------------------------------------------------------- internals
+    def _initial_guess(self, z0: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        """Shifted previous solution, or (first call) the reference with zero-change inputs."""
+        if self._warm is not None:
+            return self._warm["w"]
+        n, st = self._n, self._stage
+        w = np.zeros(self._nw)
+        for k in range(n + 1):
+            zk = z0.copy()
+            zk[0:3] = ref[k, :3]
+            w[k * st : k * st + 9] = zk
+            if k < n:
+                w[k * st + 9 : k * st + 12] = z0[6:9]
+        return w
+
+    def _store(self, w: np.ndarray, lam_x: np.ndarray, lam_g: np.ndarray) -> None:
+        """Keep the plan and a one-stage-shifted copy of the solution for the next warm start."""
+        n, st, fu = self._n, self._stage, self.config.force_unit
+        u = np.array([w[k * st + 9 : k * st + 12] for k in range(n)])
+        self._plan = np.column_stack([u[:, 0] * fu, u[:, 1] * fu, u[:, 2]])
+        self._warm = {
+            "w": np.concatenate([w[st:], w[-st:]])[: self._nw],
+            "lam_x": np.concatenate([lam_x[st:], lam_x[-st:]])[: self._nw],
+            "lam_g": lam_g,
+        }
+
+    def _fallback(self, u_last: np.ndarray) -> np.ndarray:
+        """Apply the next input of the previous plan and shift it; hold the last input if none."""
+        if self._plan is None or len(self._plan) < 2:
+            return u_last.copy()
+        self._plan = np.vstack([self._plan[1:], self._plan[-1:]])
+        if self._warm is not None:
+            st = self._stage
+            w = self._warm["w"]
+            self._warm["w"] = np.concatenate([w[st:], w[-st:]])[: self._nw]
+        return self._plan[0].copy()

@@ -1,0 +1,181 @@
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from baselines.evaluate import TRAJECTORY_COLUMNS, EvalConfig, evaluate, main
+from baselines.plots import load_trajectory
+from mooring_gym.metrics import cross_track_error, heading_error
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    pytest.importorskip("matplotlib")
+    out = tmp_path_factory.mktemp("eval")
+    config = EvalConfig(policy="nmpc", scenarios=("none", "heavy"), episodes=1, seed=4)
+    summary = evaluate(config, out, workers=1, quiet=True)
+    return out, summary
+
+
+def test_run_writes_every_file(run):
+    out, _ = run
+    for name in (
+        "summary.json",
+        "report.md",
+        "episodes.csv",
+        "fig1_route.png",
+        "fig2_time.png",
+        "fig3_mean_he.png",
+        "fig4_hold.png",
+    ):
+        assert (out / name).stat().st_size > 0, name
+    for sc in ("none", "heavy"):
+        with open(out / "trajectories" / f"{sc}_000.csv") as fh:
+            assert tuple(next(csv.reader(fh))) == TRAJECTORY_COLUMNS
+
+
+def test_summary_schema(run):
+    out, summary = run
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert on_disk["scenarios"].keys() == {"none", "heavy"}
+    for entry in on_disk["scenarios"].values():
+        for key in (
+            "episodes",
+            "successes",
+            "failures",
+            "mean_cte_m",
+            "max_cte_m",
+            "mean_he_deg",
+            "max_he_deg",
+        ):
+            assert key in entry
+        assert set(entry["decision_time_ms"]) >= {"median", "p95", "max"}
+    assert set(on_disk["decision_time_ms"]) >= {"median", "p95", "max"}
+    assert on_disk["scenarios"] == json.loads(json.dumps(summary["scenarios"]))
+
+
+def test_report_numbers_equal_a_recomputation_from_the_trajectories(run):
+    out, summary = run
+    report = (out / "report.md").read_text()
+    for sc in ("none", "heavy"):
+        t = load_trajectory(out / "trajectories" / f"{sc}_000.csv")
+        phase = t["phase"]
+        # The approach phase: every step before the first hold step, plus the arrival step.
+        hold = np.flatnonzero(phase == "hold")
+        last = hold[0] if hold.size else len(phase) - 1
+        idx = np.arange(last + 1)
+        cte = [
+            cross_track_error(
+                t["x_m"][i], t["y_m"][i], t["x_ref_m"][i], t["y_ref_m"][i], t["psi_ref_rad"][i]
+            )
+            for i in idx
+        ]
+        he = [math.degrees(heading_error(t["psi_rad"][i], t["psi_ref_rad"][i])) for i in idx]
+        entry = summary["scenarios"][sc]
+        assert entry["mean_cte_m"] == pytest.approx(np.mean(np.abs(cte)), rel=1e-9)
+        assert entry["max_cte_m"] == pytest.approx(np.max(np.abs(cte)), rel=1e-9)
+        assert entry["mean_he_deg"] == pytest.approx(np.mean(np.abs(he)), rel=1e-9)
+        assert entry["max_he_deg"] == pytest.approx(np.max(np.abs(he)), rel=1e-9)
+        # Mooring success: every hold check after the arrival step passed, for the hold duration.
+        checks = t["hold_check"][hold[1:]] if hold.size else np.array([])
+        moored = bool(checks.size == 75 and np.all(checks == 1))
+        assert entry["successes"] == int(moored)
+        assert f"{entry['mean_cte_m']:.4f} / " in report
+        assert f"| {sc} | 1 | {int(moored)} | {1 - int(moored)} |" in report
+        # Decision times in the report are those of the trajectory.
+        assert entry["decision_time_ms"]["max"] == pytest.approx(t["decision_time_ms"].max())
+
+
+def test_command_line_runs_other_policies(tmp_path):
+    summary = main(
+        [
+            "--policy",
+            "pd",
+            "--scenarios",
+            "mild",
+            "--episodes",
+            "2",
+            "--out",
+            str(tmp_path),
+            "--no-figures",
+        ]
+    )
+    assert summary["scenarios"]["mild"]["episodes"] == 2
+    assert (tmp_path / "trajectories" / "mild_001.csv").exists()
+
+
+def test_same_seeds_give_the_same_disturbances_for_every_policy(tmp_path):
+    a = main(
+        [
+            "--policy",
+            "random",
+            "--scenarios",
+            "heavy",
+            "--episodes",
+            "2",
+            "--out",
+            str(tmp_path / "a"),
+            "--no-figures",
+        ]
+    )
+    b = main(
+        [
+            "--policy",
+            "pd",
+            "--scenarios",
+            "heavy",
+            "--episodes",
+            "2",
+            "--out",
+            str(tmp_path / "b"),
+            "--no-figures",
+        ]
+    )
+    rows_a = list(csv.DictReader(open(tmp_path / "a" / "episodes.csv")))
+    rows_b = list(csv.DictReader(open(tmp_path / "b" / "episodes.csv")))
+    for ra, rb in zip(rows_a, rows_b, strict=True):
+        assert ra["wind_north"] == rb["wind_north"] and ra["current_east"] == rb["current_east"]
+    assert a["config"]["policy"] == "random" and b["config"]["policy"] == "pd"
+
+
+def test_parallel_workers_match_serial(tmp_path):
+    serial = main(
+        [
+            "--policy",
+            "pd",
+            "--scenarios",
+            "none",
+            "mild",
+            "--episodes",
+            "2",
+            "--out",
+            str(tmp_path / "s"),
+            "--no-figures",
+        ]
+    )
+    parallel = main(
+        [
+            "--policy",
+            "pd",
+            "--scenarios",
+            "none",
+            "mild",
+            "--episodes",
+            "2",
+            "--workers",
+            "2",
+            "--out",
+            str(tmp_path / "p"),
+            "--no-figures",
+        ]
+    )
+    for sc in ("none", "mild"):
+        for key in ("mean_cte_m", "max_cte_m", "mean_he_deg", "max_he_deg", "successes"):
+            assert serial["scenarios"][sc][key] == parallel["scenarios"][sc][key]
+
+
+def test_unknown_policy_is_a_clear_error(tmp_path):
+    with pytest.raises(ValueError, match="--policy"):
+        main(["--policy", "mpc", "--episodes", "1", "--out", str(tmp_path), "--no-figures"])

@@ -1,0 +1,132 @@
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from baselines.nmpc import NMPCConfig, NMPCPolicy
+from mooring_gym import StartDistribution
+from mooring_gym.governor import SurgeProfile, reference_horizon
+from mooring_gym.path import Route
+
+ZERO_START = StartDistribution(0.0, 0.0, 0.0, 0.0)
+
+
+def make_env(scenario="none", **kwargs):
+    return gym.make("InlineMooring-v0", scenario=scenario, start=ZERO_START, **kwargs)
+
+
+@pytest.mark.parametrize("scenario", ["none", "heavy"])
+def test_one_step_prediction_equals_the_env_step(scenario):
+    env = make_env(scenario)
+    env.reset(seed=3)
+    base = env.unwrapped
+    for substeps, tol in ((2, 1e-9), (1, 1e-3)):
+        policy = NMPCPolicy(env, NMPCConfig(stage_substeps=substeps, horizon=3))
+        env.reset(seed=3)
+        for _ in range(5):  # get under way first
+            env.step(np.array([0.05, 0.01, 0.02], dtype=np.float32))
+        m = base.measurement()
+        action = np.array([0.03, -0.2, 0.05], dtype=np.float32)
+        f_t, f_b, _ = base.scale_action(action)
+        alpha = 0.05 * math.pi  # 5.4° from the current 3.6°: within the 12° rate limit
+        d, c = m.disturbance, base.model
+        fu = policy.config.force_unit
+        z = [*m.state, 0.0, 0.0, 0.0]
+        u = [f_t / fu, f_b / fu, alpha]
+        p = [*d.wind, *d.current, c.q_x, c.q_y, c.q_n]
+        predicted = np.array(policy.prediction(z, u, p)).ravel()[:6]
+        *_, info = env.step(action)
+        assert info["input"]["azimuth_angle"] == pytest.approx(alpha)
+        np.testing.assert_allclose(predicted, base.physical_state, rtol=tol, atol=tol)
+
+
+def test_reference_advances_by_desired_surge_times_step():
+    route = Route(gym.make("InlineMooring-v0").unwrapped.port.waypoints)
+    profile = SurgeProfile()
+    ref = reference_horizon(route, 0.2, 2.0, 0.0, profile, 0.8, 30)
+    steps = np.hypot(np.diff(ref[:, 0]), np.diff(ref[:, 1]))
+    np.testing.assert_allclose(steps, ref[:-1, 3] * 0.8, rtol=5e-3)
+    assert np.all(ref[:, 3] == 2.0)
+    # Near the berth the profile decays and the roll-forward stops at s = 1.
+    s_near = 1.0 - 30.0 / route.length
+    ref = reference_horizon(route, s_near, 1.5, math.pi / 2, profile, 0.8, 40)
+    assert ref[0, 3] == pytest.approx(profile.desired_surge(30.0, 1.5))
+    assert np.all(np.diff(ref[:, 3]) <= 1e-12) and np.all(ref[:, 4] <= 1.0)
+    # Headings are unwrapped around the measured heading.
+    ref = reference_horizon(route, 0.5, 2.0, route.heading(0.5) + 2 * math.pi, profile, 0.8, 5)
+    assert ref[0, 2] == pytest.approx(route.heading(0.5) + 2 * math.pi)
+
+
+def test_nmpc_moors_with_the_disturbance_it_knows():
+    env = make_env("heavy")
+    policy = NMPCPolicy(env)
+    obs, info = env.reset(seed=1)
+    while True:
+        action, _ = policy.predict(obs)
+        obs, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            break
+    ep = info["episode"]
+    assert ep["outcome"] == "moored"
+    assert ep["max_cte_m"] < 1.0 and ep["mean_he_deg"] < 1.0
+    # It follows the surge profile: the route takes about L / u_c plus the deceleration.
+    assert ep["arrival_time_s"] < 1.25 * env.unwrapped.route.length / 2.0 + 120.0
+    assert policy.stats.failures == 0
+
+
+def test_solver_failure_falls_back_and_the_episode_goes_on():
+    env = make_env("mild")
+    policy = NMPCPolicy(env, NMPCConfig(max_iter=1))
+    obs, _ = env.reset(seed=0)
+    for _ in range(30):
+        action, _ = policy.predict(obs)
+        assert np.all(np.isfinite(action))
+        obs, _, terminated, truncated, _ = env.step(action)
+        assert not (terminated or truncated)
+    assert policy.last_info["solver_failures"] > 0
+    assert policy.last_info["solver_failures"] == policy.stats.failures
+    assert policy.last_info["solves"] == 30
+    assert not policy.last_info["solver_success"]
+    assert {"solver_status", "solver_iterations", "solve_time_ms"} <= set(policy.last_info)
+
+
+def test_shifted_plan_is_applied_on_failure():
+    env = make_env("none")
+    policy = NMPCPolicy(env, NMPCConfig(horizon=10))
+    obs, _ = env.reset(seed=0)
+    for _ in range(5):
+        action, _ = policy.predict(obs)
+        obs, *_ = env.step(action)
+    plan = policy._plan.copy()
+    # Force the next solve to fail.
+    good = policy.solver
+    try:
+        policy.solver = _FailingSolver(good)
+        applied = policy.solve()
+    finally:
+        policy.solver = good
+    np.testing.assert_allclose(applied, plan[1])
+    assert policy.stats.failures == 1
+
+
+class _FailingSolver:
+    """Wraps a solver and reports failure (what the fallback must handle)."""
+
+    def __init__(self, solver):
+        self.solver = solver
+
+    def __call__(self, **kwargs):
+        return self.solver(**kwargs)
+
+    def stats(self):
+        return {"success": False, "return_status": "Forced_Failure", "iter_count": 0}
+
+
+def test_invalid_configuration_raises():
+    with pytest.raises(ValueError, match="solver"):
+        NMPCConfig(solver="snopt")
+    with pytest.raises(ValueError, match="horizon"):
+        NMPCConfig(horizon=0)
+    with pytest.raises(ValueError, match="azimuth_limit"):
+        NMPCConfig(azimuth_limit=4.0)
