@@ -478,8 +478,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         alpha_cmd = a2 * math.pi
         # The azimuth angle is held over the control interval, like the NMPC's inputs, and moves
         # between intervals by at most rate x interval (the paper's |Δα| ≤ 15 °/s · T_s).
-        alpha = rate_limit_azimuth(self._alpha, alpha_cmd,
-                                   lim.max_azimuth_rate * self.control_dt)
+        alpha = rate_limit_azimuth(self._alpha, alpha_cmd, lim.max_azimuth_rate * self.control_dt)
         wind, current, coeffs = self._wind, self._current, self._coeffs
         state = self._state
         inputs = (f_t, f_b, alpha)
