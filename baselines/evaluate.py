@@ -31,6 +31,8 @@ import mooring_gym
 from baselines.policies import make_policy
 from baselines.report import render_report, summarize
 from mooring_gym import StartDistribution
+from mooring_gym.dynamics import station_keeping_force
+from mooring_gym.thrusters import allocate_thrust
 
 __all__ = ["TRAJECTORY_COLUMNS", "EvalConfig", "evaluate", "main", "run_episode"]
 
@@ -174,6 +176,12 @@ def run_episode(env: gym.Env, policy: Any, seed: int) -> tuple[dict[str, Any], l
         )
         if terminated or truncated:
             break
+    base = env.unwrapped
+    dist = base.disturbance
+    tau = station_keeping_force(
+        base.port.berth_heading, dist.wind, dist.current, base.model, base.vessel.mass_matrix
+    )
+    hold_ft, hold_fb, _ = allocate_thrust(*tau, base.vessel.l_azimuth, base.vessel.l_bow)
     episode = dict(info["episode"])
     if episode.get("outcome") is None:  # truncated by an outer TimeLimit only
         episode["outcome"] = "time_limit"
@@ -183,6 +191,15 @@ def run_episode(env: gym.Env, policy: Any, seed: int) -> tuple[dict[str, Any], l
         "disturbance": info["disturbance"],
         "decision_time_ms": _stats(times),
         "solver_failures": int((getattr(policy, "last_info", {}) or {}).get("solver_failures", 0)),
+        # Static force balance at the berth: can the thrusters hold this wind and current at all?
+        "station_keeping": {
+            "azimuth_force_N": hold_ft,
+            "bow_force_N": hold_fb,
+            "feasible": bool(
+                hold_ft <= base.actuators.max_azimuth_force
+                and abs(hold_fb) <= base.actuators.max_bow_force
+            ),
+        },
     }
     return record, rows
 
@@ -276,13 +293,11 @@ def evaluate(
     return summary
 
 
-def _write_episodes(path: Path, records: list[dict[str, Any]]) -> None:
-    columns = [
-        "scenario",
-        "episode",
-        "seed",
-        "outcome",
-        "mooring_success",
+def _episode_row(r: dict[str, Any]) -> dict[str, Any]:
+    """One row of episodes.csv from an episode record."""
+    row = {k: r[k] for k in ("scenario", "episode", "seed", "outcome")}
+    row["mooring_success"] = int(r["mooring_success"])
+    for k in (
         "mean_cte_m",
         "max_cte_m",
         "mean_he_deg",
@@ -293,45 +308,25 @@ def _write_episodes(path: Path, records: list[dict[str, Any]]) -> None:
         "hold_checks_passed",
         "quay_contacts",
         "solver_failures",
-        "decision_median_ms",
-        "decision_p95_ms",
-        "decision_max_ms",
-        "wind_north",
-        "wind_east",
-        "current_north",
-        "current_east",
-    ]
+    ):
+        row[k] = r[k]
+    for k in ("median", "p95", "max"):
+        row[f"decision_{k}_ms"] = r["decision_time_ms"][k]
+    for k in ("wind_north", "wind_east", "current_north", "current_east"):
+        row[k] = r["disturbance"][k]
+    hold = r["station_keeping"]
+    row["holding_azimuth_force_N"] = hold["azimuth_force_N"]
+    row["holding_bow_force_N"] = hold["bow_force_N"]
+    row["holding_feasible"] = int(hold["feasible"])
+    return row
+
+
+def _write_episodes(path: Path, records: list[dict[str, Any]]) -> None:
+    rows = [_episode_row(r) for r in records]
     with open(path, "w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(columns)
-        for r in records:
-            d, t = r["disturbance"], r["decision_time_ms"]
-            writer.writerow(
-                [
-                    r["scenario"],
-                    r["episode"],
-                    r["seed"],
-                    r["outcome"],
-                    int(r["mooring_success"]),
-                    r["mean_cte_m"],
-                    r["max_cte_m"],
-                    r["mean_he_deg"],
-                    r["max_he_deg"],
-                    r["arrival_time_s"],
-                    r["duration_s"],
-                    r["steps"],
-                    r["hold_checks_passed"],
-                    r["quay_contacts"],
-                    r["solver_failures"],
-                    t["median"],
-                    t["p95"],
-                    t["max"],
-                    d["wind_north"],
-                    d["wind_east"],
-                    d["current_north"],
-                    d["current_east"],
-                ]
-            )
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:

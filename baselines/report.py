@@ -80,6 +80,7 @@ def summarize(records: list[dict[str, Any]], scenarios: tuple[str, ...]) -> dict
         )
         entry["mean_arrival_time_s"] = _mean([r["arrival_time_s"] for r in rs])
         entry["quay_contacts"] = sum(r["quay_contacts"] for r in rs)
+        entry["holding_feasible"] = sum(bool(r["station_keeping"]["feasible"]) for r in rs)
         entry["solver_failures"] = sum(r.get("solver_failures", 0) for r in rs)
         entry["decision_time_ms"] = _time_stats(rs)
         out["scenarios"][sc] = entry
@@ -142,17 +143,20 @@ def render_report(summary: dict[str, Any]) -> str:
     lines += [
         "## Table 4: hold phase",
         "",
-        "| scenario | episodes | successes | failures | MS rate | outcomes | paper |",
-        "|---|---|---|---|---|---|---|",
+        "| scenario | episodes | successes | failures | MS rate | outcomes | holdable | paper |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for sc in scs:
         e = summary["scenarios"][sc]
         outcomes = ", ".join(f"{k} {v}" for k, v in sorted(e["outcomes"].items()))
         lines.append(
             f"| {sc} | {e['episodes']} | {e['successes']} | {e['failures']} | "
-            f"{e['mooring_success_rate']:.0%} | {outcomes} | 30 / 0 |"
+            f"{e['mooring_success_rate']:.0%} | {outcomes} | {e['holding_feasible']} | 30 / 0 |"
         )
     lines += [
+        "",
+        "*holdable*: episodes whose wind and current the thrusters can balance at the berth at "
+        "all (static force balance at rest over ground, within the actuator limits).",
         "",
         "## Time per control iteration",
         "",

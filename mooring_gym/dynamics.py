@@ -32,6 +32,7 @@ __all__ = [
     "ModelCoefficients",
     "rk4_step",
     "state_derivative",
+    "station_keeping_force",
     "velocity_over_ground",
 ]
 
@@ -202,3 +203,24 @@ def velocity_over_ground(
     c = ops.cos(psi)
     s = ops.sin(psi)
     return u_r + c * current[0] + s * current[1], v_r - s * current[0] + c * current[1]
+
+
+def station_keeping_force(
+    heading: float,
+    wind: Sequence[float],
+    current: Sequence[float],
+    coeffs: ModelCoefficients,
+    vessel_mass_matrix: Any,
+) -> tuple[float, float, float]:
+    """Body force τ [N, N, N·m] that holds the vessel at rest over ground with a heading.
+
+    At rest over ground ν_r = −R(ψ)ᵀ v_c; the force is the one that makes ν̇_r = 0 in eq. (2),
+    τ = −M ν̇_r(τ = 0), evaluated with :func:`state_derivative` (no second copy of the model).
+    """
+    c, s = math.cos(heading), math.sin(heading)
+    u_r = -(c * current[0] + s * current[1])
+    v_r = -(-s * current[0] + c * current[1])
+    d = state_derivative((0.0, 0.0, heading, u_r, v_r, 0.0), (0.0, 0.0, 0.0), wind, current, coeffs)
+    m = vessel_mass_matrix
+    acc = (d[3], d[4], d[5])
+    return tuple(-sum(m[i][j] * acc[j] for j in range(3)) for i in range(3))  # type: ignore[return-value]

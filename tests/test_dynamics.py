@@ -225,3 +225,36 @@ def test_azimuth_rate_limit_turns_the_short_way():
         if k == 13:
             assert a < math.pi / 2 - 1e-9
     assert a == pytest.approx(math.pi / 2)
+
+
+def test_paper_thrusters_hold_heavy_wind_and_current_from_any_direction():
+    from mooring_gym.dynamics import station_keeping_force
+    from mooring_gym.thrusters import PAPER_ACTUATORS, REALISTIC_ACTUATORS
+
+    v = KEMPENAAR_LOADED
+    c = coeffs()
+    worst_t = worst_b = 0.0
+    for wd in np.linspace(0, 2 * math.pi, 49):
+        for cd in np.linspace(0, 2 * math.pi, 49):
+            wind = (20 * math.cos(wd), 20 * math.sin(wd))
+            current = (2 * math.cos(cd), 2 * math.sin(cd))
+            tau = station_keeping_force(math.pi / 2, wind, current, c, v.mass_matrix)
+            # Holding that force keeps the vessel at rest: ν̇_r = 0 with this thrust.
+            f_t, f_b, alpha = allocate_thrust(*tau, v.l_azimuth, v.l_bow)
+            c_, s_ = math.cos(math.pi / 2), math.sin(math.pi / 2)
+            state = (
+                0,
+                0,
+                math.pi / 2,
+                -(c_ * current[0] + s_ * current[1]),
+                -(-s_ * current[0] + c_ * current[1]),
+                0.0,
+            )
+            d = state_derivative(state, (f_t, f_b, alpha), wind, current, c)
+            np.testing.assert_allclose(d, np.zeros(6), atol=1e-9)
+            worst_t, worst_b = max(worst_t, f_t), max(worst_b, abs(f_b))
+    # Data sheet: worst case ≈ 37 kN azimuth and ≈ 83 kN bow thrust (loaded).
+    assert worst_t == pytest.approx(37e3, rel=0.1)
+    assert worst_b == pytest.approx(83e3, rel=0.1)
+    assert worst_t < PAPER_ACTUATORS.max_azimuth_force and worst_b < PAPER_ACTUATORS.max_bow_force
+    assert worst_b > REALISTIC_ACTUATORS.max_bow_force  # the realistic bow thruster cannot
