@@ -60,6 +60,7 @@ from mooring_gym.dynamics import ModelCoefficients, rk4_step
 from mooring_gym.envs.inline_mooring import CONTROL_DT
 from mooring_gym.governor import reference_horizon
 from mooring_gym.thrusters import wrap_angle
+from mooring_gym.validation import require_numbers
 
 __all__ = ["NMPCConfig", "NMPCPolicy", "cache_dir", "compiled_library"]
 
@@ -121,18 +122,19 @@ class NMPCConfig:
             value = getattr(self, name)
             if not (isinstance(value, int) and value >= 1):
                 raise ValueError(f"NMPCConfig.{name} must be an integer >= 1, got {value!r}")
-        for name in (
-            "position_weight",
-            "heading_weight",
-            "force_change_weight",
-            "azimuth_change_weight",
-            "tol",
-            "force_unit",
-            "cost_scale",
-        ):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"NMPCConfig.{name} must be a finite number > 0, got {value!r}")
+        require_numbers(
+            "NMPCConfig",
+            self,
+            (
+                "position_weight",
+                "heading_weight",
+                "force_change_weight",
+                "azimuth_change_weight",
+                "tol",
+                "force_unit",
+                "cost_scale",
+            ),
+        )
 
 
 def cache_dir() -> Path:

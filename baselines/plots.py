@@ -67,6 +67,23 @@ def _quay(ax: Any, port: Any = DEFAULT_PORT, crit: MooringCriterion | None = Non
         ax.plot(b[1] + crit.reach * np.sin(t), b[0] + crit.reach * np.cos(t), "g-", lw=0.8)
 
 
+def _map_axes(ax: Any, title: str) -> None:
+    ax.set_title(title)
+    ax.set_xlabel("east [m]")
+    ax.set_ylabel("north [m]")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+
+
+def _save(fig: Any, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def plot_run(run: Path) -> list[Path]:
     """Write the four figures of the run folder ``run``; returns their paths."""
     import matplotlib
@@ -104,16 +121,9 @@ def plot_run(run: Path) -> list[Path]:
         ax.plot(wp[:, 1], wp[:, 0], "ko", ms=3, label="way-points")
         for i, t in enumerate(trajs[sc]):
             ax.plot(t["y_m"], t["x_m"], lw=0.8, label="vessel CoG" if i == 0 else None)
-        ax.set_title(f"{sc}: {len(trajs[sc])} episodes")
-        ax.set_xlabel("east [m]")
-        ax.set_ylabel("north [m]")
-        ax.set_aspect("equal")
-        ax.grid(alpha=0.3)
+        _map_axes(ax, f"{sc}: {len(trajs[sc])} episodes")
     axes[0][0].legend(loc="lower right", fontsize=7)
-    fig.tight_layout()
-    written.append(run / "fig1_route.png")
-    fig.savefig(written[-1], dpi=120)
-    plt.close(fig)
+    written.append(_save(fig, run / "fig1_route.png"))
 
     # Fig. 2: velocities and inputs over time, first episode of each scenario.
     fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex=True)
@@ -151,10 +161,7 @@ def plot_run(run: Path) -> list[Path]:
     axes[2][0].set_xlabel("time [s]")
     axes[2][1].set_xlabel("time [s]")
     fig.suptitle("Velocities over ground and control inputs (first episode per scenario)")
-    fig.tight_layout()
-    written.append(run / "fig2_time.png")
-    fig.savefig(written[-1], dpi=120)
-    plt.close(fig)
+    written.append(_save(fig, run / "fig2_time.png"))
 
     # Fig. 3: mean |HE| over the approach per scenario.
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -177,10 +184,7 @@ def plot_run(run: Path) -> list[Path]:
     ax.set_ylabel("mean |HE| over the approach [°]")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    written.append(run / "fig3_mean_he.png")
-    fig.savefig(written[-1], dpi=120)
-    plt.close(fig)
+    written.append(_save(fig, run / "fig3_mean_he.png"))
 
     # Fig. 4: the hold phase at the berth.
     fig, axes = plt.subplots(1, len(scenarios), figsize=(5 * len(scenarios), 4), squeeze=False)
@@ -192,7 +196,6 @@ def plot_run(run: Path) -> list[Path]:
             for j in hold[:: max(1, len(hold) // 4)] if len(hold) else []:
                 hull = np.array(
                     hull_outline(t["x_m"][j], t["y_m"][j], t["psi_rad"][j], vessel.loa, vessel.beam)
-                    + [None] * 0
                 )
                 hull = np.vstack([hull, hull[:1]])
                 ax.plot(hull[:, 1], hull[:, 0], "b-", lw=0.8)
@@ -204,16 +207,9 @@ def plot_run(run: Path) -> list[Path]:
                 ax.plot(b[:, 1], b[:, 0], "c.", ms=3, label="hook B (stern)")
         ax.set_xlim(be - 45, be + 45)
         ax.set_ylim(bn - 25, bn + 25)
-        ax.set_aspect("equal")
-        ax.set_title(f"{sc}: hold phase, episode 0")
-        ax.set_xlabel("east [m]")
-        ax.set_ylabel("north [m]")
-        ax.grid(alpha=0.3)
+        _map_axes(ax, f"{sc}: hold phase, episode 0")
     axes[0][0].legend(loc="upper right", fontsize=7)
-    fig.tight_layout()
-    written.append(run / "fig4_hold.png")
-    fig.savefig(written[-1], dpi=120)
-    plt.close(fig)
+    written.append(_save(fig, run / "fig4_hold.png"))
     return written
 
 

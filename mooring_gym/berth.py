@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mooring_gym.validation import require_numbers
+
 __all__ = [
     "DEFAULT_PORT",
     "MooringCriterion",
@@ -52,20 +54,19 @@ class MooringCriterion:
     hold_duration: float = 60.0
 
     def __post_init__(self) -> None:
-        for name in (
-            "reach",
-            "safety_distance",
-            "hook_bow",
-            "hook_stern",
-            "arrival_distance",
-            "arrival_speed",
-            "hold_duration",
-        ):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(
-                    f"MooringCriterion.{name} must be a finite number > 0, got {value!r}"
-                )
+        require_numbers(
+            "MooringCriterion",
+            self,
+            (
+                "reach",
+                "safety_distance",
+                "hook_bow",
+                "hook_stern",
+                "arrival_distance",
+                "arrival_speed",
+                "hold_duration",
+            ),
+        )
 
 
 class QuayFrame:
@@ -136,11 +137,7 @@ class PortLayout:
             raise ValueError(f"PortLayout.waypoints needs at least 2 points, got {len(wps)}")
         if math.dist(self.quay_start, self.quay_end) < 1.0:
             raise ValueError("PortLayout.quay_start and quay_end must be at least 1 m apart")
-        if not (math.isfinite(self.corridor_half_width) and self.corridor_half_width > 0.0):
-            raise ValueError(
-                "PortLayout.corridor_half_width must be a finite number > 0, "
-                f"got {self.corridor_half_width!r}"
-            )
+        require_numbers("PortLayout", self, ("corridor_half_width",))
         berth, before = wps[-1], wps[-2]
         if math.dist(berth, before) < 1e-3:
             raise ValueError("PortLayout.waypoints: the last two way-points repeat")

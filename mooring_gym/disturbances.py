@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mooring_gym.validation import require_numbers, resolve_preset
 from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, COEFFICIENT_RANGES, WindCoefficients
 
 __all__ = ["SCENARIOS", "Disturbance", "Scenario", "resolve_scenario", "sample_disturbance"]
@@ -27,10 +28,7 @@ class Scenario:
     current_speed: float
 
     def __post_init__(self) -> None:
-        for name in ("wind_speed", "current_speed"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"Scenario.{name} must be a finite number >= 0, got {value!r}")
+        require_numbers("Scenario", self, ("wind_speed", "current_speed"), strict=False)
 
 
 SCENARIOS: dict[str, Scenario] = {
@@ -42,13 +40,7 @@ SCENARIOS: dict[str, Scenario] = {
 
 def resolve_scenario(scenario: str | Scenario) -> Scenario:
     """Return the scenario named ``scenario`` or the object itself; unknown names raise."""
-    if isinstance(scenario, Scenario):
-        return scenario
-    if scenario not in SCENARIOS:
-        raise ValueError(
-            f"scenario must be one of {sorted(SCENARIOS)} or a Scenario, got {scenario!r}"
-        )
-    return SCENARIOS[scenario]
+    return resolve_preset("scenario", scenario, SCENARIOS, Scenario)
 
 
 @dataclass(frozen=True)

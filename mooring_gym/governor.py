@@ -12,6 +12,7 @@ import numpy as np
 
 from mooring_gym.path import Route
 from mooring_gym.thrusters import wrap_angle
+from mooring_gym.validation import require_numbers
 
 __all__ = ["SurgeProfile", "reference_horizon"]
 
@@ -32,10 +33,9 @@ class SurgeProfile:
     holding_tolerance: float = 0.014
 
     def __post_init__(self) -> None:
-        for name in ("cruise_speed", "deceleration_length", "holding_tolerance"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"SurgeProfile.{name} must be a finite number > 0, got {value!r}")
+        require_numbers(
+            "SurgeProfile", self, ("cruise_speed", "deceleration_length", "holding_tolerance")
+        )
         if self.holding_tolerance >= self.deceleration_length:
             raise ValueError("SurgeProfile.holding_tolerance must be < deceleration_length")
 

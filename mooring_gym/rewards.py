@@ -8,6 +8,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from mooring_gym.validation import require_numbers
+
 __all__ = ["REWARD_TERMS", "RewardWeights", "resolve_reward_weights"]
 
 REWARD_TERMS = (
@@ -60,15 +62,9 @@ class RewardWeights:
     left_area: float = 100.0
 
     def __post_init__(self) -> None:
-        for field in dataclasses.fields(self):
-            value = getattr(self, field.name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(
-                    f"reward_weights.{field.name} must be a finite number >= 0, got {value!r}"
-                )
-        for name in ("cross_track_scale", "heading_scale"):
-            if getattr(self, name) <= 0.0:
-                raise ValueError(f"reward_weights.{name} must be > 0")
+        names = [f.name for f in dataclasses.fields(self)]
+        require_numbers("reward_weights", self, names, strict=False)
+        require_numbers("reward_weights", self, ("cross_track_scale", "heading_scale"))
 
 
 def resolve_reward_weights(weights: RewardWeights | Mapping[str, Any] | None) -> RewardWeights:

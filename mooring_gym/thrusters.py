@@ -13,6 +13,8 @@ from dataclasses import dataclass
 from types import ModuleType
 from typing import Any
 
+from mooring_gym.validation import require_numbers, resolve_preset
+
 __all__ = [
     "ACTUATOR_PRESETS",
     "PAPER_ACTUATORS",
@@ -43,12 +45,9 @@ class ActuatorLimits:
     max_azimuth_rate: float
 
     def __post_init__(self) -> None:
-        for field in ("max_azimuth_force", "max_bow_force", "max_azimuth_rate"):
-            value = getattr(self, field)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(
-                    f"ActuatorLimits.{field} must be a finite number > 0, got {value!r}"
-                )
+        require_numbers(
+            "ActuatorLimits", self, ("max_azimuth_force", "max_bow_force", "max_azimuth_rate")
+        )
 
     def replace(self, **changes: float | str) -> ActuatorLimits:
         """Return a copy with some fields overridden (validated like the original)."""
@@ -80,14 +79,7 @@ ACTUATOR_PRESETS: dict[str, ActuatorLimits] = {
 
 def resolve_actuators(actuators: str | ActuatorLimits) -> ActuatorLimits:
     """Return the preset named ``actuators`` or the object itself; unknown names raise."""
-    if isinstance(actuators, ActuatorLimits):
-        return actuators
-    if actuators not in ACTUATOR_PRESETS:
-        raise ValueError(
-            f"actuators must be one of {sorted(ACTUATOR_PRESETS)} or an ActuatorLimits, "
-            f"got {actuators!r}"
-        )
-    return ACTUATOR_PRESETS[actuators]
+    return resolve_preset("actuators", actuators, ACTUATOR_PRESETS, ActuatorLimits)
 
 
 def thrust_forces(

@@ -17,6 +17,8 @@ from functools import cached_property
 
 import numpy as np
 
+from mooring_gym.validation import require_numbers, resolve_preset
+
 __all__ = [
     "KEMPENAAR_BALLAST",
     "KEMPENAAR_LOADED",
@@ -88,16 +90,12 @@ class VesselParams:
         positive = ("loa", "lpp", "beam", "draught", "mass", "inertia_z", "d11", "d22", "d33")
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
-            if field.name == "name":
-                continue
-            if not math.isfinite(value):
+            if field.name != "name" and not math.isfinite(value):
                 raise ValueError(f"VesselParams.{field.name} must be finite, got {value!r}")
-        for name in positive:
-            if getattr(self, name) <= 0.0:
-                raise ValueError(f"VesselParams.{name} must be > 0, got {getattr(self, name)!r}")
-        for name in ("area_frontal", "area_lateral", "rho_air"):
-            if getattr(self, name) < 0.0:
-                raise ValueError(f"VesselParams.{name} must be >= 0, got {getattr(self, name)!r}")
+        require_numbers("VesselParams", self, positive)
+        require_numbers(
+            "VesselParams", self, ("area_frontal", "area_lateral", "rho_air"), strict=False
+        )
         if not self.l_azimuth < 0.0 < self.l_bow:
             raise ValueError(
                 "VesselParams.l_azimuth must be < 0 (stern) and l_bow > 0 (bow), got "
@@ -202,10 +200,4 @@ VESSEL_PRESETS: dict[str, VesselParams] = {"loaded": KEMPENAAR_LOADED, "ballast"
 
 def resolve_vessel(vessel: str | VesselParams) -> VesselParams:
     """Return the preset named ``vessel`` or ``vessel`` itself; unknown names raise ValueError."""
-    if isinstance(vessel, VesselParams):
-        return vessel
-    if vessel not in VESSEL_PRESETS:
-        raise ValueError(
-            f"vessel must be one of {sorted(VESSEL_PRESETS)} or a VesselParams, got {vessel!r}"
-        )
-    return VESSEL_PRESETS[vessel]
+    return resolve_preset("vessel", vessel, VESSEL_PRESETS, VesselParams)

@@ -38,6 +38,7 @@ from mooring_gym.thrusters import (
     resolve_actuators,
     wrap_angle,
 )
+from mooring_gym.validation import require_numbers
 from mooring_gym.vessel import VesselParams, resolve_vessel
 from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
 
@@ -161,10 +162,9 @@ class StartDistribution:
     surge: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("along_track", "cross_track", "heading", "surge"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"start.{name} must be a finite number >= 0, got {value!r}")
+        require_numbers(
+            "start", self, ("along_track", "cross_track", "heading", "surge"), strict=False
+        )
 
 
 @dataclass(frozen=True)
