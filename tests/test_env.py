@@ -313,3 +313,13 @@ def test_readme_observation_table_matches_the_code():
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     for i, (name, unit, meaning) in enumerate(OBSERVATION_FIELDS):
         assert f"| {i} | `{name}` | {unit} | {meaning} |" in readme
+
+
+def test_human_rendering_opens_a_window_headless(monkeypatch):
+    pytest.importorskip("pygame")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    env = gym.make("InlineMooring-v0", render_mode="human")
+    env.reset(seed=0)  # human mode renders on reset and step
+    env.step(np.zeros(3, dtype=np.float32))
+    assert env.render() is None
+    env.close()
