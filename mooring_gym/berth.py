@@ -9,9 +9,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from mooring_gym.ops import SCALAR
 from mooring_gym.validation import require_numbers
 
 __all__ = [
@@ -83,19 +85,17 @@ class QuayFrame:
         # Normal into the water: the edge direction turned 90° to starboard, times the side.
         self.nx, self.ny = -self.ty * water_side, self.tx * water_side
 
-    def coordinates(self, x: float, y: float) -> tuple[float, float]:
-        """(along, offset) of a point [m]; offset > 0 on the water side."""
+    def coordinates(self, x: Any, y: Any) -> tuple[Any, Any]:
+        """(along, offset) of a point (or arrays of points) [m]; offset > 0 on the water side."""
         ex, ey = x - self.x0, y - self.y0
         return ex * self.tx + ey * self.ty, ex * self.nx + ey * self.ny
 
-    def distance(self, x: float, y: float) -> float:
+    def distance(self, x: Any, y: Any, ops: Any = SCALAR) -> Any:
         """Distance from a point to the quay edge segment (its nearest point A_quay) [m]."""
         along, offset = self.coordinates(x, y)
-        if along < 0.0:
-            return math.hypot(along, offset)
-        if along > self.length:
-            return math.hypot(along - self.length, offset)
-        return abs(offset)
+        # Beyond an end the nearest point is that end; in between, the foot of the normal.
+        beyond = ops.maximum(ops.maximum(-along, along - self.length), 0.0)
+        return ops.hypot(beyond, offset)
 
 
 @dataclass(frozen=True)
@@ -206,10 +206,10 @@ class PortLayout:
 
 
 def hook_positions(
-    x: float, y: float, psi: float, criterion: MooringCriterion
-) -> tuple[tuple[float, float], tuple[float, float]]:
+    x: Any, y: Any, psi: Any, criterion: MooringCriterion, ops: Any = math
+) -> tuple[tuple[Any, Any], tuple[Any, Any]]:
     """Hooks A_k = p + R(ψ)[l_M,A, 0]ᵀ and B_k = p − R(ψ)[l_M,B, 0]ᵀ of eq. (20) [m]."""
-    c, s = math.cos(psi), math.sin(psi)
+    c, s = ops.cos(psi), ops.sin(psi)
     return (
         (x + criterion.hook_bow * c, y + criterion.hook_bow * s),
         (x - criterion.hook_stern * c, y - criterion.hook_stern * s),
@@ -231,57 +231,58 @@ def _hull_body(loa: float, beam: float) -> list[tuple[float, float]]:
 
 
 def hull_outline(
-    x: float, y: float, psi: float, loa: float, beam: float
-) -> list[tuple[float, float]]:
+    x: Any, y: Any, psi: Any, loa: float, beam: float, ops: Any = math
+) -> list[tuple[Any, Any]]:
     """The hull outline's vertices in the earth frame [m] (convex, for the quay-contact test)."""
-    c, s = math.cos(psi), math.sin(psi)
+    c, s = ops.cos(psi), ops.sin(psi)
     return [(x + c * bx - s * by, y + s * bx + c * by) for bx, by in _hull_body(loa, beam)]
 
 
-def polygon_contains(polygon: Sequence[tuple[float, float]], x: float, y: float) -> bool:
-    """Whether (x, y) lies inside a convex polygon (vertices in either order)."""
-    sign = 0.0
+def polygon_contains(polygon: Sequence[tuple[Any, Any]], x: float, y: float) -> Any:
+    """Whether (x, y) lies inside or on a convex polygon (vertices in either order)."""
+    left = right = True
     n = len(polygon)
     for i in range(n):
         x0, y0 = polygon[i]
         x1, y1 = polygon[(i + 1) % n]
         cross = (x1 - x0) * (y - y0) - (y1 - y0) * (x - x0)
-        if cross != 0.0:
-            if sign == 0.0:
-                sign = cross
-            elif (cross > 0.0) != (sign > 0.0):
-                return False
-    return True
+        left = left & (cross >= 0.0)
+        right = right & (cross <= 0.0)
+    return left | right
 
 
-def quay_contact(port: PortLayout, outline: Sequence[tuple[float, float]]) -> bool:
-    """Whether the hull outline touches or crosses the quay edge segment."""
+def quay_contact(port: PortLayout, outline: Sequence[tuple[Any, Any]]) -> Any:
+    """Whether the hull outline touches or crosses the quay edge segment (bool or bool array)."""
     quay = port.quay
+    touch: Any = False
     for x, y in outline:
         along, offset = quay.coordinates(x, y)
-        if offset <= 0.0 and 0.0 <= along <= quay.length:
-            return True
-    return polygon_contains(outline, *port.quay_start) or polygon_contains(outline, *port.quay_end)
+        touch = touch | ((offset <= 0.0) & (along >= 0.0) & (along <= quay.length))
+    return (
+        touch
+        | polygon_contains(outline, *port.quay_start)
+        | polygon_contains(outline, *port.quay_end)
+    )
 
 
 def mooring_success(
-    port: PortLayout, criterion: MooringCriterion, x: float, y: float, psi: float
-) -> tuple[bool, tuple[float, float, float, float]]:
-    """The criterion of eq. (21) at one time step.
+    port: PortLayout, criterion: MooringCriterion, x: Any, y: Any, psi: Any, ops: Any = SCALAR
+) -> tuple[Any, tuple[Any, Any, Any, Any]]:
+    """The criterion of eq. (21) at one time step (floats, or arrays of vessels).
 
     Returns:
         (success, (‖A_k − A_bollard‖, ‖B_k − B_bollard‖, ‖A_k − A_quay‖, ‖B_k − B_quay‖)) [m].
     """
-    (ax, ay), (bx, by) = hook_positions(x, y, psi, criterion)
-    reach_a = math.dist((ax, ay), port.bollard_bow)
-    reach_b = math.dist((bx, by), port.bollard_stern)
-    gap_a = port.quay.distance(ax, ay)
-    gap_b = port.quay.distance(bx, by)
+    (ax, ay), (bx, by) = hook_positions(x, y, psi, criterion, ops)
+    reach_a = ops.hypot(ax - port.bollard_bow[0], ay - port.bollard_bow[1])
+    reach_b = ops.hypot(bx - port.bollard_stern[0], by - port.bollard_stern[1])
+    gap_a = port.quay.distance(ax, ay, ops)
+    gap_b = port.quay.distance(bx, by, ops)
     ok = (
-        reach_a <= criterion.reach
-        and reach_b <= criterion.reach
-        and gap_a >= criterion.safety_distance
-        and gap_b >= criterion.safety_distance
+        (reach_a <= criterion.reach)
+        & (reach_b <= criterion.reach)
+        & (gap_a >= criterion.safety_distance)
+        & (gap_b >= criterion.safety_distance)
     )
     return ok, (reach_a, reach_b, gap_a, gap_b)
 

@@ -7,9 +7,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from mooring_gym.ops import SCALAR
 from mooring_gym.path import Route
 from mooring_gym.thrusters import wrap_angle
 from mooring_gym.validation import require_numbers
@@ -39,20 +41,20 @@ class SurgeProfile:
         if self.holding_tolerance >= self.deceleration_length:
             raise ValueError("SurgeProfile.holding_tolerance must be < deceleration_length")
 
-    def desired_surge(self, remaining: float, surge: float) -> float:
+    def desired_surge(self, remaining: Any, surge: Any, ops: Any = SCALAR) -> Any:
         """u_d of eq. (14) for remaining distance d [m] and current surge speed u(k) [m/s].
 
         u_d = u_c for d ≥ L_d; min(u, u_c cos(π/2 · (L_d − d)/L_d)) for δ < d < L_d; 0 for d ≤ δ.
         (The paper prints the middle case as "δ > d > L_d"; it means δ < d < L_d.)
         """
-        if remaining >= self.deceleration_length:
-            return self.cruise_speed
-        if remaining <= self.holding_tolerance:
-            return 0.0
-        ramp = self.cruise_speed * math.cos(
+        ramp = self.cruise_speed * ops.cos(
             0.5 * math.pi * (self.deceleration_length - remaining) / self.deceleration_length
         )
-        return min(surge, ramp)
+        return ops.where(
+            remaining >= self.deceleration_length,
+            self.cruise_speed,
+            ops.where(remaining <= self.holding_tolerance, 0.0, ops.minimum(surge, ramp)),
+        )
 
 
 def reference_horizon(

@@ -16,11 +16,25 @@ from __future__ import annotations
 import bisect
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 __all__ = ["Route"]
+
+
+def _polynomial(coef: Any, h: Any) -> tuple[Any, ...]:
+    """x, y of a spline piece and their first two derivatives at offset h (floats or arrays)."""
+    a3, a2, a1, a0, b3, b2, b1, b0 = coef
+    return (
+        ((a3 * h + a2) * h + a1) * h + a0,
+        ((b3 * h + b2) * h + b1) * h + b0,
+        (3.0 * a3 * h + 2.0 * a2) * h + a1,
+        (3.0 * b3 * h + 2.0 * b2) * h + b1,
+        6.0 * a3 * h + 2.0 * a2,
+        6.0 * b3 * h + 2.0 * b2,
+    )
 
 
 class Route:
@@ -77,6 +91,8 @@ class Route:
         cy = self._splines[1].c
         self._coef = [(*cx[:, i].tolist(), *cy[:, i].tolist()) for i in range(len(knots) - 1)]
         self._last_piece = len(knots) - 2
+        self._breaks_arr = knots.copy()
+        self._coef_arr = np.array(self._coef).T  # (8, pieces)
         n = self.GLOBAL_SAMPLES_PER_PIECE * (len(knots) - 1) + 1
         self._grid = np.linspace(0.0, 1.0, n)
         self._grid_xy = np.stack([sp(self._grid) for sp in self._splines], axis=1)
@@ -101,16 +117,12 @@ class Route:
     def evaluate(self, s: float) -> tuple[float, float, float, float, float, float]:
         """r(s), r′(s), r″(s) as (x, y, x′, y′, x″, y″) [m, m/1, m/1²] for s ∈ [0, 1]."""
         i = self._piece(s)
-        h = s - self._breaks[i]
-        a3, a2, a1, a0, b3, b2, b1, b0 = self._coef[i]
-        return (
-            ((a3 * h + a2) * h + a1) * h + a0,
-            ((b3 * h + b2) * h + b1) * h + b0,
-            (3.0 * a3 * h + 2.0 * a2) * h + a1,
-            (3.0 * b3 * h + 2.0 * b2) * h + b1,
-            6.0 * a3 * h + 2.0 * a2,
-            6.0 * b3 * h + 2.0 * b2,
-        )
+        return _polynomial(self._coef[i], s - self._breaks[i])
+
+    def evaluate_batch(self, s: np.ndarray) -> tuple[np.ndarray, ...]:
+        """:meth:`evaluate` for an array of parameters."""
+        i = np.clip(np.searchsorted(self._breaks_arr, s, side="right") - 1, 0, self._last_piece)
+        return _polynomial(self._coef_arr[:, i], s - self._breaks_arr[i])
 
     def point(self, s: float) -> tuple[float, float]:
         """r(s) [m]."""
@@ -149,6 +161,54 @@ class Route:
         j = bisect.bisect_right(arc, target, lo=i) - 1
         w = (target - arc[j]) / (arc[j + 1] - arc[j])
         return self._arc_heading[j] + w * (self._arc_heading[j + 1] - self._arc_heading[j])
+
+    def heading_ahead_batch(self, s: np.ndarray, distance: float) -> np.ndarray:
+        """:meth:`heading_ahead` for an array of parameters."""
+        ds = self._arc_ds
+        arc = np.asarray(self._arc)
+        heading = np.asarray(self._arc_heading)
+        i = np.minimum((s / ds).astype(np.int64), len(arc) - 2)
+        target = arc[i] + (arc[i + 1] - arc[i]) * (s - np.asarray(self._arc_s)[i]) / ds + distance
+        j = np.clip(np.searchsorted(arc, target, side="right") - 1, 0, len(arc) - 2)
+        w = (target - arc[j]) / (arc[j + 1] - arc[j])
+        return np.where(
+            target >= arc[-1], heading[-1], heading[j] + w * (heading[j + 1] - heading[j])
+        )
+
+    def closest_point_local_batch(
+        self, x: np.ndarray, y: np.ndarray, s_prev: np.ndarray, window: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`closest_point_local` for arrays of vessels: the same Newton iterations, masked.
+
+        The rare vessels whose Newton iteration fails fall back to the scalar scan.
+        """
+        speed = np.hypot(*self.evaluate_batch(s_prev)[2:4])
+        half = window / speed
+        low = np.maximum(0.0, s_prev - half)
+        high = np.minimum(1.0, s_prev + half)
+        s = s_prev.copy()
+        active = np.ones(s.shape, dtype=bool)
+        failed = np.zeros(s.shape, dtype=bool)
+        for _ in range(10):
+            px, py, dx, dy, ddx, ddy = self.evaluate_batch(s)
+            ex, ey = px - x, py - y
+            g = ex * dx + ey * dy
+            dg = dx * dx + dy * dy + ex * ddx + ey * ddy
+            failed |= active & (dg <= 0.0)
+            active &= dg > 0.0
+            step = np.where(active, g / np.where(active, dg, 1.0), 0.0)
+            s_new = np.where(active, np.clip(s - step, low, high), s)
+            done = active & (np.abs(s_new - s) < 1e-12)
+            s = s_new
+            active &= ~done
+            if not active.any():
+                break
+        failed |= active  # no convergence within the iterations
+        for k in np.flatnonzero(failed):
+            s[k] = self.closest_point_local(
+                float(x[k]), float(y[k]), float(s_prev[k]), float(window[k])
+            )
+        return s
 
     def sample(self, n: int = 400) -> np.ndarray:
         """(n, 2) points along the route, for plotting [m]."""

@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from mooring_gym.ops import SCALAR
 from mooring_gym.validation import require_numbers
 
 __all__ = ["REWARD_TERMS", "RewardWeights", "resolve_reward_weights"]
@@ -80,7 +81,6 @@ def resolve_reward_weights(weights: RewardWeights | Mapping[str, Any] | None) ->
     return RewardWeights(**{k: float(v) for k, v in weights.items()})
 
 
-def saturated_square(error: float, scale: float) -> float:
+def saturated_square(error: Any, scale: float, ops: Any = SCALAR) -> Any:
     """min((error/scale)², 1)."""
-    q = (error / scale) ** 2
-    return q if q < 1.0 else 1.0
+    return ops.minimum((error / scale) ** 2, 1.0)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from types import ModuleType
 from typing import Any
 
+from mooring_gym.ops import SCALAR
 from mooring_gym.validation import require_numbers, resolve_preset
 
 __all__ = [
@@ -112,20 +113,16 @@ def allocate_thrust(
     return math.hypot(tau_u, athwart), bow_force, math.atan2(athwart, tau_u)
 
 
-def wrap_angle(angle: float) -> float:
-    """Wrap an angle to [-π, π) [rad]."""
+def wrap_angle(angle: Any) -> Any:
+    """Wrap an angle (float or array) to [-π, π) [rad]."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def rate_limit_azimuth(current: float, commanded: float, max_step: float) -> float:
+def rate_limit_azimuth(current: Any, commanded: Any, max_step: float, ops: Any = SCALAR) -> Any:
     """Move the azimuth angle from ``current`` towards ``commanded`` by at most ``max_step`` [rad].
 
     The thruster is fully rotatable, so it turns the shorter way round; the result is wrapped to
     [-π, π). The env calls it once per control step with ``max_step = max_azimuth_rate · T_s``.
     """
-    delta = wrap_angle(commanded - current)
-    if delta > max_step:
-        delta = max_step
-    elif delta < -max_step:
-        delta = -max_step
+    delta = ops.clip(wrap_angle(commanded - current), -max_step, max_step)
     return wrap_angle(current + delta)

@@ -25,6 +25,7 @@ from mooring_gym.disturbances import Disturbance, Scenario, resolve_scenario, sa
 from mooring_gym.dynamics import ModelCoefficients, rk4_step, velocity_over_ground
 from mooring_gym.governor import SurgeProfile
 from mooring_gym.metrics import ApproachStats, cross_track_error, heading_error
+from mooring_gym.ops import SCALAR
 from mooring_gym.path import Route
 from mooring_gym.rewards import (
     REWARD_TERMS,
@@ -138,6 +139,89 @@ def observation_bounds(
         low.append(lo)
         high.append(hi)
     return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
+
+
+def observation_terms(
+    env: InlineMooringEnv,
+    state: Sequence[Any],
+    kinematics: Sequence[Any],
+    turn_25m: Any,
+    turn_50m: Any,
+    wind: Sequence[Any],
+    current: Sequence[Any],
+    prev_action: Sequence[Any],
+    azimuth: Any,
+    hold: Any,
+    hold_elapsed: Any,
+    ops: Any,
+) -> list[Any]:
+    """The observation's elements in the order of ``OBSERVATION_FIELDS`` (floats or arrays).
+
+    ``kinematics`` is (CTE, HE, d, s*, u, v, u_d); the env's constants (berth, bollards, hook
+    offsets, hold duration) come from ``env``. Shared by the single and the batched env.
+    """
+    x, y, psi, u_r, v_r, r = state
+    cte, he, remaining, s_star, surge, sway, u_d = kinematics
+    c, s = ops.cos(psi), ops.sin(psi)
+    bx, by = env._berth_x - x, env._berth_y - y
+    cn, ce = current
+    # eq. (5) in the body frame: R(ψ)ᵀ (v_a − v_c) − ν_r.
+    air_n, air_e = wind[0] - cn, wind[1] - ce
+    (ax, ay), (sx, sy) = hook_positions(x, y, psi, env.criterion, ops)
+    pa, pb = env.port.bollard_bow, env.port.bollard_stern
+    dax, day = pa[0] - ax, pa[1] - ay
+    dbx, dby = pb[0] - sx, pb[1] - sy
+    return [
+        cte,
+        he,
+        remaining,
+        s_star,
+        surge,
+        sway,
+        r,
+        u_d,
+        turn_25m,
+        turn_50m,
+        c * bx + s * by,
+        -s * bx + c * by,
+        wrap_angle(psi - env._berth_psi),
+        c * air_n + s * air_e - u_r,
+        -s * air_n + c * air_e - v_r,
+        c * cn + s * ce,
+        -s * cn + c * ce,
+        *prev_action,
+        ops.cos(azimuth),
+        ops.sin(azimuth),
+        c * dax + s * day,
+        -s * dax + c * day,
+        c * dbx + s * dby,
+        -s * dbx + c * dby,
+        ops.where(hold, 1.0, 0.0),
+        ops.minimum(hold_elapsed / env.criterion.hold_duration, 1.0),
+    ]
+
+
+def dense_reward_terms(
+    w: RewardWeights,
+    progress: Any,
+    cte: Any,
+    he: Any,
+    surge_error: Any,
+    cruise_speed: float,
+    action: Sequence[Any],
+    prev_action: Sequence[Any],
+    ops: Any,
+) -> dict[str, Any]:
+    """The per-step reward terms (progress in metres of d gained; the rest mirror eq. 7's cost)."""
+    a0, a1, a2 = action
+    p0, p1, p2 = prev_action
+    return {
+        "progress": w.progress * progress,
+        "cross_track": -w.cross_track * saturated_square(cte, w.cross_track_scale, ops),
+        "heading": -w.heading * saturated_square(he, w.heading_scale, ops),
+        "surge_tracking": -w.surge_tracking * saturated_square(surge_error, cruise_speed, ops),
+        "input_change": -w.input_change * ((a0 - p0) ** 2 + (a1 - p1) ** 2 + (a2 - p2) ** 2) / 12.0,
+    }
 
 
 @dataclass(frozen=True)
@@ -392,18 +476,21 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )
 
     # ------------------------------------------------------------- gym API
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Start an episode: draw the disturbance and the start state from ``np_random``."""
-        super().reset(seed=seed)
+    def draw_episode(
+        self, rng: np.random.Generator, options: Mapping[str, Any] | None = None
+    ) -> tuple[Disturbance, list[float]]:
+        """One episode's disturbance and start state [x, y, ψ, u_r, v_r, r], drawn from ``rng``.
+
+        The draws come in a fixed order whatever the options (wind and current directions, wind
+        coefficients, then the start perturbation), so one seed gives one episode; the batched
+        env draws each of its vessels' episodes with this same method.
+        """
         options = {} if options is None else dict(options)
         unknown = sorted(set(options) - set(self.RESET_OPTIONS))
         if unknown:
             raise ValueError(
                 f"reset options: unknown key(s) {unknown}; accepted: {list(self.RESET_OPTIONS)}"
             )
-        rng = self.np_random
         drawn = sample_disturbance(
             self.scenario, rng, self.randomize_wind_coefficients, self.wind_coefficients
         )
@@ -417,8 +504,6 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 current=drawn.current if self.fixed_current is None else self.fixed_current,
                 coefficients=drawn.coefficients,
             )
-        self._set_disturbance(disturbance)
-
         # Start pose: along the route from w_0, sideways, and heading noise (all uniform).
         start = self.start
         along, side, dpsi = (float(v) for v in rng.uniform(-1.0, 1.0, size=3))
@@ -433,9 +518,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         # ν_r = [surge, 0] − R(ψ)ᵀ v_c, so a current does not sweep the vessel off at t = 0.
         cn, ce = disturbance.current
         c0, s0_ = math.cos(psi0), math.sin(psi0)
-        u_r0 = start.surge - (c0 * cn + s0_ * ce)
-        v_r0 = -(-s0_ * cn + c0 * ce)
-        self._state = [x0, y0, psi0, u_r0, v_r0, 0.0]
+        state = [x0, y0, psi0, start.surge - (c0 * cn + s0_ * ce), -(-s0_ * cn + c0 * ce), 0.0]
         if "state" in options:
             state = [float(v) for v in np.asarray(options["state"], dtype=float).ravel()]
             if len(state) != 6 or not all(math.isfinite(v) for v in state):
@@ -443,7 +526,15 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                     "reset option 'state' must be 6 finite numbers "
                     "[x, y, psi, u_r, v_r, r] (m, m, rad, m/s, m/s, rad/s)"
                 )
-            self._state = state
+        return disturbance, state
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode: draw the disturbance and the start state from ``np_random``."""
+        super().reset(seed=seed)
+        disturbance, self._state = self.draw_episode(self.np_random, options)
+        self._set_disturbance(disturbance)
         self._alpha = 0.0
         self._alpha_cmd = 0.0
         self._forces = (0.0, 0.0)
@@ -497,15 +588,18 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
         w = self.reward_weights
         terms = dict.fromkeys(REWARD_TERMS, 0.0)
-        terms["progress"] = w.progress * (d_prev - self._remaining)
-        terms["cross_track"] = -w.cross_track * saturated_square(self._cte, w.cross_track_scale)
-        terms["heading"] = -w.heading * saturated_square(self._he, w.heading_scale)
-        terms["surge_tracking"] = -w.surge_tracking * saturated_square(
-            self._surge - self._u_d, self.surge_profile.cruise_speed
-        )
-        p0, p1, p2 = self._prev_action
-        terms["input_change"] = (
-            -w.input_change * ((a0 - p0) ** 2 + (a1 - p1) ** 2 + (a2 - p2) ** 2) / 12.0
+        terms.update(
+            dense_reward_terms(
+                w,
+                d_prev - self._remaining,
+                self._cte,
+                self._he,
+                self._surge - self._u_d,
+                self.surge_profile.cruise_speed,
+                (a0, a1, a2),
+                self._prev_action,
+                SCALAR,
+            )
         )
         self._prev_action = (a0, a1, a2)
 
@@ -633,54 +727,22 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._u_d = self.surge_profile.desired_surge(self._remaining, self._surge)
 
     def _observation(self) -> np.ndarray:
-        x, y, psi, u_r, v_r, r = self._state
-        c, s = math.cos(psi), math.sin(psi)
-        route = self.route
-        psi_r = self._ref[2]
-        turn25 = wrap_angle(route.heading_ahead(self._s, 25.0) - psi_r)
-        turn50 = wrap_angle(route.heading_ahead(self._s, 50.0) - psi_r)
-        bx, by = self._berth_x - x, self._berth_y - y
-        wn, we = self._wind
-        cn, ce = self._current
-        # eq. (5) in the body frame: R(ψ)ᵀ (v_a − v_c) − ν_r.
-        air_n, air_e = wn - cn, we - ce
-        (ax, ay), (sx, sy) = hook_positions(x, y, psi, self.criterion)
-        pa = self.port.bollard_bow
-        pb = self.port.bollard_stern
-        dax, day = pa[0] - ax, pa[1] - ay
-        dbx, dby = pb[0] - sx, pb[1] - sy
-        hold = self._phase == "hold"
-        obs = np.array(
-            [
-                self._cte,
-                self._he,
-                self._remaining,
-                self._s,
-                self._surge,
-                self._sway,
-                r,
-                self._u_d,
-                turn25,
-                turn50,
-                c * bx + s * by,
-                -s * bx + c * by,
-                wrap_angle(psi - self._berth_psi),
-                c * air_n + s * air_e - u_r,
-                -s * air_n + c * air_e - v_r,
-                c * cn + s * ce,
-                -s * cn + c * ce,
-                *self._prev_action,
-                math.cos(self._alpha),
-                math.sin(self._alpha),
-                c * dax + s * day,
-                -s * dax + c * day,
-                c * dbx + s * dby,
-                -s * dbx + c * dby,
-                1.0 if hold else 0.0,
-                min(self._hold_elapsed / self.criterion.hold_duration, 1.0),
-            ],
-            dtype=np.float32,
+        route, psi_r = self.route, self._ref[2]
+        terms = observation_terms(
+            self,
+            self._state,
+            (self._cte, self._he, self._remaining, self._s, self._surge, self._sway, self._u_d),
+            wrap_angle(route.heading_ahead(self._s, 25.0) - psi_r),
+            wrap_angle(route.heading_ahead(self._s, 50.0) - psi_r),
+            self._wind,
+            self._current,
+            self._prev_action,
+            self._alpha,
+            self._phase == "hold",
+            self._hold_elapsed,
+            SCALAR,
         )
+        obs = np.array(terms, dtype=np.float32)
         # Two in-place ufuncs are cheaper than np.clip on a vector this short.
         np.minimum(obs, self._obs_high, out=obs)
         return np.maximum(obs, self._obs_low, out=obs)

@@ -1,0 +1,54 @@
+"""Math namespaces for code written once for scalars and for arrays.
+
+The task's formulas (``berth``, ``governor``, ``metrics``, ``rewards``, the env's observation) take
+an ``ops`` argument: :data:`SCALAR` evaluates them on Python floats (the single env, where NumPy's
+per-call overhead would dominate), :data:`ARRAY` on NumPy arrays (the batched env). The dynamics
+take the plain ``math`` / ``numpy`` / ``casadi`` modules, which provide ``sin``, ``cos``, ``sqrt``.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+__all__ = ["ARRAY", "SCALAR"]
+
+
+def _where(condition: Any, a: Any, b: Any) -> Any:
+    return a if condition else b
+
+
+def _clip(x: float, low: float, high: float) -> float:
+    return low if x < low else (high if x > high else x)
+
+
+SCALAR = SimpleNamespace(
+    sin=math.sin,
+    cos=math.cos,
+    sqrt=math.sqrt,
+    atan2=math.atan2,
+    hypot=math.hypot,
+    minimum=min,
+    maximum=max,
+    where=_where,
+    clip=_clip,
+    abs=abs,
+)
+"""Python floats: ``where`` and ``clip`` as conditionals."""
+
+ARRAY = SimpleNamespace(
+    sin=np.sin,
+    cos=np.cos,
+    sqrt=np.sqrt,
+    atan2=np.arctan2,
+    hypot=np.hypot,
+    minimum=np.minimum,
+    maximum=np.maximum,
+    where=np.where,
+    clip=np.clip,
+    abs=np.abs,
+)
+"""NumPy arrays, element-wise."""
