@@ -141,6 +141,40 @@ def observation_bounds(
     return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
 
 
+def track_route(
+    env: InlineMooringEnv, state: Sequence[Any], current: Sequence[Any], s_prev: Any, ops: Any
+) -> tuple[Any, ...]:
+    """Over-ground speeds, closest point and reference, CTE, HE, d and u_d of a state.
+
+    Returns (u, v, s*, (x_r, y_r, ψ_r), distance from the route, CTE, HE, d, u_d): eqs. (3),
+    (12)–(14), (17)–(19) at the current instant. Floats with ``SCALAR``, arrays with ``ARRAY``.
+    """
+    x, y, psi, u_r, v_r, _ = state
+    route = env.route
+    surge, sway = velocity_over_ground(psi, u_r, v_r, current, ops)
+    # The local search window exceeds what the vessel can sail in one step.
+    window = 5.0 + 2.0 * env.control_dt * ops.hypot(surge, sway)
+    if ops is SCALAR:
+        s = route.closest_point_local(x, y, s_prev, window)
+        xr, yr, dxr, dyr, _, _ = route.evaluate(s)
+    else:
+        s = route.closest_point_local_batch(x, y, s_prev, window)
+        xr, yr, dxr, dyr, _, _ = route.evaluate_batch(s)
+    psi_r = ops.atan2(dyr, dxr)
+    remaining = route.remaining_distance(s)
+    return (
+        surge,
+        sway,
+        s,
+        (xr, yr, psi_r),
+        ops.hypot(x - xr, y - yr),
+        cross_track_error(x, y, xr, yr, psi_r, ops),
+        heading_error(psi, psi_r),
+        remaining,
+        env.surge_profile.desired_surge(remaining, surge, ops),
+    )
+
+
 def observation_terms(
     env: InlineMooringEnv,
     state: Sequence[Any],
@@ -712,19 +746,17 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _update_kinematics(self) -> None:
         """Closest point, reference, errors and over-ground speeds of the current state."""
-        x, y, psi, u_r, v_r, _ = self._state
-        route = self.route
-        self._surge, self._sway = velocity_over_ground(psi, u_r, v_r, self._current)
-        # The local search window exceeds what the vessel can sail in one step.
-        window = 5.0 + 2.0 * self.control_dt * math.hypot(self._surge, self._sway)
-        self._s = s = route.closest_point_local(x, y, self._s, window)
-        xr, yr, dxr, dyr, _, _ = route.evaluate(s)
-        self._ref = (xr, yr, math.atan2(dyr, dxr))
-        self._route_distance = math.hypot(x - xr, y - yr)
-        self._cte = cross_track_error(x, y, xr, yr, self._ref[2])
-        self._he = heading_error(psi, self._ref[2])
-        self._remaining = route.remaining_distance(s)
-        self._u_d = self.surge_profile.desired_surge(self._remaining, self._surge)
+        (
+            self._surge,
+            self._sway,
+            self._s,
+            self._ref,
+            self._route_distance,
+            self._cte,
+            self._he,
+            self._remaining,
+            self._u_d,
+        ) = track_route(self, self._state, self._current, self._s, SCALAR)
 
     def _observation(self) -> np.ndarray:
         route, psi_r = self.route, self._ref[2]
