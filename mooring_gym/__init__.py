@@ -30,6 +30,7 @@ if ENV_ID not in registry:
     register(
         id=ENV_ID,
         entry_point="mooring_gym.envs.inline_mooring:InlineMooringEnv",
+        vector_entry_point="mooring_gym.envs.vector:InlineMooringVectorEnv",
         max_episode_steps=MAX_EPISODE_STEPS,
         kwargs={"max_duration": MAX_EPISODE_STEPS * CONTROL_DT},
     )

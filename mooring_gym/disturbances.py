@@ -4,13 +4,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from mooring_gym.validation import require_numbers, resolve_preset
 from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, COEFFICIENT_RANGES, WindCoefficients
 
-__all__ = ["SCENARIOS", "Disturbance", "Scenario", "resolve_scenario", "sample_disturbance"]
+__all__ = [
+    "SCENARIOS",
+    "Disturbance",
+    "Scenario",
+    "disturbance_summary",
+    "disturbance_vectors",
+    "draw_disturbance_numbers",
+    "resolve_scenario",
+    "sample_disturbance",
+]
 
 
 @dataclass(frozen=True)
@@ -79,19 +89,59 @@ class Disturbance:
 
     def as_dict(self) -> dict[str, float]:
         """Flat, JSON-friendly view (velocities and directions the air and water move towards)."""
-        return {
-            "wind_north": self.wind[0],
-            "wind_east": self.wind[1],
-            "wind_speed": self.wind_speed,
-            "wind_towards_rad": math.atan2(self.wind[1], self.wind[0]),
-            "current_north": self.current[0],
-            "current_east": self.current[1],
-            "current_speed": self.current_speed,
-            "current_towards_rad": math.atan2(self.current[1], self.current[0]),
-            "c_x": self.coefficients.c_x,
-            "c_y": self.coefficients.c_y,
-            "c_n": self.coefficients.c_n,
-        }
+        c = self.coefficients
+        return disturbance_summary(*self.wind, *self.current, c.c_x, c.c_y, c.c_n)
+
+
+def draw_disturbance_numbers(rng: np.random.Generator) -> tuple[float, ...]:
+    """The random numbers of one episode's disturbance, in their fixed order.
+
+    Wind and current directions [rad], independent and uniform on [0, 2π) (the paper: "random
+    directions"), then c_x, c_y, c_n uniform on their Fossen (2011) ranges. They are drawn even for
+    zero speeds or fixed coefficients, so the stream of random numbers (and the start state drawn
+    after it) does not depend on the scenario.
+    """
+    wind_dir, current_dir = rng.uniform(0.0, 2.0 * math.pi, size=2)
+    coeffs = [rng.uniform(*COEFFICIENT_RANGES[k]) for k in ("c_x", "c_y", "c_n")]
+    return (float(wind_dir), float(current_dir), *(float(c) for c in coeffs))
+
+
+def disturbance_vectors(
+    scenario: Scenario, wind_dir: Any, current_dir: Any, ops: Any = math
+) -> tuple[Any, Any, Any, Any]:
+    """Wind and current velocities (north, east) [m/s] of the scenario's speeds and directions."""
+    return (
+        scenario.wind_speed * ops.cos(wind_dir),
+        scenario.wind_speed * ops.sin(wind_dir),
+        scenario.current_speed * ops.cos(current_dir),
+        scenario.current_speed * ops.sin(current_dir),
+    )
+
+
+def disturbance_summary(
+    wind_n: Any,
+    wind_e: Any,
+    current_n: Any,
+    current_e: Any,
+    c_x: Any,
+    c_y: Any,
+    c_n: Any,
+    ops: Any = math,
+) -> dict[str, Any]:
+    """The flat view of ``Disturbance.as_dict`` (floats, or arrays of episodes)."""
+    return {
+        "wind_north": wind_n,
+        "wind_east": wind_e,
+        "wind_speed": ops.hypot(wind_n, wind_e),
+        "wind_towards_rad": ops.atan2(wind_e, wind_n),
+        "current_north": current_n,
+        "current_east": current_e,
+        "current_speed": ops.hypot(current_n, current_e),
+        "current_towards_rad": ops.atan2(current_e, current_n),
+        "c_x": c_x,
+        "c_y": c_y,
+        "c_n": c_n,
+    }
 
 
 def sample_disturbance(
@@ -102,21 +152,11 @@ def sample_disturbance(
 ) -> Disturbance:
     """Draw one episode's disturbance of ``scenario`` from ``rng``.
 
-    Wind and current directions are independent and uniform on [0, 2π) (the paper: "random
-    directions"); with ``randomize_coefficients`` c_x, c_y and c_n are drawn uniformly from their
-    Fossen (2011) ranges, otherwise ``coefficients`` is used. The draws happen in a fixed order and
-    even for zero speeds, so that a seed gives the same start state in every scenario.
+    The numbers are those of :func:`draw_disturbance_numbers`; the wind coefficients are the drawn
+    ones with ``randomize_coefficients``, otherwise ``coefficients``.
     """
-    wind_dir, current_dir = rng.uniform(0.0, 2.0 * math.pi, size=2)
-    # Always draw the coefficients: the stream of random numbers then does not depend on the flag.
-    drawn = [rng.uniform(*COEFFICIENT_RANGES[k]) for k in ("c_x", "c_y", "c_n")]
+    wind_dir, current_dir, *drawn = draw_disturbance_numbers(rng)
     if randomize_coefficients:
-        coefficients = WindCoefficients(*(float(c) for c in drawn))
-    return Disturbance(
-        wind=(scenario.wind_speed * math.cos(wind_dir), scenario.wind_speed * math.sin(wind_dir)),
-        current=(
-            scenario.current_speed * math.cos(current_dir),
-            scenario.current_speed * math.sin(current_dir),
-        ),
-        coefficients=coefficients,
-    )
+        coefficients = WindCoefficients(*drawn)
+    wn, we, cn, ce = disturbance_vectors(scenario, wind_dir, current_dir)
+    return Disturbance(wind=(wn, we), current=(cn, ce), coefficients=coefficients)

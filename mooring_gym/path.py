@@ -108,6 +108,8 @@ class Route:
         self._arc = arc.tolist()
         self._arc_heading = np.unwrap(np.arctan2(dy, dx)).tolist()
         self._arc_ds = 1.0 / (m - 1)
+        self._arc_arr, self._arc_s_arr = arc, s_fine
+        self._arc_heading_arr = np.asarray(self._arc_heading)
 
     # ----------------------------------------------------------------- evaluation
     def _piece(self, s: float) -> int:
@@ -165,10 +167,9 @@ class Route:
     def heading_ahead_batch(self, s: np.ndarray, distance: float) -> np.ndarray:
         """:meth:`heading_ahead` for an array of parameters."""
         ds = self._arc_ds
-        arc = np.asarray(self._arc)
-        heading = np.asarray(self._arc_heading)
+        arc, heading = self._arc_arr, self._arc_heading_arr
         i = np.minimum((s / ds).astype(np.int64), len(arc) - 2)
-        target = arc[i] + (arc[i + 1] - arc[i]) * (s - np.asarray(self._arc_s)[i]) / ds + distance
+        target = arc[i] + (arc[i + 1] - arc[i]) * (s - self._arc_s_arr[i]) / ds + distance
         j = np.clip(np.searchsorted(arc, target, side="right") - 1, 0, len(arc) - 2)
         w = (target - arc[j]) / (arc[j + 1] - arc[j])
         return np.where(
@@ -186,29 +187,49 @@ class Route:
         half = window / speed
         low = np.maximum(0.0, s_prev - half)
         high = np.minimum(1.0, s_prev + half)
-        s = s_prev.copy()
-        active = np.ones(s.shape, dtype=bool)
-        failed = np.zeros(s.shape, dtype=bool)
-        for _ in range(10):
-            px, py, dx, dy, ddx, ddy = self.evaluate_batch(s)
-            ex, ey = px - x, py - y
-            g = ex * dx + ey * dy
-            dg = dx * dx + dy * dy + ex * ddx + ey * ddy
-            failed |= active & (dg <= 0.0)
-            active &= dg > 0.0
-            step = np.where(active, g / np.where(active, dg, 1.0), 0.0)
-            s_new = np.where(active, np.clip(s - step, low, high), s)
-            done = active & (np.abs(s_new - s) < 1e-12)
-            s = s_new
-            active &= ~done
-            if not active.any():
-                break
-        failed |= active  # no convergence within the iterations
+        s, failed = self._newton_batch(x, y, s_prev.copy(), low, high)
         for k in np.flatnonzero(failed):
             s[k] = self.closest_point_local(
                 float(x[k]), float(y[k]), float(s_prev[k]), float(window[k])
             )
         return s
+
+    def closest_point_global_batch(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """:meth:`closest_point_global` for arrays of points."""
+        d2 = (self._grid_xy[None, :, 0] - x[:, None]) ** 2 + (
+            self._grid_xy[None, :, 1] - y[:, None]
+        ) ** 2
+        grid = self._grid[np.argmin(d2, axis=1)]
+        step = 1.0 / (len(self._grid) - 1)
+        s, failed = self._newton_batch(
+            x, y, grid.copy(), np.maximum(0.0, grid - step), np.minimum(1.0, grid + step)
+        )
+        return np.where(failed, grid, s)  # as _refine: keep the grid point where Newton fails
+
+    def _newton_batch(
+        self, x: np.ndarray, y: np.ndarray, s: np.ndarray, low: np.ndarray, high: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_newton` element-wise: (s, failed); each iteration only on the unconverged."""
+        s = s.copy()
+        failed = np.zeros(s.shape, dtype=bool)
+        idx = np.arange(s.size)
+        for _ in range(10):
+            si = s[idx]
+            px, py, dx, dy, ddx, ddy = self.evaluate_batch(si)
+            ex, ey = px - x[idx], py - y[idx]
+            g = ex * dx + ey * dy
+            dg = dx * dx + dy * dy + ex * ddx + ey * ddy
+            bad = dg <= 0.0
+            failed[idx[bad]] = True
+            good = ~bad
+            idx, si, g, dg = idx[good], si[good], g[good], dg[good]
+            s_new = np.clip(si - g / dg, low[idx], high[idx])
+            s[idx] = s_new
+            idx = idx[np.abs(s_new - si) >= 1e-12]  # the converged stop here
+            if idx.size == 0:
+                break
+        failed[idx] = True  # no convergence within the iterations
+        return s, failed
 
     def sample(self, n: int = 400) -> np.ndarray:
         """(n, 2) points along the route, for plotting [m]."""

@@ -141,6 +141,28 @@ def observation_bounds(
     return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
 
 
+def start_state(
+    env: InlineMooringEnv, along: Any, side: Any, dpsi: Any, current: Sequence[Any], ops: Any
+) -> tuple[Any, ...]:
+    """The start state [x, y, ψ, u_r, v_r, r] from three U(−1, 1) numbers (see StartDistribution).
+
+    Along the route from w_0, to the side of it, and heading noise; under way at the given speed
+    *over ground* (at rest over ground by default): ν_r = [surge, 0] − R(ψ)ᵀ v_c, so a current
+    does not sweep the vessel off at t = 0.
+    """
+    start, route = env.start, env.route
+    s0 = ops.clip(0.5 * (along + 1.0) * start.along_track / route.path_speed(0.0), 0.0, 1.0)
+    x0, y0, dx, dy, _, _ = route.evaluate(s0) if ops is SCALAR else route.evaluate_batch(s0)
+    psi_path = ops.atan2(dy, dx)
+    offset = side * start.cross_track
+    x0 = x0 - offset * ops.sin(psi_path)
+    y0 = y0 + offset * ops.cos(psi_path)
+    psi0 = wrap_angle(psi_path + dpsi * start.heading)
+    cn, ce = current
+    c0, s0_ = ops.cos(psi0), ops.sin(psi0)
+    return (x0, y0, psi0, start.surge - (c0 * cn + s0_ * ce), -(-s0_ * cn + c0 * ce), 0.0 * x0)
+
+
 def track_route(
     env: InlineMooringEnv, state: Sequence[Any], current: Sequence[Any], s_prev: Any, ops: Any
 ) -> tuple[Any, ...]:
@@ -538,21 +560,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 current=drawn.current if self.fixed_current is None else self.fixed_current,
                 coefficients=drawn.coefficients,
             )
-        # Start pose: along the route from w_0, sideways, and heading noise (all uniform).
-        start = self.start
         along, side, dpsi = (float(v) for v in rng.uniform(-1.0, 1.0, size=3))
-        s0 = self.route.advance(0.0, 0.5 * (along + 1.0) * start.along_track)
-        x0, y0 = self.route.point(s0)
-        psi_path = self.route.heading(s0)
-        offset = side * start.cross_track
-        x0 -= offset * math.sin(psi_path)
-        y0 += offset * math.cos(psi_path)
-        psi0 = wrap_angle(psi_path + dpsi * start.heading)
-        # Start under way at the given speed *over ground* (at rest over ground by default):
-        # ν_r = [surge, 0] − R(ψ)ᵀ v_c, so a current does not sweep the vessel off at t = 0.
-        cn, ce = disturbance.current
-        c0, s0_ = math.cos(psi0), math.sin(psi0)
-        state = [x0, y0, psi0, start.surge - (c0 * cn + s0_ * ce), -(-s0_ * cn + c0 * ce), 0.0]
+        state = list(start_state(self, along, side, dpsi, disturbance.current, SCALAR))
         if "state" in options:
             state = [float(v) for v in np.asarray(options["state"], dtype=float).ravel()]
             if len(state) != 6 or not all(math.isfinite(v) for v in state):

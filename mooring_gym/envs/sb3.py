@@ -1,0 +1,121 @@
+"""stable-baselines3's ``VecEnv`` interface on the native batched InlineMooring-v0.
+
+    from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
+    venv = VecNormalize(VecMonitor(InlineMooringSB3VecEnv(num_envs=64, scenario="mild")))
+    PPO("MlpPolicy", venv).learn(100_000)
+
+SB3 resets finished envs itself and expects the last observation of an episode in
+``infos[i]["terminal_observation"]``; the batched env runs in Gymnasium's SAME_STEP autoreset mode,
+which gives exactly that. Each ``infos[i]`` of a finished episode also carries ``outcome``,
+``episode_kpis`` (the single env's ``info["episode"]``), ``is_success`` (mooring success, which
+SB3's callbacks log as a success rate) and ``TimeLimit.truncated``. Needs the ``rl`` extra.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
+
+from mooring_gym.envs.vector import InlineMooringVectorEnv
+
+__all__ = ["InlineMooringSB3VecEnv"]
+
+_EPISODE_KEYS = (
+    "mean_cte_m", "max_cte_m", "mean_he_deg", "max_he_deg", "outcome", "mooring_success",
+    "approach_steps", "arrival_time_s", "hold_checks_passed", "hold_elapsed_s", "quay_contacts",
+    "duration_s", "steps",
+)
+
+
+class InlineMooringSB3VecEnv(VecEnv):
+    """The batched env as a stable-baselines3 ``VecEnv``.
+
+    Args:
+        num_envs: Number of vessels.
+        max_episode_steps: Truncation after this many steps (default: the registration's 1000).
+        **kwargs: The single env's options (scenario, vessel, actuators, ...), and render_mode.
+    """
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 1000,
+                 **kwargs: Any) -> None:
+        self.venv = InlineMooringVectorEnv(num_envs=num_envs, max_episode_steps=max_episode_steps,
+                                           autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+        self._actions: np.ndarray | None = None
+        super().__init__(self.venv.num_envs, self.venv.single_observation_space,
+                         self.venv.single_action_space)
+
+    def reset(self) -> np.ndarray:
+        """Reset all vessels (with the seeds of :meth:`seed`, once)."""
+        seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
+        obs, _ = self.venv.reset(seed=seeds)
+        self._reset_seeds()
+        self.reset_infos = [{} for _ in range(self.num_envs)]
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        """Store the actions of the next step."""
+        self._actions = np.asarray(actions)
+
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """Step all vessels; finished ones are reset and their last observation kept in infos."""
+        obs, reward, terminated, truncated, info = self.venv.step(self._actions)
+        dones = terminated | truncated
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        if dones.any():
+            final = info["final_info"]
+            episode = final["episode"]
+            for i in np.flatnonzero(dones):
+                kpis = {k: episode[k][i] for k in _EPISODE_KEYS}
+                infos[i] = {
+                    "terminal_observation": info["final_obs"][i],
+                    "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
+                    "outcome": final["outcome"][i],
+                    "is_success": bool(episode["mooring_success"][i]),
+                    "episode_kpis": kpis,
+                }
+        return obs, reward.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        """Close the batched env."""
+        self.venv.close()
+
+    def render(self, mode: str | None = None) -> np.ndarray | None:
+        """The first vessel's top-down view (``render_mode="rgb_array"``)."""
+        return self.venv.render()
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        """The first vessel's view (the others are not drawn)."""
+        return [self.venv.render()]
+
+    # The vessels share one configuration: attributes are those of the template single env.
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        """An attribute of the (shared) single-env configuration, once per index."""
+        value = self.venv.render_mode if attr_name == "render_mode" else getattr(
+            self.venv.env, attr_name)
+        return [value for _ in self._indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        """Not supported: the vessels share one configuration."""
+        raise AttributeError("InlineMooringSB3VecEnv: the vessels share one configuration; "
+                             "build a new env to change it")
+
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
+                   **method_kwargs: Any) -> list[Any]:
+        """Call a method of the shared single-env configuration, once per index."""
+        method = getattr(self.venv.env, method_name)
+        return [method(*method_args, **method_kwargs) for _ in self._indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
+        """No vessel is wrapped."""
+        return [False for _ in self._indices(indices)]
+
+    def _indices(self, indices: VecEnvIndices) -> Iterable[int]:
+        if indices is None:
+            return range(self.num_envs)
+        if isinstance(indices, int):
+            return [indices]
+        return indices

@@ -1,0 +1,597 @@
+"""The native batched InlineMooring-v0: N vessels stepped with NumPy array operations.
+
+``gymnasium.make_vec("InlineMooring-v0", num_envs=N, vectorization_mode="vector_entry_point",
+...)`` builds it. It takes the single env's keyword arguments, and it uses the single env's
+functions throughout: the dynamics (``rk4_step`` on arrays), the episode draw
+(``InlineMooringEnv.draw_episode``), route tracking, observation and reward terms. Only the
+episode's control flow (phases, outcomes, autoreset) is written here, with masks instead of
+``if``s. Env i of a vector reset with seed s behaves like a single env reset with seed s + i
+(each vessel has its own random generator), and the tests pin the two to each other.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from mooring_gym.berth import hull_outline, mooring_success, quay_contact
+from mooring_gym.disturbances import (
+    disturbance_summary,
+    disturbance_vectors,
+    draw_disturbance_numbers,
+)
+from mooring_gym.dynamics import ModelCoefficients, rk4_step
+from mooring_gym.envs.inline_mooring import (
+    InlineMooringEnv,
+    dense_reward_terms,
+    observation_terms,
+    start_state,
+    track_route,
+)
+from mooring_gym.ops import ARRAY
+from mooring_gym.rewards import REWARD_TERMS
+from mooring_gym.thrusters import rate_limit_azimuth, wrap_angle
+
+__all__ = ["InlineMooringVectorEnv"]
+
+_STATE_KEYS = ("x", "y", "psi", "u_r", "v_r", "r")
+_DISTURBANCE_KEYS = (
+    "wind_north",
+    "wind_east",
+    "wind_speed",
+    "wind_towards_rad",
+    "current_north",
+    "current_east",
+    "current_speed",
+    "current_towards_rad",
+    "c_x",
+    "c_y",
+    "c_n",
+)
+
+
+_PHASES = np.array(["approach", "hold"], dtype=object)
+_HOLD_CHECKS = np.array([None, False, True], dtype=object)  # no check, failed, passed
+
+
+def _objects(values: Any) -> np.ndarray:
+    out = np.empty(len(values), dtype=object)
+    out[:] = list(values)
+    return out
+
+
+class InlineMooringVectorEnv(VectorEnv):
+    """``num_envs`` InlineMooring-v0 vessels in one batched NumPy simulation.
+
+    Args:
+        num_envs: Number of vessels (≥ 1).
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default) or ``SAME_STEP`` (or their names).
+        max_episode_steps: Truncation after this many steps, as ``gymnasium.make``'s TimeLimit.
+        render_mode: None or "rgb_array" (the first vessel, drawn like the single env).
+        **kwargs: The single env's options (scenario, vessel, actuators, port, ...).
+
+    Observations (N, 28) float32, rewards (N,) float64, terminations and truncations (N,) bool;
+    infos are Gymnasium's dict of arrays with ``_key`` masks, with the keys of the single env.
+    """
+
+    metadata: dict[str, Any] = {  # noqa: RUF012  (Gymnasium's convention)
+        "render_modes": ["rgb_array"],
+        "render_fps": 10,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if not isinstance(num_envs, int | np.integer) or isinstance(num_envs, bool) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        supported = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
+        names = {m.name.lower(): m for m in supported} | {m.value.lower(): m for m in supported}
+        mode = names.get(
+            autoreset_mode.lower() if isinstance(autoreset_mode, str) else None, autoreset_mode
+        )
+        if mode not in supported:
+            raise ValueError(
+                f"autoreset_mode must be one of {sorted(names)}, got {autoreset_mode!r}"
+            )
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
+        if max_episode_steps is not None and (
+            not isinstance(max_episode_steps, int) or max_episode_steps < 1
+        ):
+            raise ValueError(
+                f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}"
+            )
+        # The template single env validates the options and holds every constant of the task.
+        self.env = env = InlineMooringEnv(render_mode=render_mode, **kwargs)
+        self.num_envs = n = int(num_envs)
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.autoreset_mode = mode
+        self.max_episode_steps = max_episode_steps
+        self.single_observation_space = env.observation_space
+        self.single_action_space = env.action_space
+        self.observation_space = batch_space(env.observation_space, n)
+        self.action_space = batch_space(env.action_space, n)
+        self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
+        self._state = np.zeros((6, n))
+        self._wind = np.zeros((2, n))
+        self._current = np.zeros((2, n))
+        self._q = np.zeros((3, n))
+        self._disturbance_info = {k: np.zeros(n) for k in _DISTURBANCE_KEYS}
+        self._alpha = np.zeros(n)
+        self._alpha_cmd = np.zeros(n)
+        self._forces = np.zeros((2, n))
+        self._prev_action = np.zeros((3, n))
+        self._s = np.zeros(n)
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._hold = np.zeros(n, dtype=bool)
+        self._hold_elapsed = np.zeros(n)
+        self._hold_checks = np.zeros(n, dtype=np.int64)
+        self._hold_check = _objects([None] * n)
+        self._approach_steps = np.zeros(n, dtype=np.int64)
+        self._sum_cte = np.zeros(n)
+        self._max_cte = np.zeros(n)
+        self._sum_he = np.zeros(n)
+        self._max_he = np.zeros(n)
+        self._arrival_time = np.full(n, math.nan)
+        self._quay_contacts = np.zeros(n, dtype=np.int64)
+        self._terms = {k: np.zeros(n) for k in REWARD_TERMS}
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._track0: list[tuple[float, float]] = []
+        self._needs_reset = True
+        zeros = np.zeros(n)
+        # track_route's outputs: u, v, s*, (x_r, y_r, ψ_r), route distance, CTE, HE, d, u_d.
+        self._kin: tuple[Any, ...] = (
+            zeros,
+            zeros,
+            zeros,
+            (zeros, zeros, zeros),
+            zeros,
+            zeros,
+            zeros,
+            zeros,
+            zeros,
+        )
+        base = ModelCoefficients.from_params(env.vessel, env.wind_coefficients)
+        self._base_coeffs = base
+
+    # ------------------------------------------------------------------ API
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset all vessels (or ``options["reset_mask"]``); seed s seeds vessel i with s + i."""
+        n = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, int | np.integer):
+            seeds = [int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed: a list of {n} seeds (one per env), got {len(seeds)}")
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if mask is None:
+            mask = np.ones(n, dtype=bool)
+        elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (n,)):
+            raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},)")
+        elif self._needs_reset and not mask.all():
+            raise ValueError("a reset with options['reset_mask'] needs a full reset first")
+        idx = np.flatnonzero(mask)
+        # The previous info may hold the route-tracking arrays: reset into copies.
+        self._kin = tuple(
+            tuple(p.copy() for p in v) if isinstance(v, tuple) else v.copy() for v in self._kin
+        )
+        self._s = self._kin[2]
+        for i in idx:
+            if seeds[i] is not None or self._needs_reset:
+                self._rngs[i] = seeding.np_random(seeds[i])[0]
+        self._reset_envs(idx, options)
+        self._autoreset[idx] = False
+        self._needs_reset = False
+        return self._observation(), self._info()
+
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every vessel by 0.8 s; vessels that ended last step are reset (NEXT_STEP)."""
+        if self._needs_reset:
+            raise RuntimeError("InlineMooringVectorEnv: call reset() before step()")
+        n, env = self.num_envs, self.env
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != (n, 3):
+            raise ValueError(
+                f"actions must have shape ({n}, 3) [a_T, a_B, a_alpha] per env, got {a.shape}"
+            )
+        if not np.all(np.isfinite(a)):
+            bad = np.flatnonzero(~np.all(np.isfinite(a), axis=1)).tolist()
+            raise ValueError(f"actions must be finite; envs {bad} are not")
+        a = np.clip(a, -1.0, 1.0)
+        restart = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
+        lim = env.actuators
+        f_t = a[:, 0] * lim.max_azimuth_force
+        f_b = a[:, 1] * lim.max_bow_force
+        alpha_cmd = a[:, 2] * math.pi
+        alpha = rate_limit_azimuth(
+            self._alpha, alpha_cmd, lim.max_azimuth_rate * env.control_dt, ARRAY
+        )
+        coeffs = self._coeffs()
+        state = tuple(self._state)
+        for _ in range(env._substeps):
+            state = rk4_step(
+                state, (f_t, f_b, alpha), self._wind, self._current, coeffs, env.plant_dt, np
+            )
+        self._state = np.array(state)
+        self._alpha, self._alpha_cmd = alpha, alpha_cmd
+        self._forces = np.stack([f_t, f_b])
+        self._steps += 1
+        d_prev = self._kin[7]
+        kin = self._kin = track_route(env, self._state, self._current, self._s, ARRAY)
+        self._s = kin[2]
+        if self.render_mode is not None:
+            self._track0.append((float(self._state[0, 0]), float(self._state[1, 0])))
+        surge, sway, _, _, route_distance, cte, he, remaining, u_d = kin
+
+        w, crit = env.reward_weights, env.criterion
+        terms = {k: np.zeros(n) for k in REWARD_TERMS}
+        terms.update(
+            dense_reward_terms(
+                w,
+                d_prev - remaining,
+                cte,
+                he,
+                surge - u_d,
+                env.surge_profile.cruise_speed,
+                tuple(a.T),
+                tuple(self._prev_action),
+                ARRAY,
+            )
+        )
+        self._prev_action = a.T.copy()
+
+        # Phases, as the single env's step: approach statistics and arrival, or a hold check.
+        x, y, psi = self._state[0], self._state[1], self._state[2]
+        time = self._steps * env.control_dt
+        approach = ~self._hold
+        abs_cte, abs_he = np.abs(cte), np.abs(he)
+        self._approach_steps += approach
+        self._sum_cte += np.where(approach, abs_cte, 0.0)
+        self._sum_he += np.where(approach, abs_he, 0.0)
+        self._max_cte = np.where(approach, np.maximum(self._max_cte, abs_cte), self._max_cte)
+        self._max_he = np.where(approach, np.maximum(self._max_he, abs_he), self._max_he)
+        near = np.hypot(x - env._berth_x, y - env._berth_y) <= crit.arrival_distance
+        arrive = approach & near & (np.hypot(surge, sway) <= crit.arrival_speed)
+        ok, _ = mooring_success(env.port, crit, x, y, psi, ARRAY)
+        check = self._hold & ok
+        self._hold_check = _HOLD_CHECKS[np.where(self._hold, 1 + ok, 0)]
+        self._hold_checks += check
+        self._hold_elapsed = self._hold_elapsed + np.where(check, env.control_dt, 0.0)
+        terms["hold"] = np.where(check, w.hold, 0.0)
+        moored = check & (self._hold_elapsed >= crit.hold_duration - 1e-9)
+        terms["success"] = np.where(moored, w.success, 0.0)
+        failed = self._hold & ~ok
+        self._arrival_time = np.where(arrive, time, self._arrival_time)
+        self._hold = self._hold | arrive
+        # Only a hull near the quay can touch it (its circumscribed circle).
+        near_quay = env.port.quay.distance(x, y, ARRAY) <= env._hull_radius
+        contact = near_quay & quay_contact(
+            env.port, hull_outline(x, y, psi, env.vessel.loa, env.vessel.beam, np)
+        )
+        self._quay_contacts += contact
+        terms["quay_contact"] = np.where(contact, -w.quay_contact, 0.0)
+        left = ~contact & (route_distance > env.port.corridor_half_width)
+        terms["left_area"] = np.where(left, -w.left_area, 0.0)
+        outcome = np.full(n, None, dtype=object)
+        outcome[moored] = "moored"
+        outcome[failed] = "mooring_failed"
+        outcome[contact] = "quay_contact"
+        outcome[left] = "left_area"
+        terminated = moored | failed | contact | left
+        timed_out = ~terminated & (time >= env.max_duration - 1e-9)
+        outcome[timed_out] = "time_limit"
+        truncated = timed_out.copy()
+        if self.max_episode_steps is not None:
+            truncated |= ~terminated & (self._steps >= self.max_episode_steps)
+        reward = sum(terms.values())
+        self._terms = terms
+        ended = terminated | truncated
+
+        final: dict[str, Any] | None = None
+        if restart is not None and restart.any():
+            # NEXT_STEP: these vessels ended last step; this step only resets them.
+            ended &= ~restart
+            terminated &= ~restart
+            truncated &= ~restart
+            reward = np.where(restart, 0.0, reward)
+            info_outcome = np.where(restart, None, outcome)
+            self._reset_envs(np.flatnonzero(restart), {})
+        else:
+            info_outcome = outcome
+        info = self._info()
+        if ended.any():
+            self._add_episode(info, ended, info_outcome)
+        obs = self._observation()
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any():
+            final = {
+                "final_obs": _objects(list(obs)),
+                "_final_obs": ended.copy(),
+                "final_info": _mask_info(info, ended),
+                "_final_info": ended.copy(),
+            }
+            for k in np.flatnonzero(~ended):
+                final["final_obs"][k] = None
+            self._reset_envs(np.flatnonzero(ended), {})
+            info = self._info()
+            info.update(final)
+            obs = self._observation()
+        self._autoreset = (
+            ended.copy()
+            if self.autoreset_mode == AutoresetMode.NEXT_STEP
+            else (np.zeros(n, dtype=bool))
+        )
+        return obs, reward, terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        """The first vessel, drawn like the single env's ``rgb_array``."""
+        if self.render_mode is None:
+            return None
+        env = self.env
+        env._state = list(self._state[:, 0])
+        env._alpha = float(self._alpha[0])
+        env._forces = (float(self._forces[0, 0]), float(self._forces[1, 0]))
+        xr, yr, psi_r = self._kin[3]
+        env._ref = (float(xr[0]), float(yr[0]), float(psi_r[0]))
+        env._wind = tuple(self._wind[:, 0])
+        env._current = tuple(self._current[:, 0])
+        env._time = float(self._steps[0] * env.control_dt)
+        env._phase = "hold" if self._hold[0] else "approach"
+        env._track = self._track0
+        return env.render()
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Close the template env's renderer."""
+        self.env.close()
+
+    # ------------------------------------------------------------- internals
+    def _coeffs(self) -> ModelCoefficients:
+        b = self._base_coeffs
+        return ModelCoefficients(
+            b.minv11,
+            b.minv22,
+            b.minv23,
+            b.minv32,
+            b.minv33,
+            b.d11,
+            b.d22,
+            b.d23,
+            b.d32,
+            b.d33,
+            b.l_azimuth,
+            b.l_bow,
+            self._q[0],
+            self._q[1],
+            self._q[2],
+        )
+
+    def _reset_envs(self, idx: np.ndarray, options: dict[str, Any]) -> None:
+        """Draw new episodes for the vessels ``idx``, each from its own generator.
+
+        Only the draws loop over the vessels (each has its own stream, in the single env's
+        order); turning the numbers into disturbances and start states is batched, with the
+        single env's own functions.
+        """
+        if options:
+            raise ValueError(
+                f"reset options: unknown key(s) {sorted(options)}; the batched env "
+                "accepts ['reset_mask']"
+            )
+        if idx.size == 0:
+            return
+        env = self.env
+        k = idx.size
+        nums = np.empty((k, 8))
+        for j, i in enumerate(idx):
+            rng = self._rngs[i]
+            nums[j, :5] = draw_disturbance_numbers(rng)
+            nums[j, 5:] = rng.uniform(-1.0, 1.0, size=3)
+        wn, we, cn, ce = disturbance_vectors(env.scenario, nums[:, 0], nums[:, 1], np)
+        if env.fixed_wind is not None:
+            wn, we = np.full(k, env.fixed_wind[0]), np.full(k, env.fixed_wind[1])
+        if env.fixed_current is not None:
+            cn, ce = np.full(k, env.fixed_current[0]), np.full(k, env.fixed_current[1])
+        if env.randomize_wind_coefficients:
+            cx, cy, cnn = nums[:, 2], nums[:, 3], nums[:, 4]
+        else:
+            wc = env.wind_coefficients
+            cx, cy, cnn = np.full(k, wc.c_x), np.full(k, wc.c_y), np.full(k, wc.c_n)
+        coeffs = ModelCoefficients.from_params(env.vessel, SimpleNamespace(c_x=cx, c_y=cy, c_n=cnn))
+        self._q[:, idx] = (coeffs.q_x, coeffs.q_y, coeffs.q_n)
+        self._wind[:, idx] = (wn, we)
+        self._current[:, idx] = (cn, ce)
+        for key, value in disturbance_summary(wn, we, cn, ce, cx, cy, cnn, ARRAY).items():
+            self._disturbance_info[key][idx] = value
+        state = start_state(env, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
+        self._state[:, idx] = state
+        self._s[idx] = env.route.closest_point_global_batch(state[0], state[1])
+        for arr in (
+            self._alpha,
+            self._alpha_cmd,
+            self._hold_elapsed,
+            self._sum_cte,
+            self._max_cte,
+            self._sum_he,
+            self._max_he,
+        ):
+            arr[idx] = 0.0
+        self._forces[:, idx] = 0.0
+        self._prev_action[:, idx] = 0.0
+        for arr in (self._steps, self._hold_checks, self._approach_steps, self._quay_contacts):
+            arr[idx] = 0
+        self._hold[idx] = False
+        self._arrival_time[idx] = math.nan
+        self._hold_check[idx] = None
+        for v in self._terms.values():
+            v[idx] = 0.0
+        if 0 in idx and self.render_mode is not None:
+            self._track0 = [(float(self._state[0, 0]), float(self._state[1, 0]))]
+        # Route tracking of the new start states, from the global closest point.
+        sub = track_route(env, self._state[:, idx], self._current[:, idx], self._s[idx], ARRAY)
+        # In place: the step made these arrays afresh and has not handed them out yet.
+        for old, new in zip(self._kin, sub, strict=True):
+            for part, value in (
+                zip(old, new, strict=True) if isinstance(old, tuple) else ((old, new),)
+            ):
+                part[idx] = value
+
+    def _observation(self) -> np.ndarray:
+        env = self.env
+        surge, sway, s, ref, _, cte, he, remaining, u_d = self._kin
+        psi_r = ref[2]
+        route = env.route
+        terms = observation_terms(
+            env,
+            tuple(self._state),
+            (cte, he, remaining, s, surge, sway, u_d),
+            wrap_angle(route.heading_ahead_batch(s, 25.0) - psi_r),
+            wrap_angle(route.heading_ahead_batch(s, 50.0) - psi_r),
+            tuple(self._wind),
+            tuple(self._current),
+            tuple(self._prev_action),
+            self._alpha,
+            self._hold,
+            self._hold_elapsed,
+            ARRAY,
+        )
+        obs = np.stack([np.broadcast_to(t, (self.num_envs,)) for t in terms], axis=1)
+        obs = obs.astype(np.float32)
+        np.minimum(obs, env._obs_high, out=obs)
+        return np.maximum(obs, env._obs_low, out=obs)
+
+    def _info(self) -> dict[str, Any]:
+        n, env = self.num_envs, self.env
+        surge, sway, s, (xr, yr, psi_r), _, cte, he, remaining, u_d = self._kin
+        ones = np.ones(n, dtype=bool)
+        steps = self._approach_steps
+        safe = np.maximum(steps, 1)
+
+        def group(values: dict[str, Any]) -> dict[str, Any]:
+            out: dict[str, Any] = {}
+            for key, value in values.items():
+                out[key] = value
+                out[f"_{key}"] = ones.copy()
+            return out
+
+        st = self._state
+        info = group(
+            {
+                "time": self._steps * env.control_dt,
+                "phase": _PHASES[self._hold.astype(np.intp)],
+            }
+        )
+        nested = {
+            "state": {
+                **{k: st[i].copy() for i, k in enumerate(_STATE_KEYS)},
+                "u": surge,
+                "v": sway,
+                "azimuth_angle": self._alpha.copy(),
+            },
+            "reference": {
+                "x": xr,
+                "y": yr,
+                "psi": psi_r,
+                "u": u_d,
+                "v": np.zeros(n),
+                "r": np.zeros(n),
+                "s": s,
+                "remaining_distance": remaining,
+            },
+            "input": {
+                "azimuth_force": self._forces[0].copy(),
+                "bow_force": self._forces[1].copy(),
+                "azimuth_angle": self._alpha.copy(),
+                "azimuth_command": self._alpha_cmd.copy(),
+            },
+            "disturbance": {k: v.copy() for k, v in self._disturbance_info.items()},
+            "reward_terms": {k: v.copy() for k, v in self._terms.items()},
+            "kpis": {
+                "cte_m": cte,
+                "he_deg": np.degrees(he),
+                "mean_cte_m": np.where(steps > 0, self._sum_cte / safe, 0.0),
+                "max_cte_m": self._max_cte.copy(),
+                "mean_he_deg": np.degrees(np.where(steps > 0, self._sum_he / safe, 0.0)),
+                "max_he_deg": np.degrees(self._max_he),
+                "hold_checks_passed": self._hold_checks.copy(),
+                "hold_elapsed_s": self._hold_elapsed.copy(),
+                "hold_check": self._hold_check.copy(),
+            },
+        }
+        for key, values in nested.items():
+            info[key] = group(values)
+            info[f"_{key}"] = ones.copy()
+        return info
+
+    def _add_episode(self, info: dict[str, Any], ended: np.ndarray, outcome: np.ndarray) -> None:
+        """The single env's ``outcome`` and ``episode`` (KPIs of §5) for the vessels that ended."""
+        env = self.env
+        steps = self._approach_steps
+        has = steps > 0
+        safe = np.maximum(steps, 1)
+        out = np.where(ended, outcome, None)
+        episode = {
+            "mean_cte_m": np.where(has, self._sum_cte / safe, math.nan),
+            "max_cte_m": np.where(has, self._max_cte, math.nan),
+            "mean_he_deg": np.where(has, np.degrees(self._sum_he / safe), math.nan),
+            "max_he_deg": np.where(has, np.degrees(self._max_he), math.nan),
+            "outcome": _objects(out),
+            "mooring_success": out == "moored",
+            "approach_steps": steps.copy(),
+            "arrival_time_s": self._arrival_time.copy(),
+            "hold_checks_passed": self._hold_checks.copy(),
+            "hold_elapsed_s": self._hold_elapsed.copy(),
+            "quay_contacts": self._quay_contacts.copy(),
+            "duration_s": self._steps * env.control_dt,
+            "steps": self._steps.copy(),
+        }
+        info["outcome"], info["_outcome"] = _objects(out), ended.copy()
+        ep: dict[str, Any] = {}
+        for key, value in episode.items():
+            ep[key] = _blank(value, ended)
+            ep[f"_{key}"] = ended.copy()
+        info["episode"], info["_episode"] = ep, ended.copy()
+
+
+def _blank(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Values where ``mask``, the zero of the dtype (None for objects) elsewhere, as Gymnasium."""
+    values = np.asarray(values)
+    out = (
+        np.full(values.shape, None, dtype=object)
+        if values.dtype == object
+        else np.zeros_like(values)
+    )
+    out[mask] = values[mask]
+    return out
+
+
+def _mask_info(info: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
+    """A copy of a vector info keeping only the entries of ``mask`` (for ``final_info``)."""
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        if key.startswith("_"):
+            out[key] = value & mask
+        elif isinstance(value, dict):
+            out[key] = _mask_info(value, mask)
+        else:
+            out[key] = _blank(value, mask & info.get(f"_{key}", mask))
+    return out

@@ -1,0 +1,176 @@
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+import mooring_gym  # noqa: F401
+from baselines import PDPathTracker
+from mooring_gym.envs.vector import InlineMooringVectorEnv
+
+
+def assert_same(a, b, path="info"):
+    """Equal nested vector infos: same keys, dtypes and values (floats to 1e-9 relative)."""
+    if isinstance(a, dict):
+        assert set(a) == set(b), (path, sorted(set(a) ^ set(b)))
+        for k in a:
+            assert_same(a[k], b[k], f"{path}/{k}")
+        return
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.shape == b.shape, path
+    if a.dtype == object or b.dtype == object:
+        for x, y in zip(a, b, strict=True):
+            if isinstance(x, np.ndarray) or isinstance(y, np.ndarray):
+                np.testing.assert_allclose(x, y, rtol=1e-9, atol=1e-9, err_msg=path)
+            elif isinstance(x, float) and math.isnan(x):
+                assert isinstance(y, float) and math.isnan(y), path
+            else:
+                assert x == y, (path, x, y)
+    else:
+        assert a.dtype == b.dtype, (path, a.dtype, b.dtype)
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9, err_msg=path)
+
+
+def make_pair(n, mode, **kwargs):
+    native = gym.make_vec(
+        "InlineMooring-v0",
+        num_envs=n,
+        vectorization_mode="vector_entry_point",
+        autoreset_mode=mode,
+        **kwargs,
+    )
+    sync = gym.make_vec(
+        "InlineMooring-v0",
+        num_envs=n,
+        vectorization_mode="sync",
+        vector_kwargs={"autoreset_mode": mode},
+        **kwargs,
+    )
+    return native, sync
+
+
+def run_pair(native, sync, actions_fn, steps, seed):
+    o1, i1 = native.reset(seed=seed)
+    o2, i2 = sync.reset(seed=seed)
+    np.testing.assert_allclose(o1, o2, rtol=1e-9, atol=1e-5)
+    assert_same(i1, i2)
+    outcomes = []
+    for k in range(steps):
+        actions = actions_fn(o2, k)
+        r1 = native.step(actions)
+        r2 = sync.step(actions)
+        # Observations are float32: compare to its resolution; the rest to 1e-9.
+        np.testing.assert_allclose(r1[0], r2[0], rtol=1e-6, atol=1e-5, err_msg=f"obs step {k}")
+        for x, y, name in zip(r1[1:4], r2[1:4], ("reward", "terminated", "truncated"), strict=True):
+            np.testing.assert_allclose(x, y, rtol=1e-9, atol=1e-12, err_msg=f"{name} step {k}")
+        assert_same(r1[4], r2[4], f"step {k}")
+        ended_info = r2[4].get("final_info", r2[4])  # SAME_STEP keeps it in final_info
+        if "outcome" in ended_info:
+            outcomes += list(ended_info["outcome"][ended_info["_outcome"]])
+    return outcomes
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_native_vector_env_equals_single_envs_with_random_actions(mode):
+    native, sync = make_pair(4, mode, scenario="heavy", max_duration=40.0)
+    rng = np.random.default_rng(0)
+    outcomes = run_pair(native, sync, lambda o, k: rng.uniform(-1.2, 1.2, (4, 3)), 160, seed=11)
+    assert len(outcomes) >= 8  # several episodes per env, with resets
+
+
+def test_native_vector_env_equals_single_envs_through_mooring():
+    native, sync = make_pair(3, AutoresetMode.NEXT_STEP, scenario="mild")
+    pd = PDPathTracker.from_env(gym.make("InlineMooring-v0"))
+    outcomes = run_pair(native, sync, lambda obs, k: pd.predict(obs)[0], 520, seed=5)
+    assert outcomes.count("moored") == 3  # through the hold phase to mooring success
+
+
+def test_env_i_behaves_like_a_single_env_seeded_s_plus_i():
+    vec = InlineMooringVectorEnv(num_envs=3, scenario="heavy")
+    obs, info = vec.reset(seed=40)
+    for i in range(3):
+        single = gym.make("InlineMooring-v0", scenario="heavy")
+        o, inf = single.reset(seed=40 + i)
+        np.testing.assert_allclose(obs[i], o, rtol=1e-6, atol=1e-5)
+        assert info["disturbance"]["wind_north"][i] == pytest.approx(
+            inf["disturbance"]["wind_north"]
+        )
+    assert len(set(info["disturbance"]["wind_north"].round(9))) == 3
+
+
+def test_metadata_spaces_and_registration():
+    vec = gym.make_vec("InlineMooring-v0", num_envs=5, vectorization_mode="vector_entry_point")
+    assert isinstance(vec.unwrapped, InlineMooringVectorEnv)
+    assert vec.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    assert vec.observation_space.shape == (5, 28) and vec.action_space.shape == (5, 3)
+    obs, _ = vec.reset(seed=0)
+    assert vec.observation_space.contains(obs)
+
+
+@pytest.mark.parametrize("mode", ["sync", "async"])
+def test_sync_and_async_modes_keep_working(mode):
+    vec = gym.make_vec("InlineMooring-v0", num_envs=2, vectorization_mode=mode, scenario="mild")
+    obs, _ = vec.reset(seed=0)
+    obs, reward, *_ = vec.step(np.zeros((2, 3), dtype=np.float32))
+    assert obs.shape == (2, 28) and reward.shape == (2,)
+    vec.close()
+
+
+def test_bad_input_raises():
+    vec = InlineMooringVectorEnv(num_envs=2)
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match=r"shape \(2, 3\)"):
+        vec.step(np.zeros(3))
+    with pytest.raises(ValueError, match="finite"):
+        vec.step(np.array([[0.0, np.nan, 0.0], [0.0, 0.0, 0.0]]))
+    for bad in (0, -3, 1.5):
+        with pytest.raises(ValueError, match="num_envs"):
+            InlineMooringVectorEnv(num_envs=bad)
+    with pytest.raises(ValueError, match="scenario"):
+        InlineMooringVectorEnv(num_envs=2, scenario="storm")
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        InlineMooringVectorEnv(num_envs=2, autoreset_mode="disabled")
+
+
+def test_reset_mask_resets_only_the_masked_envs():
+    vec = InlineMooringVectorEnv(num_envs=3, scenario="mild")
+    vec.reset(seed=0)
+    for _ in range(5):
+        obs, *_ = vec.step(np.full((3, 3), 0.3))
+    obs2, info = vec.reset(options={"reset_mask": np.array([False, True, False])})
+    np.testing.assert_array_equal(obs2[[0, 2]], obs[[0, 2]])
+    assert info["time"][1] == 0.0 and info["time"][0] > 0.0
+
+
+def test_rgb_array_rendering_of_the_first_env():
+    pytest.importorskip("pygame")
+    vec = InlineMooringVectorEnv(num_envs=2, render_mode="rgb_array")
+    vec.reset(seed=0)
+    vec.step(np.zeros((2, 3)))
+    frame = vec.render()
+    assert frame.shape == (600, 1000, 3)
+
+
+def test_sb3_adapter_trains_with_vecnormalize_and_vecmonitor():
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
+
+    base = InlineMooringSB3VecEnv(num_envs=8, scenario="mild", max_duration=24.0)
+    venv = VecNormalize(VecMonitor(base))
+    venv.seed(3)
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=512)
+    assert model.num_timesteps >= 512
+    # Episodes of 30 steps ended: SB3's infos carry the terminal observation and the KPIs.
+    obs = base.reset()
+    for _ in range(30):
+        obs, rewards, dones, infos = base.step(np.zeros((8, 3), dtype=np.float32))
+    assert dones.all()
+    assert infos[0]["terminal_observation"].shape == (28,)
+    assert infos[0]["outcome"] == "time_limit" and infos[0]["TimeLimit.truncated"]
+    assert "mean_cte_m" in infos[0]["episode_kpis"]
+    assert rewards.dtype == np.float32 and obs.shape == (8, 28)
