@@ -167,7 +167,7 @@ def run_episode(env: gym.Env, policy: Any, seed: int) -> tuple[dict[str, Any], l
                 dist["current_east"],
                 k["cte_m"],
                 k["he_deg"],
-                "" if hold is None else int(hold),
+                "" if hold < 0 else hold,
                 reward,
                 elapsed,
                 solver.get("solver_status", ""),

@@ -60,6 +60,7 @@ def run_pair(native, sync, actions_fn, steps, seed):
         actions = actions_fn(o2, k)
         r1 = native.step(actions)
         r2 = sync.step(actions)
+        o2 = r2[0]
         # Observations are float32: compare to its resolution; the rest to 1e-9.
         np.testing.assert_allclose(r1[0], r2[0], rtol=1e-6, atol=1e-5, err_msg=f"obs step {k}")
         for x, y, name in zip(r1[1:4], r2[1:4], ("reward", "terminated", "truncated"), strict=True):

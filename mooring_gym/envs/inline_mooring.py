@@ -329,6 +329,10 @@ class Measurement:
     time: float
 
 
+NO_HOLD_CHECK = -1
+"""``info["kpis"]["hold_check"]``: -1 no check this step (approach or arrival), 0 eq. (21)
+failed, 1 passed. An int in every step, so that vector envs batch it with one dtype."""
+
 _OUTCOMES = ("moored", "mooring_failed", "quay_contact", "left_area", "time_limit")
 
 
@@ -591,7 +595,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._stats = ApproachStats()
         self._arrival_time = math.nan
         self._quay_contacts = 0
-        self._hold_check: bool | None = None
+        self._hold_check = NO_HOLD_CHECK
         self._track = [(self._state[0], self._state[1])]
         self._needs_reset = False
         self._update_kinematics()
@@ -647,7 +651,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._prev_action = (a0, a1, a2)
 
         outcome = None
-        self._hold_check = None
+        self._hold_check = NO_HOLD_CHECK
         x, y, psi = state[0], state[1], state[2]
         if self._phase == "approach":
             self._stats.add(self._cte, self._he)
@@ -660,7 +664,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 self._arrival_time = self._time
         else:
             ok, _ = mooring_success(self.port, self.criterion, x, y, psi)
-            self._hold_check = ok
+            self._hold_check = int(ok)
             if ok:
                 self._hold_checks += 1
                 self._hold_elapsed += self.control_dt

@@ -25,9 +25,19 @@ from mooring_gym.envs.vector import InlineMooringVectorEnv
 __all__ = ["InlineMooringSB3VecEnv"]
 
 _EPISODE_KEYS = (
-    "mean_cte_m", "max_cte_m", "mean_he_deg", "max_he_deg", "outcome", "mooring_success",
-    "approach_steps", "arrival_time_s", "hold_checks_passed", "hold_elapsed_s", "quay_contacts",
-    "duration_s", "steps",
+    "mean_cte_m",
+    "max_cte_m",
+    "mean_he_deg",
+    "max_he_deg",
+    "outcome",
+    "mooring_success",
+    "approach_steps",
+    "arrival_time_s",
+    "hold_checks_passed",
+    "hold_elapsed_s",
+    "quay_contacts",
+    "duration_s",
+    "steps",
 )
 
 
@@ -40,13 +50,19 @@ class InlineMooringSB3VecEnv(VecEnv):
         **kwargs: The single env's options (scenario, vessel, actuators, ...), and render_mode.
     """
 
-    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 1000,
-                 **kwargs: Any) -> None:
-        self.venv = InlineMooringVectorEnv(num_envs=num_envs, max_episode_steps=max_episode_steps,
-                                           autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+    def __init__(
+        self, num_envs: int = 1, max_episode_steps: int | None = 1000, **kwargs: Any
+    ) -> None:
+        self.venv = InlineMooringVectorEnv(
+            num_envs=num_envs,
+            max_episode_steps=max_episode_steps,
+            autoreset_mode=AutoresetMode.SAME_STEP,
+            **kwargs,
+        )
         self._actions: np.ndarray | None = None
-        super().__init__(self.venv.num_envs, self.venv.single_observation_space,
-                         self.venv.single_action_space)
+        super().__init__(
+            self.venv.num_envs, self.venv.single_observation_space, self.venv.single_action_space
+        )
 
     def reset(self) -> np.ndarray:
         """Reset all vessels (with the seeds of :meth:`seed`, once)."""
@@ -94,17 +110,27 @@ class InlineMooringSB3VecEnv(VecEnv):
     # The vessels share one configuration: attributes are those of the template single env.
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         """An attribute of the (shared) single-env configuration, once per index."""
-        value = self.venv.render_mode if attr_name == "render_mode" else getattr(
-            self.venv.env, attr_name)
+        value = (
+            self.venv.render_mode
+            if attr_name == "render_mode"
+            else getattr(self.venv.env, attr_name)
+        )
         return [value for _ in self._indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         """Not supported: the vessels share one configuration."""
-        raise AttributeError("InlineMooringSB3VecEnv: the vessels share one configuration; "
-                             "build a new env to change it")
+        raise AttributeError(
+            "InlineMooringSB3VecEnv: the vessels share one configuration; "
+            "build a new env to change it"
+        )
 
-    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
-                   **method_kwargs: Any) -> list[Any]:
+    def env_method(
+        self,
+        method_name: str,
+        *method_args: Any,
+        indices: VecEnvIndices = None,
+        **method_kwargs: Any,
+    ) -> list[Any]:
         """Call a method of the shared single-env configuration, once per index."""
         method = getattr(self.venv.env, method_name)
         return [method(*method_args, **method_kwargs) for _ in self._indices(indices)]

@@ -28,6 +28,7 @@ from mooring_gym.disturbances import (
 )
 from mooring_gym.dynamics import ModelCoefficients, rk4_step
 from mooring_gym.envs.inline_mooring import (
+    NO_HOLD_CHECK,
     InlineMooringEnv,
     dense_reward_terms,
     observation_terms,
@@ -57,7 +58,6 @@ _DISTURBANCE_KEYS = (
 
 
 _PHASES = np.array(["approach", "hold"], dtype=object)
-_HOLD_CHECKS = np.array([None, False, True], dtype=object)  # no check, failed, passed
 
 
 def _objects(values: Any) -> np.ndarray:
@@ -139,7 +139,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._hold = np.zeros(n, dtype=bool)
         self._hold_elapsed = np.zeros(n)
         self._hold_checks = np.zeros(n, dtype=np.int64)
-        self._hold_check = _objects([None] * n)
+        self._hold_check = np.full(n, NO_HOLD_CHECK, dtype=np.int64)
         self._approach_steps = np.zeros(n, dtype=np.int64)
         self._sum_cte = np.zeros(n)
         self._max_cte = np.zeros(n)
@@ -275,7 +275,7 @@ class InlineMooringVectorEnv(VectorEnv):
         arrive = approach & near & (np.hypot(surge, sway) <= crit.arrival_speed)
         ok, _ = mooring_success(env.port, crit, x, y, psi, ARRAY)
         check = self._hold & ok
-        self._hold_check = _HOLD_CHECKS[np.where(self._hold, 1 + ok, 0)]
+        self._hold_check = np.where(self._hold, ok.astype(np.int64), NO_HOLD_CHECK)
         self._hold_checks += check
         self._hold_elapsed = self._hold_elapsed + np.where(check, env.control_dt, 0.0)
         terms["hold"] = np.where(check, w.hold, 0.0)
@@ -441,7 +441,7 @@ class InlineMooringVectorEnv(VectorEnv):
             arr[idx] = 0
         self._hold[idx] = False
         self._arrival_time[idx] = math.nan
-        self._hold_check[idx] = None
+        self._hold_check[idx] = NO_HOLD_CHECK
         for v in self._terms.values():
             v[idx] = 0.0
         if 0 in idx and self.render_mode is not None:
