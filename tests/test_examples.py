@@ -31,3 +31,24 @@ def test_env_benchmark_prints_json(capsys):
     assert printed["inline_mooring_steps_per_s"]["median"] > 0
     assert set(printed) >= {"cartpole_steps_per_s", "ratio_to_cartpole"}
     assert result == printed
+
+
+def test_ppo_on_the_batched_env_example_saves_a_loadable_model(tmp_path, monkeypatch):
+    pytest.importorskip("stable_baselines3")
+    from baselines.policies import make_policy
+
+    out = tmp_path / "ppo"
+    monkeypatch.setattr(
+        sys,
+        "argv",
+        ["train_ppo_vector.py", "--num-envs", "8", "--total-timesteps", "512", "--out", str(out)],
+    )
+    runpy.run_path(str(ROOT / "examples" / "train_ppo_vector.py"), run_name="__main__")
+    assert (out / "model.zip").exists() and (out / "vecnormalize.pkl").exists()
+    import gymnasium as gym
+
+    env = gym.make("InlineMooring-v0")
+    policy = make_policy(f"ppo:{out / 'model.zip'}", env)
+    obs, _ = env.reset(seed=0)
+    action, _ = policy.predict(obs)
+    assert policy.obs_rms is not None and env.action_space.contains(action.astype("float32"))

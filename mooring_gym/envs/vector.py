@@ -273,7 +273,13 @@ class InlineMooringVectorEnv(VectorEnv):
         self._max_he = np.where(approach, np.maximum(self._max_he, abs_he), self._max_he)
         near = np.hypot(x - env._berth_x, y - env._berth_y) <= crit.arrival_distance
         arrive = approach & near & (np.hypot(surge, sway) <= crit.arrival_speed)
-        ok, _ = mooring_success(env.port, crit, x, y, psi, ARRAY)
+        # Eq. (21) is checked in the hold phase only: evaluate it for those vessels.
+        ok = np.zeros(n, dtype=bool)
+        holding = np.flatnonzero(self._hold)
+        if holding.size:
+            ok[holding] = mooring_success(
+                env.port, crit, x[holding], y[holding], psi[holding], ARRAY
+            )[0]
         check = self._hold & ok
         self._hold_check = np.where(self._hold, ok.astype(np.int64), NO_HOLD_CHECK)
         self._hold_checks += check
@@ -285,10 +291,13 @@ class InlineMooringVectorEnv(VectorEnv):
         self._arrival_time = np.where(arrive, time, self._arrival_time)
         self._hold = self._hold | arrive
         # Only a hull near the quay can touch it (its circumscribed circle).
-        near_quay = env.port.quay.distance(x, y, ARRAY) <= env._hull_radius
-        contact = near_quay & quay_contact(
-            env.port, hull_outline(x, y, psi, env.vessel.loa, env.vessel.beam, np)
-        )
+        contact = np.zeros(n, dtype=bool)
+        near = np.flatnonzero(env.port.quay.distance(x, y, ARRAY) <= env._hull_radius)
+        if near.size:
+            contact[near] = quay_contact(
+                env.port,
+                hull_outline(x[near], y[near], psi[near], env.vessel.loa, env.vessel.beam, np),
+            )
         self._quay_contacts += contact
         terms["quay_contact"] = np.where(contact, -w.quay_contact, 0.0)
         left = ~contact & (route_distance > env.port.corridor_half_width)

@@ -1,0 +1,155 @@
+"""Throughput of the batched InlineMooring-v0 against Gymnasium's sync/async vectorisation, as JSON.
+
+Env-steps per second (vessels × steps / s) with random actions for the native vector env at
+several N, for ``"sync"`` and ``"async"`` at N = 16, and for the stable-baselines3 adapter at
+N = 256; resident memory per vessel of the native env; CartPole-v1 in the same process as a
+reference for the machine's speed. Run it pinned to one core for the single-process figures:
+
+    taskset -c 1 python benchmarks/bench_vector.py [--seconds 3] [--out results.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import sys
+import time
+import tracemalloc
+
+import gymnasium as gym
+import numpy as np
+
+import mooring_gym
+
+NATIVE_SIZES = (1, 16, 256, 1024, 4096)
+
+
+def rate(step, n: int, seconds: float) -> float:
+    """Vessel-steps per second of ``step()`` over about ``seconds``."""
+    step()  # warm up
+    count, start = 0, time.perf_counter()
+    while True:
+        step()
+        count += 1
+        elapsed = time.perf_counter() - start
+        if elapsed >= seconds and count >= 5:
+            return n * count / elapsed
+
+
+def vector(mode: str, n: int, seconds: float, scenario: str) -> dict[str, float]:
+    env = gym.make_vec(mooring_gym.ENV_ID, num_envs=n, vectorization_mode=mode, scenario=scenario)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = [rng.uniform(-1, 1, (n, 3)).astype(np.float32) for _ in range(16)]
+    k = iter(range(10**12))
+    result = {
+        "num_envs": n,
+        "env_steps_per_s": rate(lambda: env.step(actions[next(k) % 16]), n, seconds),
+    }
+    env.close()
+    return result
+
+
+def memory_per_env(n: int = 4096) -> float:
+    """Bytes allocated by Python for one vessel of the native env (tracemalloc, after reset)."""
+    tracemalloc.start()
+    env = gym.make_vec(mooring_gym.ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
+    env.reset(seed=0)
+    env.step(np.zeros((n, 3)))
+    base = gym.make_vec(mooring_gym.ENV_ID, num_envs=1, vectorization_mode="vector_entry_point")
+    base.reset(seed=0)
+    current, _ = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return current / (n + 1)
+
+
+def sb3_adapter(n: int, seconds: float, scenario: str) -> dict[str, float]:
+    from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
+
+    env = InlineMooringSB3VecEnv(num_envs=n, scenario=scenario)
+    env.seed(0)
+    env.reset()
+    rng = np.random.default_rng(0)
+    actions = [rng.uniform(-1, 1, (n, 3)).astype(np.float32) for _ in range(16)]
+    k = iter(range(10**12))
+
+    def step() -> None:
+        env.step_async(actions[next(k) % 16])
+        env.step_wait()
+
+    return {"num_envs": n, "env_steps_per_s": rate(step, n, seconds)}
+
+
+def cartpole(seconds: float) -> float:
+    env = gym.make("CartPole-v1")
+    env.reset(seed=0)
+    state = {"k": 0}
+
+    def step() -> None:
+        state["k"] += 1
+        _, _, terminated, truncated, _ = env.step(state["k"] & 1)
+        if terminated or truncated:
+            env.reset()
+
+    return rate(step, 1, seconds)
+
+
+def main(argv: list[str] | None = None) -> dict[str, object]:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=3.0, help="per measurement")
+    parser.add_argument("--scenario", default="heavy", choices=sorted(mooring_gym.SCENARIOS))
+    parser.add_argument("--sizes", type=int, nargs="+", default=list(NATIVE_SIZES))
+    parser.add_argument("--out", help="also write the JSON to this file")
+    args = parser.parse_args(argv)
+    native = []
+    for n in args.sizes:
+        print(f"native N={n} ...", file=sys.stderr, flush=True)
+        native.append(vector("vector_entry_point", n, args.seconds, args.scenario))
+    print("sync / async N=16, SB3 adapter N=256 ...", file=sys.stderr, flush=True)
+    sync = vector("sync", 16, args.seconds, args.scenario)
+    async_ = vector("async", 16, args.seconds, args.scenario)
+    print("sync N=1024 ...", file=sys.stderr, flush=True)
+    sync_1024 = vector("sync", 1024, args.seconds, args.scenario)
+    native16 = next((r for r in native if r["num_envs"] == 16), None)
+    by_n = {r["num_envs"]: r["env_steps_per_s"] for r in native}
+    out = {
+        "benchmark": "vector_env_throughput",
+        "scenario": args.scenario,
+        "actions": "uniform random",
+        "native": native,
+        "sync_16": sync,
+        "async_16": async_,
+        "sb3_adapter_256": sb3_adapter(256, args.seconds, args.scenario),
+        "native_over_sync_at_16": (
+            native16["env_steps_per_s"] / sync["env_steps_per_s"] if native16 else None
+        ),
+        "sync_1024": sync_1024,
+        "native_over_sync_at_1024": (
+            by_n[1024] / sync_1024["env_steps_per_s"] if 1024 in by_n else None
+        ),
+        "python_bytes_per_env": memory_per_env(),
+        "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "cartpole_steps_per_s": cartpole(args.seconds),
+        "targets": {
+            "native_1024_env_steps_per_s": 500_000,
+            "goal": 1_000_000,
+            "native_over_sync": 30,
+        },
+        "python": sys.version.split()[0],
+        "numpy": np.__version__,
+        "machine": platform.machine(),
+        "cpus": os.cpu_count(),
+    }
+    text = json.dumps(out, indent=2)
+    print(text)
+    if args.out:
+        with open(args.out, "w") as fh:
+            fh.write(text + "\n")
+    return out
+
+
+if __name__ == "__main__":
+    main()
