@@ -175,3 +175,20 @@ def test_sb3_adapter_trains_with_vecnormalize_and_vecmonitor():
     assert infos[0]["outcome"] == "time_limit" and infos[0]["TimeLimit.truncated"]
     assert "mean_cte_m" in infos[0]["episode_kpis"]
     assert rewards.dtype == np.float32 and obs.shape == (8, 28)
+
+
+def test_earlier_infos_are_not_changed_by_later_steps_or_resets():
+    import copy
+
+    vec = InlineMooringVectorEnv(num_envs=6, scenario="heavy")
+    vec.reset(seed=0)
+    rng = np.random.default_rng(0)
+    kept, snapshots = [], []
+    for _ in range(60):  # random actions: vessels end and are reset along the way
+        *_, info = vec.step(rng.uniform(-1, 1, (6, 3)))
+        kept.append(info)
+        snapshots.append(copy.deepcopy(info))
+    vec.reset(seed=1)
+    vec.step(np.zeros((6, 3)))
+    for info, snapshot in zip(kept, snapshots, strict=True):
+        assert_same(info, snapshot)

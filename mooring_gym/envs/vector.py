@@ -58,6 +58,26 @@ _DISTURBANCE_KEYS = (
 
 
 _PHASES = np.array(["approach", "hold"], dtype=object)
+# Per-vessel arrays that each step makes afresh (and so may hand out in its info uncopied).
+_PER_STEP_ARRAYS = (
+    "_state",
+    "_alpha",
+    "_alpha_cmd",
+    "_forces",
+    "_prev_action",
+    "_steps",
+    "_hold",
+    "_hold_elapsed",
+    "_hold_checks",
+    "_hold_check",
+    "_approach_steps",
+    "_sum_cte",
+    "_max_cte",
+    "_sum_he",
+    "_max_he",
+    "_arrival_time",
+    "_quay_contacts",
+)
 
 
 def _objects(values: Any) -> np.ndarray:
@@ -190,11 +210,15 @@ class InlineMooringVectorEnv(VectorEnv):
         elif self._needs_reset and not mask.all():
             raise ValueError("a reset with options['reset_mask'] needs a full reset first")
         idx = np.flatnonzero(mask)
-        # The previous info may hold the route-tracking arrays: reset into copies.
+        # Earlier infos hold the per-vessel arrays (a step makes them afresh; _reset_envs then
+        # writes into them before they are handed out): reset into copies.
         self._kin = tuple(
             tuple(p.copy() for p in v) if isinstance(v, tuple) else v.copy() for v in self._kin
         )
         self._s = self._kin[2]
+        for name in _PER_STEP_ARRAYS:
+            setattr(self, name, getattr(self, name).copy())
+        self._terms = {k: v.copy() for k, v in self._terms.items()}
         for i in idx:
             if seeds[i] is not None or self._needs_reset:
                 self._rngs[i] = seeding.np_random(seeds[i])[0]
@@ -236,7 +260,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._state = np.array(state)
         self._alpha, self._alpha_cmd = alpha, alpha_cmd
         self._forces = np.stack([f_t, f_b])
-        self._steps += 1
+        self._steps = self._steps + 1
         d_prev = self._kin[7]
         kin = self._kin = track_route(env, self._state, self._current, self._s, ARRAY)
         self._s = kin[2]
@@ -266,9 +290,9 @@ class InlineMooringVectorEnv(VectorEnv):
         time = self._steps * env.control_dt
         approach = ~self._hold
         abs_cte, abs_he = np.abs(cte), np.abs(he)
-        self._approach_steps += approach
-        self._sum_cte += np.where(approach, abs_cte, 0.0)
-        self._sum_he += np.where(approach, abs_he, 0.0)
+        self._approach_steps = self._approach_steps + approach
+        self._sum_cte = self._sum_cte + np.where(approach, abs_cte, 0.0)
+        self._sum_he = self._sum_he + np.where(approach, abs_he, 0.0)
         self._max_cte = np.where(approach, np.maximum(self._max_cte, abs_cte), self._max_cte)
         self._max_he = np.where(approach, np.maximum(self._max_he, abs_he), self._max_he)
         near = np.hypot(x - env._berth_x, y - env._berth_y) <= crit.arrival_distance
@@ -282,7 +306,7 @@ class InlineMooringVectorEnv(VectorEnv):
             )[0]
         check = self._hold & ok
         self._hold_check = np.where(self._hold, ok.astype(np.int64), NO_HOLD_CHECK)
-        self._hold_checks += check
+        self._hold_checks = self._hold_checks + check
         self._hold_elapsed = self._hold_elapsed + np.where(check, env.control_dt, 0.0)
         terms["hold"] = np.where(check, w.hold, 0.0)
         moored = check & (self._hold_elapsed >= crit.hold_duration - 1e-9)
@@ -298,7 +322,7 @@ class InlineMooringVectorEnv(VectorEnv):
                 env.port,
                 hull_outline(x[near], y[near], psi[near], env.vessel.loa, env.vessel.beam, np),
             )
-        self._quay_contacts += contact
+        self._quay_contacts = self._quay_contacts + contact
         terms["quay_contact"] = np.where(contact, -w.quay_contact, 0.0)
         left = ~contact & (route_distance > env.port.corridor_half_width)
         terms["left_area"] = np.where(left, -w.left_area, 0.0)
@@ -430,7 +454,10 @@ class InlineMooringVectorEnv(VectorEnv):
         self._wind[:, idx] = (wn, we)
         self._current[:, idx] = (cn, ce)
         for key, value in disturbance_summary(wn, we, cn, ce, cx, cy, cnn, ARRAY).items():
-            self._disturbance_info[key][idx] = value
+            # Copy on write: earlier infos hold the previous arrays.
+            column = self._disturbance_info[key].copy()
+            column[idx] = value
+            self._disturbance_info[key] = column
         state = start_state(env, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
         self._state[:, idx] = state
         self._s[idx] = env.route.closest_point_global_batch(state[0], state[1])
@@ -491,7 +518,9 @@ class InlineMooringVectorEnv(VectorEnv):
     def _info(self) -> dict[str, Any]:
         n, env = self.num_envs, self.env
         surge, sway, s, (xr, yr, psi_r), _, cte, he, remaining, u_d = self._kin
+        # Every vessel has every key: one read-only mask serves them all.
         ones = np.ones(n, dtype=bool)
+        ones.flags.writeable = False
         steps = self._approach_steps
         safe = np.maximum(steps, 1)
 
@@ -499,7 +528,7 @@ class InlineMooringVectorEnv(VectorEnv):
             out: dict[str, Any] = {}
             for key, value in values.items():
                 out[key] = value
-                out[f"_{key}"] = ones.copy()
+                out[f"_{key}"] = ones
             return out
 
         st = self._state
@@ -511,10 +540,10 @@ class InlineMooringVectorEnv(VectorEnv):
         )
         nested = {
             "state": {
-                **{k: st[i].copy() for i, k in enumerate(_STATE_KEYS)},
+                **{k: st[i] for i, k in enumerate(_STATE_KEYS)},
                 "u": surge,
                 "v": sway,
-                "azimuth_angle": self._alpha.copy(),
+                "azimuth_angle": self._alpha,
             },
             "reference": {
                 "x": xr,
@@ -527,28 +556,28 @@ class InlineMooringVectorEnv(VectorEnv):
                 "remaining_distance": remaining,
             },
             "input": {
-                "azimuth_force": self._forces[0].copy(),
-                "bow_force": self._forces[1].copy(),
-                "azimuth_angle": self._alpha.copy(),
-                "azimuth_command": self._alpha_cmd.copy(),
+                "azimuth_force": self._forces[0],
+                "bow_force": self._forces[1],
+                "azimuth_angle": self._alpha,
+                "azimuth_command": self._alpha_cmd,
             },
-            "disturbance": {k: v.copy() for k, v in self._disturbance_info.items()},
-            "reward_terms": {k: v.copy() for k, v in self._terms.items()},
+            "disturbance": dict(self._disturbance_info),
+            "reward_terms": dict(self._terms),
             "kpis": {
                 "cte_m": cte,
                 "he_deg": np.degrees(he),
                 "mean_cte_m": np.where(steps > 0, self._sum_cte / safe, 0.0),
-                "max_cte_m": self._max_cte.copy(),
+                "max_cte_m": self._max_cte,
                 "mean_he_deg": np.degrees(np.where(steps > 0, self._sum_he / safe, 0.0)),
                 "max_he_deg": np.degrees(self._max_he),
-                "hold_checks_passed": self._hold_checks.copy(),
-                "hold_elapsed_s": self._hold_elapsed.copy(),
-                "hold_check": self._hold_check.copy(),
+                "hold_checks_passed": self._hold_checks,
+                "hold_elapsed_s": self._hold_elapsed,
+                "hold_check": self._hold_check,
             },
         }
         for key, values in nested.items():
             info[key] = group(values)
-            info[f"_{key}"] = ones.copy()
+            info[f"_{key}"] = ones
         return info
 
     def _add_episode(self, info: dict[str, Any], ended: np.ndarray, outcome: np.ndarray) -> None:
@@ -565,13 +594,13 @@ class InlineMooringVectorEnv(VectorEnv):
             "max_he_deg": np.where(has, np.degrees(self._max_he), math.nan),
             "outcome": _objects(out),
             "mooring_success": out == "moored",
-            "approach_steps": steps.copy(),
-            "arrival_time_s": self._arrival_time.copy(),
-            "hold_checks_passed": self._hold_checks.copy(),
-            "hold_elapsed_s": self._hold_elapsed.copy(),
-            "quay_contacts": self._quay_contacts.copy(),
+            "approach_steps": steps,
+            "arrival_time_s": self._arrival_time,
+            "hold_checks_passed": self._hold_checks,
+            "hold_elapsed_s": self._hold_elapsed,
+            "quay_contacts": self._quay_contacts,
             "duration_s": self._steps * env.control_dt,
-            "steps": self._steps.copy(),
+            "steps": self._steps,
         }
         info["outcome"], info["_outcome"] = _objects(out), ended.copy()
         ep: dict[str, Any] = {}
