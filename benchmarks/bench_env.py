@@ -10,15 +10,11 @@ process, alternating repeats so that machine noise hits both alike. Reports the 
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import platform
 import statistics
-import sys
 import time
 
 import gymnasium as gym
-import numpy as np
+from common import emit
 
 import mooring_gym
 
@@ -62,18 +58,8 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "ratio_to_cartpole": med_m / med_c,
         "target_steps_per_s": 20000,
         "goal_steps_per_s": 50000,
-        "python": sys.version.split()[0],
-        "numpy": np.__version__,
-        "gymnasium": gym.__version__,
-        "machine": platform.machine(),
-        "cpus": os.cpu_count(),
     }
-    text = json.dumps(result, indent=2)
-    print(text)
-    if args.out:
-        with open(args.out, "w") as fh:
-            fh.write(text + "\n")
-    return result
+    return emit(result, args.out)
 
 
 if __name__ == "__main__":

@@ -11,14 +11,12 @@ as a reference for the machine's speed.
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import platform
 import sys
 import time
 
 import gymnasium as gym
 import numpy as np
+from common import cartpole_steps_per_second, emit
 
 import mooring_gym
 from baselines.nmpc import NMPCConfig, NMPCPolicy
@@ -32,17 +30,6 @@ CONFIGS: dict[str, dict[str, object]] = {
     "substeps2": {"stage_substeps": 2},
     "paper_azimuth_bounds": {"azimuth_limit": 3.141592653589793},
 }
-
-
-def cartpole_steps_per_second(steps: int = 50_000) -> float:
-    env = gym.make("CartPole-v1")
-    env.reset(seed=0)
-    t0 = time.perf_counter()
-    for k in range(steps):
-        _, _, terminated, truncated, _ = env.step(k & 1)
-        if terminated or truncated:
-            env.reset()
-    return steps / (time.perf_counter() - t0)
 
 
 def run(
@@ -105,16 +92,8 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "results": results,
         "cartpole_steps_per_s": cartpole_steps_per_second(),
         "targets_ms": {"default_median": 5, "default_max": 100, "fast_median": 2},
-        "python": sys.version.split()[0],
-        "machine": platform.machine(),
-        "cpus": os.cpu_count(),
     }
-    text = json.dumps(out, indent=2)
-    print(text)
-    if args.out:
-        with open(args.out, "w") as fh:
-            fh.write(text + "\n")
-    return out
+    return emit(out, args.out)
 
 
 if __name__ == "__main__":

@@ -11,9 +11,6 @@ reference for the machine's speed. Run it pinned to one core for the single-proc
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import platform
 import resource
 import sys
 import time
@@ -21,6 +18,7 @@ import tracemalloc
 
 import gymnasium as gym
 import numpy as np
+from common import cartpole_steps_per_second, emit
 
 import mooring_gym
 
@@ -83,20 +81,6 @@ def sb3_adapter(n: int, seconds: float, scenario: str) -> dict[str, float]:
     return {"num_envs": n, "env_steps_per_s": rate(step, n, seconds)}
 
 
-def cartpole(seconds: float) -> float:
-    env = gym.make("CartPole-v1")
-    env.reset(seed=0)
-    state = {"k": 0}
-
-    def step() -> None:
-        state["k"] += 1
-        _, _, terminated, truncated, _ = env.step(state["k"] & 1)
-        if terminated or truncated:
-            env.reset()
-
-    return rate(step, 1, seconds)
-
-
 def main(argv: list[str] | None = None) -> dict[str, object]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=3.0, help="per measurement")
@@ -132,23 +116,14 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         ),
         "python_bytes_per_env": memory_per_env(),
         "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-        "cartpole_steps_per_s": cartpole(args.seconds),
+        "cartpole_steps_per_s": cartpole_steps_per_second(),
         "targets": {
             "native_1024_env_steps_per_s": 500_000,
             "goal": 1_000_000,
             "native_over_sync": 30,
         },
-        "python": sys.version.split()[0],
-        "numpy": np.__version__,
-        "machine": platform.machine(),
-        "cpus": os.cpu_count(),
     }
-    text = json.dumps(out, indent=2)
-    print(text)
-    if args.out:
-        with open(args.out, "w") as fh:
-            fh.write(text + "\n")
-    return out
+    return emit(out, args.out)
 
 
 if __name__ == "__main__":

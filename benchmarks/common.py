@@ -1,0 +1,47 @@
+"""What every benchmark script shares: the machine's description, the CartPole reference, output."""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+
+def platform_info() -> dict[str, Any]:
+    """Versions and machine, to read a figure against."""
+    return {
+        "python": sys.version.split()[0],
+        "numpy": np.__version__,
+        "gymnasium": gym.__version__,
+        "machine": platform.machine(),
+        "cpus": os.cpu_count(),
+    }
+
+
+def cartpole_steps_per_second(steps: int = 50_000) -> float:
+    """Gymnasium's CartPole-v1 through ``gymnasium.make``: the machine's speed right now."""
+    env = gym.make("CartPole-v1")
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for k in range(steps):
+        _, _, terminated, truncated, _ = env.step(k & 1)
+        if terminated or truncated:
+            env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def emit(result: dict[str, Any], out: str | None) -> dict[str, Any]:
+    """Print the result as JSON and, with ``out``, write it to that file too."""
+    result = {**result, **platform_info()}
+    text = json.dumps(result, indent=2)
+    print(text)
+    if out:
+        with open(out, "w") as fh:
+            fh.write(text + "\n")
+    return result
