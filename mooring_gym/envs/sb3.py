@@ -24,22 +24,6 @@ from mooring_gym.envs.vector import InlineMooringVectorEnv
 
 __all__ = ["InlineMooringSB3VecEnv"]
 
-_EPISODE_KEYS = (
-    "mean_cte_m",
-    "max_cte_m",
-    "mean_he_deg",
-    "max_he_deg",
-    "outcome",
-    "mooring_success",
-    "approach_steps",
-    "arrival_time_s",
-    "hold_checks_passed",
-    "hold_elapsed_s",
-    "quay_contacts",
-    "duration_s",
-    "steps",
-)
-
 
 class InlineMooringSB3VecEnv(VecEnv):
     """The batched env as a stable-baselines3 ``VecEnv``.
@@ -85,7 +69,7 @@ class InlineMooringSB3VecEnv(VecEnv):
             final = info["final_info"]
             episode = final["episode"]
             for i in np.flatnonzero(dones):
-                kpis = {k: episode[k][i] for k in _EPISODE_KEYS}
+                kpis = {k: v[i] for k, v in episode.items() if not k.startswith("_")}
                 infos[i] = {
                     "terminal_observation": info["final_obs"][i],
                     "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
