@@ -193,7 +193,8 @@ class NMPCPolicy:
     every call (see the module docstring). The NLP is built once; each call solves it from the
     shifted previous solution. On a solver failure it applies the next input of the previous plan
     (shifted), counts the failure and carries on. ``last_info`` holds the solver status,
-    iterations, solve time and failure count of the latest call.
+    iterations, solve time and failure count of the latest call, ``last_applied`` its input
+    (F_T [N], F_B [N], α [rad], α continuous).
 
     Args:
         env: An InlineMooring env (wrapped or not).
@@ -215,6 +216,7 @@ class NMPCPolicy:
         self._plan: np.ndarray | None = None  # (N, 3) inputs in physical units
         self._warm: dict[str, np.ndarray] | None = None
         self._last_time = -math.inf
+        self.last_applied: np.ndarray | None = None
 
     # ------------------------------------------------------------------ build
     def _build(self, vessel: Any) -> None:
@@ -341,6 +343,7 @@ class NMPCPolicy:
         self._last_time = -math.inf
         self.stats = SolveStats()
         self.last_info = {}
+        self.last_applied = None
 
     def predict(
         self,
@@ -423,6 +426,7 @@ class NMPCPolicy:
             self.stats.failures += 1
             applied = self._fallback(u_last)
         self._last_alpha = float(applied[2])
+        self.last_applied = applied
         self.last_info = {
             "solver_status": st.get("return_status", "unknown"),
             "solver_success": ok,

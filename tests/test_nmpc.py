@@ -130,3 +130,28 @@ def test_invalid_configuration_raises():
         NMPCConfig(horizon=0)
     with pytest.raises(ValueError, match="azimuth_limit"):
         NMPCConfig(azimuth_limit=4.0)
+
+
+@pytest.mark.slow
+def test_compiled_solver_is_cached_and_gives_the_same_plan(tmp_path, monkeypatch):
+    import shutil
+    import time
+
+    if shutil.which("gcc") is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("MOORING_GYM_CACHE", str(tmp_path))
+    env = make_env("heavy")
+    env.reset(seed=2)
+    plain = NMPCPolicy(env, NMPCConfig(horizon=10))
+    compiled = NMPCPolicy(env, NMPCConfig(horizon=10, compiled=True))  # compiles (≈ 10 s)
+    libraries = list((tmp_path / "nmpc").glob("*.so"))
+    assert len(libraries) == 1
+    t0 = time.perf_counter()
+    NMPCPolicy(env, NMPCConfig(horizon=10, compiled=True))  # loads the cached library
+    assert time.perf_counter() - t0 < 5.0
+    assert list((tmp_path / "nmpc").glob("*.so")) == libraries
+    for _ in range(3):
+        action, _ = plain.predict(None)
+        applied = compiled.solve()  # the same measurement, the same warm-start history
+        np.testing.assert_allclose(applied, plain.last_applied, rtol=1e-6, atol=1e-3)
+        env.step(action)
