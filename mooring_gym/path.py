@@ -112,13 +112,11 @@ class Route:
         self._arc_heading_arr = np.asarray(self._arc_heading)
 
     # ----------------------------------------------------------------- evaluation
-    def _piece(self, s: float) -> int:
-        i = bisect.bisect_right(self._breaks, s) - 1
-        return 0 if i < 0 else (self._last_piece if i > self._last_piece else i)
-
     def evaluate(self, s: float) -> tuple[float, float, float, float, float, float]:
         """r(s), r′(s), r″(s) as (x, y, x′, y′, x″, y″) [m, m/1, m/1²] for s ∈ [0, 1]."""
-        i = self._piece(s)
+        # The piece of s, clamped to the first and last (the env's hot path: no helper call).
+        i = bisect.bisect_right(self._breaks, s) - 1
+        i = 0 if i < 0 else (self._last_piece if i > self._last_piece else i)
         return _polynomial(self._coef[i], s - self._breaks[i])
 
     def evaluate_batch(self, s: np.ndarray) -> tuple[np.ndarray, ...]:
