@@ -21,6 +21,8 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from mooring_gym.ops import SCALAR
+
 __all__ = ["Route"]
 
 
@@ -143,9 +145,12 @@ class Route:
         """D = L (1 − s) of eq. (13) [m]."""
         return self.length * (1.0 - s)
 
-    def advance(self, s: float, distance: float) -> float:
-        """The parameter ``distance`` metres further along the path (first order, eq. 16 style)."""
-        return min(max(s + distance / self.path_speed(s), 0.0), 1.0)
+    def advance(self, s: float, distance: Any, ops: Any = SCALAR) -> Any:
+        """The parameter ``distance`` metres further along the path (first order, eq. 16 style).
+
+        ``distance`` may be an array (with ``ops=ARRAY``): all of them from the one ``s``.
+        """
+        return ops.clip(s + distance / self.path_speed(s), 0.0, 1.0)
 
     def heading_ahead(self, s: float, distance: float) -> float:
         """Route heading ``distance`` metres of arc length beyond s (clamped at the end) [rad].

@@ -151,7 +151,7 @@ def start_state(
     does not sweep the vessel off at t = 0.
     """
     start, route = env.start, env.route
-    s0 = ops.clip(0.5 * (along + 1.0) * start.along_track / route.path_speed(0.0), 0.0, 1.0)
+    s0 = route.advance(0.0, 0.5 * (along + 1.0) * start.along_track, ops)
     x0, y0, dx, dy, _, _ = route.evaluate(s0) if ops is SCALAR else route.evaluate_batch(s0)
     psi_path = ops.atan2(dy, dx)
     offset = side * start.cross_track

@@ -341,7 +341,6 @@ class InlineMooringVectorEnv(VectorEnv):
         self._terms = terms
         ended = terminated | truncated
 
-        final: dict[str, Any] | None = None
         if restart is not None and restart.any():
             # NEXT_STEP: these vessels ended last step; this step only resets them.
             ended &= ~restart
@@ -586,13 +585,13 @@ class InlineMooringVectorEnv(VectorEnv):
         steps = self._approach_steps
         has = steps > 0
         safe = np.maximum(steps, 1)
-        out = np.where(ended, outcome, None)
+        out = _objects(np.where(ended, outcome, None))
         episode = {
             "mean_cte_m": np.where(has, self._sum_cte / safe, math.nan),
             "max_cte_m": np.where(has, self._max_cte, math.nan),
             "mean_he_deg": np.where(has, np.degrees(self._sum_he / safe), math.nan),
             "max_he_deg": np.where(has, np.degrees(self._max_he), math.nan),
-            "outcome": _objects(out),
+            "outcome": out,
             "mooring_success": out == "moored",
             "approach_steps": steps,
             "arrival_time_s": self._arrival_time,
@@ -602,7 +601,7 @@ class InlineMooringVectorEnv(VectorEnv):
             "duration_s": self._steps * env.control_dt,
             "steps": self._steps,
         }
-        info["outcome"], info["_outcome"] = _objects(out), ended.copy()
+        info["outcome"], info["_outcome"] = out, ended.copy()
         ep: dict[str, Any] = {}
         for key, value in episode.items():
             ep[key] = _blank(value, ended)
