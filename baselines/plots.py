@@ -25,7 +25,7 @@ from mooring_gym.berth import DEFAULT_PORT, MooringCriterion, hook_positions, hu
 from mooring_gym.path import Route
 from mooring_gym.vessel import KEMPENAAR_LOADED
 
-__all__ = ["load_trajectory", "plot_run"]
+__all__ = ["draw_quay", "load_trajectory", "map_axes", "plot_run", "save_figure"]
 
 
 def load_trajectory(path: Path) -> dict[str, np.ndarray]:
@@ -46,7 +46,8 @@ def _trajectories(run: Path, scenario: str) -> list[dict[str, np.ndarray]]:
     return [load_trajectory(p) for p in sorted((run / "trajectories").glob(f"{scenario}_*.csv"))]
 
 
-def _quay(ax: Any, port: Any = DEFAULT_PORT, crit: MooringCriterion | None = None) -> None:
+def draw_quay(ax: Any, port: Any = DEFAULT_PORT, crit: MooringCriterion | None = None) -> None:
+    """The quay edge, the land behind it, the safety margin, the bollards and their reach."""
     crit = MooringCriterion() if crit is None else crit
     q0, q1 = np.array(port.quay_start), np.array(port.quay_end)
     n = np.array([port.quay.nx, port.quay.ny])
@@ -67,7 +68,8 @@ def _quay(ax: Any, port: Any = DEFAULT_PORT, crit: MooringCriterion | None = Non
         ax.plot(b[1] + crit.reach * np.sin(t), b[0] + crit.reach * np.cos(t), "g-", lw=0.8)
 
 
-def _map_axes(ax: Any, title: str) -> None:
+def map_axes(ax: Any, title: str) -> None:
+    """Title, labels, equal aspect and grid of a north-east map (east to the right)."""
     ax.set_title(title)
     ax.set_xlabel("east [m]")
     ax.set_ylabel("north [m]")
@@ -75,7 +77,8 @@ def _map_axes(ax: Any, title: str) -> None:
     ax.grid(alpha=0.3)
 
 
-def _save(fig: Any, path: Path) -> Path:
+def save_figure(fig: Any, path: Path) -> Path:
+    """Lay out, write as PNG and close a figure; returns the path."""
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
@@ -115,15 +118,15 @@ def plot_run(run: Path) -> list[Path]:
         ax.set_ylabel("CTE [m] (eq. 18)")
         ax.grid(alpha=0.3)
     for ax, sc in zip(axes[0], scenarios, strict=True):
-        _quay(ax)
+        draw_quay(ax)
         ax.plot(route[:, 1], route[:, 0], "k-", lw=2.5, alpha=0.35, label="reference route")
         wp = np.array(port.waypoints)
         ax.plot(wp[:, 1], wp[:, 0], "ko", ms=3, label="way-points")
         for i, t in enumerate(trajs[sc]):
             ax.plot(t["y_m"], t["x_m"], lw=0.8, label="vessel CoG" if i == 0 else None)
-        _map_axes(ax, f"{sc}: {len(trajs[sc])} episodes")
+        map_axes(ax, f"{sc}: {len(trajs[sc])} episodes")
     axes[0][0].legend(loc="lower right", fontsize=7)
-    written.append(_save(fig, run / "fig1_route.png"))
+    written.append(save_figure(fig, run / "fig1_route.png"))
 
     # Fig. 2: velocities and inputs over time, first episode of each scenario.
     fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex=True)
@@ -161,7 +164,7 @@ def plot_run(run: Path) -> list[Path]:
     axes[2][0].set_xlabel("time [s]")
     axes[2][1].set_xlabel("time [s]")
     fig.suptitle("Velocities over ground and control inputs (first episode per scenario)")
-    written.append(_save(fig, run / "fig2_time.png"))
+    written.append(save_figure(fig, run / "fig2_time.png"))
 
     # Fig. 3: mean |HE| over the approach per scenario.
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -184,13 +187,13 @@ def plot_run(run: Path) -> list[Path]:
     ax.set_ylabel("mean |HE| over the approach [°]")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, axis="y")
-    written.append(_save(fig, run / "fig3_mean_he.png"))
+    written.append(save_figure(fig, run / "fig3_mean_he.png"))
 
     # Fig. 4: the hold phase at the berth.
     fig, axes = plt.subplots(1, len(scenarios), figsize=(5 * len(scenarios), 4), squeeze=False)
     bn, be = port.berth
     for ax, sc in zip(axes[0], scenarios, strict=True):
-        _quay(ax)
+        draw_quay(ax)
         for t in trajs[sc][:1]:
             hold = np.flatnonzero(t["phase"] == "hold")
             for j in hold[:: max(1, len(hold) // 4)] if len(hold) else []:
@@ -207,9 +210,9 @@ def plot_run(run: Path) -> list[Path]:
                 ax.plot(b[:, 1], b[:, 0], "c.", ms=3, label="hook B (stern)")
         ax.set_xlim(be - 45, be + 45)
         ax.set_ylim(bn - 25, bn + 25)
-        _map_axes(ax, f"{sc}: hold phase, episode 0")
+        map_axes(ax, f"{sc}: hold phase, episode 0")
     axes[0][0].legend(loc="upper right", fontsize=7)
-    written.append(_save(fig, run / "fig4_hold.png"))
+    written.append(save_figure(fig, run / "fig4_hold.png"))
     return written
 
 

@@ -1,9 +1,11 @@
 """Throughput of the batched InlineMooring-v0 against Gymnasium's sync/async vectorisation, as JSON.
 
 Env-steps per second (vessels × steps / s) with random actions for the native vector env at
-several N, for ``"sync"`` and ``"async"`` at N = 16, and for the stable-baselines3 adapter at
-N = 256; resident memory per vessel of the native env; CartPole-v1 in the same process as a
-reference for the machine's speed. Run it pinned to one core for the single-process figures:
+several N (median of ``--repeats`` runs; also with zero thrust at N = 1024, where episodes and
+so resets are rarer), for ``"sync"`` and ``"async"`` at N = 16, and for the stable-baselines3
+adapter at N = 256; resident memory per vessel of the native env; CartPole-v1 in the same
+process as a reference for the machine's speed. Run it pinned to one core for the
+single-process figures:
 
     taskset -c 1 python benchmarks/bench_vector.py [--seconds 3] [--out results.json]
 """
@@ -37,18 +39,22 @@ def rate(step, n: int, seconds: float) -> float:
             return n * count / elapsed
 
 
-def vector(mode: str, n: int, seconds: float, scenario: str) -> dict[str, float]:
+def vector(
+    mode: str, n: int, seconds: float, scenario: str, repeats: int = 1, zero: bool = False
+) -> dict[str, object]:
+    """Median env-steps/s over ``repeats`` runs (random actions, or zero thrust)."""
     env = gym.make_vec(mooring_gym.ENV_ID, num_envs=n, vectorization_mode=mode, scenario=scenario)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     actions = [rng.uniform(-1, 1, (n, 3)).astype(np.float32) for _ in range(16)]
+    if zero:
+        actions = [np.zeros((n, 3), dtype=np.float32)]
     k = iter(range(10**12))
-    result = {
-        "num_envs": n,
-        "env_steps_per_s": rate(lambda: env.step(actions[next(k) % 16]), n, seconds),
-    }
+    runs = [
+        rate(lambda: env.step(actions[next(k) % len(actions)]), n, seconds) for _ in range(repeats)
+    ]
     env.close()
-    return result
+    return {"num_envs": n, "env_steps_per_s": float(np.median(runs)), "runs": runs}
 
 
 def memory_per_env(n: int = 4096) -> float:
@@ -86,12 +92,17 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     parser.add_argument("--seconds", type=float, default=3.0, help="per measurement")
     parser.add_argument("--scenario", default="heavy", choices=sorted(mooring_gym.SCENARIOS))
     parser.add_argument("--sizes", type=int, nargs="+", default=list(NATIVE_SIZES))
+    parser.add_argument("--repeats", type=int, default=3, help="native runs per size (median)")
     parser.add_argument("--out", help="also write the JSON to this file")
     args = parser.parse_args(argv)
     native = []
     for n in args.sizes:
         print(f"native N={n} ...", file=sys.stderr, flush=True)
-        native.append(vector("vector_entry_point", n, args.seconds, args.scenario))
+        native.append(vector("vector_entry_point", n, args.seconds, args.scenario, args.repeats))
+    # Random actions end an episode every ~60 steps, so resets run every step; with zero thrust
+    # (a drifting vessel) episodes last hundreds of steps, closer to a trained agent's.
+    print("native N=1024, zero thrust ...", file=sys.stderr, flush=True)
+    zero_1024 = vector("vector_entry_point", 1024, args.seconds, args.scenario, args.repeats, True)
     print("sync / async N=16, SB3 adapter N=256 ...", file=sys.stderr, flush=True)
     sync = vector("sync", 16, args.seconds, args.scenario)
     async_ = vector("async", 16, args.seconds, args.scenario)
@@ -104,6 +115,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "scenario": args.scenario,
         "actions": "uniform random",
         "native": native,
+        "native_1024_zero_thrust": zero_1024,
         "sync_16": sync,
         "async_16": async_,
         "sb3_adapter_256": sb3_adapter(256, args.seconds, args.scenario),

@@ -12,9 +12,11 @@ from mooring_gym.validation import require_numbers, resolve_preset
 from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, COEFFICIENT_RANGES, WindCoefficients
 
 __all__ = [
+    "DISTURBANCE_DRAWS",
     "SCENARIOS",
     "Disturbance",
     "Scenario",
+    "disturbance_numbers",
     "disturbance_summary",
     "disturbance_vectors",
     "draw_disturbance_numbers",
@@ -93,6 +95,27 @@ class Disturbance:
         return disturbance_summary(*self.wind, *self.current, c.c_x, c.c_y, c.c_n)
 
 
+_DRAW_LOW = np.array([0.0, 0.0, *(COEFFICIENT_RANGES[k][0] for k in ("c_x", "c_y", "c_n"))])
+_DRAW_RANGE = np.array(
+    [
+        2.0 * math.pi,
+        2.0 * math.pi,
+        *(np.diff(COEFFICIENT_RANGES[k])[0] for k in ("c_x", "c_y", "c_n")),
+    ]
+)
+DISTURBANCE_DRAWS = 5
+"""Standard uniform numbers one episode's disturbance takes from the generator."""
+
+
+def disturbance_numbers(uniform: np.ndarray) -> np.ndarray:
+    """The disturbance numbers of :func:`draw_disturbance_numbers` from standard uniforms.
+
+    ``uniform`` has shape (..., 5). ``low + (high − low) · u`` is NumPy's own ``uniform``
+    formula, so a batch gives the same bits as one ``rng.uniform`` call per number.
+    """
+    return _DRAW_LOW + _DRAW_RANGE * uniform
+
+
 def draw_disturbance_numbers(rng: np.random.Generator) -> tuple[float, ...]:
     """The random numbers of one episode's disturbance, in their fixed order.
 
@@ -101,9 +124,7 @@ def draw_disturbance_numbers(rng: np.random.Generator) -> tuple[float, ...]:
     zero speeds or fixed coefficients, so the stream of random numbers (and the start state drawn
     after it) does not depend on the scenario.
     """
-    wind_dir, current_dir = rng.uniform(0.0, 2.0 * math.pi, size=2)
-    coeffs = [rng.uniform(*COEFFICIENT_RANGES[k]) for k in ("c_x", "c_y", "c_n")]
-    return (float(wind_dir), float(current_dir), *(float(c) for c in coeffs))
+    return tuple(float(v) for v in disturbance_numbers(rng.random(DISTURBANCE_DRAWS)))
 
 
 def disturbance_vectors(

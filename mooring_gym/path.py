@@ -21,21 +21,18 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from mooring_gym.ops import SCALAR
-
 __all__ = ["Route"]
 
 
-def _polynomial(coef: Any, h: Any) -> tuple[Any, ...]:
-    """x, y of a spline piece and their first two derivatives at offset h (floats or arrays)."""
-    a3, a2, a1, a0, b3, b2, b1, b0 = coef
+def _polynomial(c3: Any, c2: Any, c1: Any, c0: Any, h: Any) -> tuple[Any, Any, Any]:
+    """A cubic piece c3 h³ + c2 h² + c1 h + c0 and its first two derivatives at offset h.
+
+    Floats for one coordinate, or arrays: the batch evaluates x and y stacked as rows at once.
+    """
     return (
-        ((a3 * h + a2) * h + a1) * h + a0,
-        ((b3 * h + b2) * h + b1) * h + b0,
-        (3.0 * a3 * h + 2.0 * a2) * h + a1,
-        (3.0 * b3 * h + 2.0 * b2) * h + b1,
-        6.0 * a3 * h + 2.0 * a2,
-        6.0 * b3 * h + 2.0 * b2,
+        ((c3 * h + c2) * h + c1) * h + c0,
+        (3.0 * c3 * h + 2.0 * c2) * h + c1,
+        6.0 * c3 * h + 2.0 * c2,
     )
 
 
@@ -94,10 +91,13 @@ class Route:
         self._coef = [(*cx[:, i].tolist(), *cy[:, i].tolist()) for i in range(len(knots) - 1)]
         self._last_piece = len(knots) - 2
         self._breaks_arr = knots.copy()
-        self._coef_arr = np.array(self._coef).T  # (8, pieces)
+        # (power, coordinate, piece): a gather gives x and y rows for _polynomial in one call.
+        self._coef_arr = np.stack([cx, cy], axis=1)
+        self._interior_breaks = knots[1:-1].copy()
         n = self.GLOBAL_SAMPLES_PER_PIECE * (len(knots) - 1) + 1
         self._grid = np.linspace(0.0, 1.0, n)
         self._grid_xy = np.stack([sp(self._grid) for sp in self._splines], axis=1)
+        self._grid_complex = self._grid_xy[:, 0] + 1j * self._grid_xy[:, 1]
         # Arc length and unwrapped heading on a fine grid, for look-ahead by distance.
         m = self.ARC_SAMPLES_PER_PIECE * (len(knots) - 1) + 1
         s_fine = np.linspace(0.0, 1.0, m)
@@ -119,12 +119,18 @@ class Route:
         # The piece of s, clamped to the first and last (the env's hot path: no helper call).
         i = bisect.bisect_right(self._breaks, s) - 1
         i = 0 if i < 0 else (self._last_piece if i > self._last_piece else i)
-        return _polynomial(self._coef[i], s - self._breaks[i])
+        a3, a2, a1, a0, b3, b2, b1, b0 = self._coef[i]
+        h = s - self._breaks[i]
+        x, dx, ddx = _polynomial(a3, a2, a1, a0, h)
+        y, dy, ddy = _polynomial(b3, b2, b1, b0, h)
+        return x, y, dx, dy, ddx, ddy
 
     def evaluate_batch(self, s: np.ndarray) -> tuple[np.ndarray, ...]:
         """:meth:`evaluate` for an array of parameters."""
-        i = np.clip(np.searchsorted(self._breaks_arr, s, side="right") - 1, 0, self._last_piece)
-        return _polynomial(self._coef_arr[:, i], s - self._breaks_arr[i])
+        # Searching the interior breaks gives the piece index, already clamped to the end pieces.
+        i = np.searchsorted(self._interior_breaks, s, side="right")
+        p, dp, ddp = _polynomial(*self._coef_arr[:, :, i], s - self._breaks_arr[i])
+        return p[0], p[1], dp[0], dp[1], ddp[0], ddp[1]
 
     def point(self, s: float) -> tuple[float, float]:
         """r(s) [m]."""
@@ -145,12 +151,13 @@ class Route:
         """D = L (1 − s) of eq. (13) [m]."""
         return self.length * (1.0 - s)
 
-    def advance(self, s: float, distance: Any, ops: Any = SCALAR) -> Any:
-        """The parameter ``distance`` metres further along the path (first order, eq. 16 style).
+    def parameter_at(self, arc_length: Any) -> Any:
+        """The parameter s at ``arc_length`` metres along the route from w_0 (clamped to [0, 1]).
 
-        ``distance`` may be an array (with ``ops=ARRAY``): all of them from the one ``s``.
+        Linear interpolation in the arc-length table; a float for a float, an array for an array.
         """
-        return ops.clip(s + distance / self.path_speed(s), 0.0, 1.0)
+        s = np.interp(arc_length, self._arc_arr, self._arc_s_arr)
+        return float(s) if np.ndim(s) == 0 else s
 
     def heading_ahead(self, s: float, distance: float) -> float:
         """Route heading ``distance`` metres of arc length beyond s (clamped at the end) [rad].
@@ -167,8 +174,12 @@ class Route:
         w = (target - arc[j]) / (arc[j + 1] - arc[j])
         return self._arc_heading[j] + w * (self._arc_heading[j + 1] - self._arc_heading[j])
 
-    def heading_ahead_batch(self, s: np.ndarray, distance: float) -> np.ndarray:
-        """:meth:`heading_ahead` for an array of parameters."""
+    def heading_ahead_batch(self, s: np.ndarray, distance: float | np.ndarray) -> np.ndarray:
+        """:meth:`heading_ahead` for an array of parameters.
+
+        ``distance`` broadcasts against ``s``: a (k, 1) column gives k look-aheads of every s in
+        one pass, shape (k, len(s)).
+        """
         ds = self._arc_ds
         arc, heading = self._arc_arr, self._arc_heading_arr
         i = np.minimum((s / ds).astype(np.int64), len(arc) - 2)
@@ -199,10 +210,7 @@ class Route:
 
     def closest_point_global_batch(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """:meth:`closest_point_global` for arrays of points."""
-        d2 = (self._grid_xy[None, :, 0] - x[:, None]) ** 2 + (
-            self._grid_xy[None, :, 1] - y[:, None]
-        ) ** 2
-        grid = self._grid[np.argmin(d2, axis=1)]
+        grid = self._grid[np.argmin(self._grid_distance(x[:, None], y[:, None]), axis=1)]
         step = 1.0 / (len(self._grid) - 1)
         s, failed = self._newton_batch(
             x, y, grid.copy(), np.maximum(0.0, grid - step), np.minimum(1.0, grid + step)
@@ -223,10 +231,12 @@ class Route:
             g = ex * dx + ey * dy
             dg = dx * dx + dy * dy + ex * ddx + ey * ddy
             bad = dg <= 0.0
-            failed[idx[bad]] = True
-            good = ~bad
-            idx, si, g, dg = idx[good], si[good], g[good], dg[good]
-            s_new = np.clip(si - g / dg, low[idx], high[idx])
+            if bad.any():
+                failed[idx[bad]] = True
+                good = ~bad
+                idx, si, g, dg = idx[good], si[good], g[good], dg[good]
+            # np.clip's result, without its per-call overhead.
+            s_new = np.minimum(np.maximum(si - g / dg, low[idx]), high[idx])
             s[idx] = s_new
             idx = idx[np.abs(s_new - si) >= 1e-12]  # the converged stop here
             if idx.size == 0:
@@ -240,10 +250,13 @@ class Route:
         return np.stack([sp(grid) for sp in self._splines], axis=1)
 
     # -------------------------------------------------------------- closest point
+    def _grid_distance(self, x: Any, y: Any) -> np.ndarray:
+        """Distances from (x, y) to the search grid's points (complex: two array operations)."""
+        return np.abs(self._grid_complex - (x + 1j * y))
+
     def closest_point_global(self, x: float, y: float) -> float:
         """s* of eq. (12) by a dense search over the whole route, refined by Newton's method."""
-        d2 = (self._grid_xy[:, 0] - x) ** 2 + (self._grid_xy[:, 1] - y) ** 2
-        k = int(np.argmin(d2))
+        k = int(np.argmin(self._grid_distance(x, y)))
         step = 1.0 / (len(self._grid) - 1)
         return self._refine(
             x,

@@ -19,6 +19,8 @@ REWARD_TERMS = (
     "heading",
     "surge_tracking",
     "input_change",
+    "berth",
+    "arrival",
     "hold",
     "success",
     "quay_contact",
@@ -44,6 +46,11 @@ class RewardWeights:
         heading_scale: [rad].
         surge_tracking: −weight · min(((u − u_d) / u_c)², 1) per step, u over ground.
         input_change: −weight · mean((a_k − a_{k−1})²)/4 per step, a the normalised action.
+        berth: +weight · max(1 − ρ/berth_radius, 0) per step, ρ the CoG's distance from the
+            berth point: a cone-shaped beacon that pulls towards the berth with the same force at
+            every distance inside its radius (the along-route terms say nothing about stopping).
+        berth_radius: [m].
+        arrival: Once, when the hold phase starts (arrival at the berth).
         hold: Per hold-phase check that meets eq. (21).
         success: Once, when mooring succeeds (the hold phase completes).
         quay_contact: Once (subtracted), when the hull touches the quay.
@@ -57,6 +64,9 @@ class RewardWeights:
     heading_scale: float = math.radians(30.0)
     surge_tracking: float = 0.02
     input_change: float = 0.01
+    berth: float = 0.1
+    berth_radius: float = 100.0
+    arrival: float = 10.0
     hold: float = 0.1
     success: float = 100.0
     quay_contact: float = 100.0
@@ -65,7 +75,11 @@ class RewardWeights:
     def __post_init__(self) -> None:
         names = [f.name for f in dataclasses.fields(self)]
         require_numbers("reward_weights", self, names, strict=False)
-        require_numbers("reward_weights", self, ("cross_track_scale", "heading_scale"))
+        require_numbers(
+            "reward_weights",
+            self,
+            ("cross_track_scale", "heading_scale", "berth_radius"),
+        )
 
 
 def resolve_reward_weights(weights: RewardWeights | Mapping[str, Any] | None) -> RewardWeights:

@@ -323,3 +323,19 @@ def test_human_rendering_opens_a_window_headless(monkeypatch):
     env.step(np.zeros(3, dtype=np.float32))
     assert env.render() is None
     env.close()
+
+
+def test_batched_disturbance_and_start_numbers_are_numpys_own_uniform_draws():
+    from mooring_gym.disturbances import DISTURBANCE_DRAWS, disturbance_numbers
+    from mooring_gym.envs.inline_mooring import START_DRAWS, start_numbers
+    from mooring_gym.wind import COEFFICIENT_RANGES
+
+    ranges = [(0.0, 2 * math.pi)] * 2 + [COEFFICIENT_RANGES[k] for k in ("c_x", "c_y", "c_n")]
+    for seed in range(50):
+        one_by_one = np.random.default_rng(seed)
+        expected = [one_by_one.uniform(lo, hi) for lo, hi in ranges]
+        expected += list(one_by_one.uniform(-1.0, 1.0, size=3))
+        uniform = np.random.default_rng(seed).random(DISTURBANCE_DRAWS + START_DRAWS)
+        got = [*disturbance_numbers(uniform[:DISTURBANCE_DRAWS])]
+        got += list(start_numbers(uniform[DISTURBANCE_DRAWS:]))
+        assert got == expected  # bit for bit

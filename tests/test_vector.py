@@ -7,6 +7,7 @@ from gymnasium.vector import AutoresetMode
 
 import mooring_gym  # noqa: F401
 from baselines import PDPathTracker
+from mooring_gym import StartDistribution
 from mooring_gym.envs.vector import InlineMooringVectorEnv
 
 
@@ -85,6 +86,16 @@ def test_native_vector_env_equals_single_envs_through_mooring():
     pd = PDPathTracker.from_env(gym.make("InlineMooring-v0"))
     outcomes = run_pair(native, sync, lambda obs, k: pd.predict(obs)[0], 520, seed=5)
     assert outcomes.count("moored") == 3  # through the hold phase to mooring success
+
+
+def test_native_vector_env_equals_single_envs_with_the_curriculum_start():
+    start = StartDistribution(along_track=40.0, cross_track=2.0, heading=0.05, from_berth=True)
+    native, sync = make_pair(
+        4, AutoresetMode.NEXT_STEP, scenario="mild", start=start, max_duration=30.0
+    )
+    rng = np.random.default_rng(1)
+    outcomes = run_pair(native, sync, lambda o, k: rng.uniform(-0.5, 0.5, (4, 3)), 120, seed=3)
+    assert len(outcomes) >= 4
 
 
 def test_env_i_behaves_like_a_single_env_seeded_s_plus_i():

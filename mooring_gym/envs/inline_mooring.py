@@ -53,6 +53,9 @@ __all__ = [
     "observation_bounds",
 ]
 
+LOOKAHEAD_DISTANCES = (25.0, 50.0)
+"""Arc lengths ahead of the closest point at which the observation reads the route's turn [m]."""
+
 CONTROL_DT = 0.8
 """Control interval T_s^MPC: one env step [s] (the paper's setting)."""
 PLANT_DT = 0.4
@@ -141,6 +144,15 @@ def observation_bounds(
     return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
 
 
+START_DRAWS = 3
+"""Standard uniform numbers the start state takes from the generator (after the disturbance's)."""
+
+
+def start_numbers(uniform: Any) -> Any:
+    """U(−1, 1) numbers of :func:`start_state` from standard uniforms (NumPy's own formula)."""
+    return -1.0 + 2.0 * uniform
+
+
 def start_state(
     env: InlineMooringEnv, along: Any, side: Any, dpsi: Any, current: Sequence[Any], ops: Any
 ) -> tuple[Any, ...]:
@@ -151,7 +163,8 @@ def start_state(
     does not sweep the vessel off at t = 0.
     """
     start, route = env.start, env.route
-    s0 = route.advance(0.0, 0.5 * (along + 1.0) * start.along_track, ops)
+    arc = 0.5 * (along + 1.0) * start.along_track
+    s0 = route.parameter_at(route.arc_length - arc if start.from_berth else arc)
     x0, y0, dx, dy, _, _ = route.evaluate(s0) if ops is SCALAR else route.evaluate_batch(s0)
     psi_path = ops.atan2(dy, dx)
     offset = side * start.cross_track
@@ -266,9 +279,14 @@ def dense_reward_terms(
     cruise_speed: float,
     action: Sequence[Any],
     prev_action: Sequence[Any],
+    berth_distance: Any,
     ops: Any,
 ) -> dict[str, Any]:
-    """The per-step reward terms (progress in metres of d gained; the rest mirror eq. 7's cost)."""
+    """The per-step reward terms: progress, four mirroring eq. (7)'s cost, the berth beacon.
+
+    Progress is in metres of d gained; ``berth_distance`` [m] is the CoG's distance from the
+    berth point.
+    """
     a0, a1, a2 = action
     p0, p1, p2 = prev_action
     return {
@@ -277,6 +295,7 @@ def dense_reward_terms(
         "heading": -w.heading * saturated_square(he, w.heading_scale, ops),
         "surge_tracking": -w.surge_tracking * saturated_square(surge_error, cruise_speed, ops),
         "input_change": -w.input_change * ((a0 - p0) ** 2 + (a1 - p1) ** 2 + (a2 - p2) ** 2) / 12.0,
+        "berth": w.berth * ops.maximum(1.0 - berth_distance / w.berth_radius, 0.0),
     }
 
 
@@ -284,27 +303,37 @@ def dense_reward_terms(
 class StartDistribution:
     """The seeded random start state, near the first way-point.
 
-    The vessel starts U(0, along_track) metres along the route from w_0, U(−cross_track,
-    cross_track) metres to the side of it, with heading along the route ± U(heading), moving
-    *over ground* at ``surge`` ahead with no sway or yaw rate (so its velocity through the water
-    already compensates the current). All zero: a fixed start at w_0, at rest over ground.
+    The vessel starts U(0, along_track) metres of arc length along the route from w_0 (or, with
+    ``from_berth``, before the berth), U(−cross_track, cross_track) metres to the side of it, with
+    heading along the route ± U(heading), moving *over ground* at ``surge`` ahead with no sway or
+    yaw rate (so its velocity through the water already compensates the current). All zero: a
+    fixed start at w_0, at rest over ground (the evaluation protocol's start).
+
+    ``from_berth=True`` is the curriculum start for learning: ``along_track`` = 60 starts within
+    the last 60 m, ``along_track`` ≥ the route length anywhere on it. Keep ``cross_track`` below
+    the hull's clearance from the quay there (3.7 m on the default port), or some episodes start
+    in contact with it.
 
     Attributes:
         along_track: [m].
         cross_track: [m].
         heading: [rad].
         surge: Initial surge speed over ground [m/s].
+        from_berth: Measure ``along_track`` back from the end of the route instead of from w_0.
     """
 
     along_track: float = 10.0
     cross_track: float = 5.0
     heading: float = math.radians(5.0)
     surge: float = 0.0
+    from_berth: bool = False
 
     def __post_init__(self) -> None:
         require_numbers(
             "start", self, ("along_track", "cross_track", "heading", "surge"), strict=False
         )
+        if not isinstance(self.from_berth, bool):
+            raise ValueError(f"start.from_berth must be True or False, got {self.from_berth!r}")
 
 
 @dataclass(frozen=True)
@@ -564,7 +593,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 current=drawn.current if self.fixed_current is None else self.fixed_current,
                 coefficients=drawn.coefficients,
             )
-        along, side, dpsi = (float(v) for v in rng.uniform(-1.0, 1.0, size=3))
+        along, side, dpsi = (float(v) for v in start_numbers(rng.random(START_DRAWS)))
         state = list(start_state(self, along, side, dpsi, disturbance.current, SCALAR))
         if "state" in options:
             state = [float(v) for v in np.asarray(options["state"], dtype=float).ravel()]
@@ -634,6 +663,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._update_kinematics()
 
         w = self.reward_weights
+        x, y, psi = state[0], state[1], state[2]
+        berth_distance = math.hypot(x - self._berth_x, y - self._berth_y)
+        speed = math.hypot(self._surge, self._sway)
         terms = dict.fromkeys(REWARD_TERMS, 0.0)
         terms.update(
             dense_reward_terms(
@@ -645,6 +677,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 self.surge_profile.cruise_speed,
                 (a0, a1, a2),
                 self._prev_action,
+                berth_distance,
                 SCALAR,
             )
         )
@@ -652,16 +685,13 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
         outcome = None
         self._hold_check = NO_HOLD_CHECK
-        x, y, psi = state[0], state[1], state[2]
         if self._phase == "approach":
             self._stats.add(self._cte, self._he)
-            speed = math.hypot(self._surge, self._sway)
-            near = (
-                math.hypot(x - self._berth_x, y - self._berth_y) <= self.criterion.arrival_distance
-            )
-            if near and speed <= self.criterion.arrival_speed:
+            crit = self.criterion
+            if berth_distance <= crit.arrival_distance and speed <= crit.arrival_speed:
                 self._phase = "hold"
                 self._arrival_time = self._time
+                terms["arrival"] = w.arrival
         else:
             ok, _ = mooring_success(self.port, self.criterion, x, y, psi)
             self._hold_check = int(ok)
@@ -777,8 +807,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             self,
             self._state,
             (self._cte, self._he, self._remaining, self._s, self._surge, self._sway, self._u_d),
-            wrap_angle(route.heading_ahead(self._s, 25.0) - psi_r),
-            wrap_angle(route.heading_ahead(self._s, 50.0) - psi_r),
+            wrap_angle(route.heading_ahead(self._s, LOOKAHEAD_DISTANCES[0]) - psi_r),
+            wrap_angle(route.heading_ahead(self._s, LOOKAHEAD_DISTANCES[1]) - psi_r),
             self._wind,
             self._current,
             self._prev_action,

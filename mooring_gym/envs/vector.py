@@ -22,16 +22,20 @@ from gymnasium.vector.utils import batch_space
 
 from mooring_gym.berth import hull_outline, mooring_success, quay_contact
 from mooring_gym.disturbances import (
+    DISTURBANCE_DRAWS,
+    disturbance_numbers,
     disturbance_summary,
     disturbance_vectors,
-    draw_disturbance_numbers,
 )
 from mooring_gym.dynamics import ModelCoefficients, rk4_step
 from mooring_gym.envs.inline_mooring import (
+    LOOKAHEAD_DISTANCES,
     NO_HOLD_CHECK,
+    START_DRAWS,
     InlineMooringEnv,
     dense_reward_terms,
     observation_terms,
+    start_numbers,
     start_state,
     track_route,
 )
@@ -184,6 +188,9 @@ class InlineMooringVectorEnv(VectorEnv):
             zeros,
             zeros,
         )
+        self._lookahead = np.array(LOOKAHEAD_DISTANCES)[:, None]
+        self._obs_low_col = env._obs_low[:, None]
+        self._obs_high_col = env._obs_high[:, None]
         base = ModelCoefficients.from_params(env.vessel, env.wind_coefficients)
         self._base_coeffs = base
 
@@ -258,17 +265,27 @@ class InlineMooringVectorEnv(VectorEnv):
                 state, (f_t, f_b, alpha), self._wind, self._current, coeffs, env.plant_dt, np
             )
         self._state = np.array(state)
+        if self.render_mode is not None:
+            self._track0.append((float(self._state[0, 0]), float(self._state[1, 0])))
         self._alpha, self._alpha_cmd = alpha, alpha_cmd
         self._forces = np.stack([f_t, f_b])
         self._steps = self._steps + 1
         d_prev = self._kin[7]
-        kin = self._kin = track_route(env, self._state, self._current, self._s, ARRAY)
+        s_prev = self._s
+        restart_idx = np.flatnonzero(restart) if restart is not None else None
+        if restart_idx is not None and restart_idx.size:
+            # NEXT_STEP: these vessels ended last step and this step only resets them. Their new
+            # start states join everyone's route tracking (the rest of the step is masked out).
+            s_prev = s_prev.copy()  # the previous info holds it
+            s_prev[restart_idx] = self._draw_episodes(restart_idx)
+        kin = self._kin = track_route(env, self._state, self._current, s_prev, ARRAY)
         self._s = kin[2]
-        if self.render_mode is not None:
-            self._track0.append((float(self._state[0, 0]), float(self._state[1, 0])))
         surge, sway, _, _, route_distance, cte, he, remaining, u_d = kin
 
         w, crit = env.reward_weights, env.criterion
+        x, y, psi = self._state[0], self._state[1], self._state[2]
+        berth_distance = np.hypot(x - env._berth_x, y - env._berth_y)
+        speed = np.hypot(surge, sway)
         terms = {k: np.zeros(n) for k in REWARD_TERMS}
         terms.update(
             dense_reward_terms(
@@ -280,13 +297,13 @@ class InlineMooringVectorEnv(VectorEnv):
                 env.surge_profile.cruise_speed,
                 tuple(a.T),
                 tuple(self._prev_action),
+                berth_distance,
                 ARRAY,
             )
         )
         self._prev_action = a.T.copy()
 
         # Phases, as the single env's step: approach statistics and arrival, or a hold check.
-        x, y, psi = self._state[0], self._state[1], self._state[2]
         time = self._steps * env.control_dt
         approach = ~self._hold
         abs_cte, abs_he = np.abs(cte), np.abs(he)
@@ -295,8 +312,9 @@ class InlineMooringVectorEnv(VectorEnv):
         self._sum_he = self._sum_he + np.where(approach, abs_he, 0.0)
         self._max_cte = np.where(approach, np.maximum(self._max_cte, abs_cte), self._max_cte)
         self._max_he = np.where(approach, np.maximum(self._max_he, abs_he), self._max_he)
-        near = np.hypot(x - env._berth_x, y - env._berth_y) <= crit.arrival_distance
-        arrive = approach & near & (np.hypot(surge, sway) <= crit.arrival_speed)
+        near = berth_distance <= crit.arrival_distance
+        arrive = approach & near & (speed <= crit.arrival_speed)
+        terms["arrival"] = np.where(arrive, w.arrival, 0.0)
         # Eq. (21) is checked in the hold phase only: evaluate it for those vessels.
         ok = np.zeros(n, dtype=bool)
         holding = np.flatnonzero(self._hold)
@@ -341,19 +359,18 @@ class InlineMooringVectorEnv(VectorEnv):
         self._terms = terms
         ended = terminated | truncated
 
-        if restart is not None and restart.any():
-            # NEXT_STEP: these vessels ended last step; this step only resets them.
+        if restart_idx is not None and restart_idx.size:
             ended &= ~restart
             terminated &= ~restart
             truncated &= ~restart
             reward = np.where(restart, 0.0, reward)
             info_outcome = np.where(restart, None, outcome)
-            self._reset_envs(np.flatnonzero(restart), {})
+            self._clear_episodes(restart_idx)
         else:
             info_outcome = outcome
         info = self._info()
         if ended.any():
-            self._add_episode(info, ended, info_outcome)
+            self._add_episode(info, ended, info_outcome, moored & ended)
         obs = self._observation()
         if self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any():
             final = {
@@ -418,12 +435,7 @@ class InlineMooringVectorEnv(VectorEnv):
         )
 
     def _reset_envs(self, idx: np.ndarray, options: dict[str, Any]) -> None:
-        """Draw new episodes for the vessels ``idx``, each from its own generator.
-
-        Only the draws loop over the vessels (each has its own stream, in the single env's
-        order); turning the numbers into disturbances and start states is batched, with the
-        single env's own functions.
-        """
+        """Start new episodes for the vessels ``idx``: draw, clear the counters, track the route."""
         if options:
             raise ValueError(
                 f"reset options: unknown key(s) {sorted(options)}; the batched env "
@@ -431,13 +443,35 @@ class InlineMooringVectorEnv(VectorEnv):
             )
         if idx.size == 0:
             return
+        s_global = self._draw_episodes(idx)
+        self._clear_episodes(idx)
+        # Route tracking of the new start states, from the global closest point.
+        sub = track_route(self.env, self._state[:, idx], self._current[:, idx], s_global, ARRAY)
+        # In place: the step made these arrays afresh and has not handed them out yet.
+        for old, new in zip(self._kin, sub, strict=True):
+            for part, value in (
+                zip(old, new, strict=True) if isinstance(old, tuple) else ((old, new),)
+            ):
+                part[idx] = value
+
+    def _draw_episodes(self, idx: np.ndarray) -> np.ndarray:
+        """Draw the disturbance and start state of the vessels ``idx``; their global s*.
+
+        Only the draws loop over the vessels (each has its own stream, in the single env's
+        order); turning the numbers into disturbances and start states is batched, with the
+        single env's own functions.
+        """
         env = self.env
         k = idx.size
-        nums = np.empty((k, 8))
-        for j, i in enumerate(idx):
-            rng = self._rngs[i]
-            nums[j, :5] = draw_disturbance_numbers(rng)
-            nums[j, 5:] = rng.uniform(-1.0, 1.0, size=3)
+        # One call per vessel on its own stream; the numbers are made from them in one batch.
+        uniform = np.array([self._rngs[i].random(DISTURBANCE_DRAWS + START_DRAWS) for i in idx])
+        nums = np.concatenate(
+            [
+                disturbance_numbers(uniform[:, :DISTURBANCE_DRAWS]),
+                start_numbers(uniform[:, DISTURBANCE_DRAWS:]),
+            ],
+            axis=1,
+        )
         wn, we, cn, ce = disturbance_vectors(env.scenario, nums[:, 0], nums[:, 1], np)
         if env.fixed_wind is not None:
             wn, we = np.full(k, env.fixed_wind[0]), np.full(k, env.fixed_wind[1])
@@ -459,7 +493,12 @@ class InlineMooringVectorEnv(VectorEnv):
             self._disturbance_info[key] = column
         state = start_state(env, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
         self._state[:, idx] = state
-        self._s[idx] = env.route.closest_point_global_batch(state[0], state[1])
+        if 0 in idx and self.render_mode is not None:
+            self._track0 = [(float(self._state[0, 0]), float(self._state[1, 0]))]
+        return env.route.closest_point_global_batch(state[0], state[1])
+
+    def _clear_episodes(self, idx: np.ndarray) -> None:
+        """Zero the inputs, phase, counters and reward terms of the vessels ``idx``."""
         for arr in (
             self._alpha,
             self._alpha_cmd,
@@ -479,16 +518,6 @@ class InlineMooringVectorEnv(VectorEnv):
         self._hold_check[idx] = NO_HOLD_CHECK
         for v in self._terms.values():
             v[idx] = 0.0
-        if 0 in idx and self.render_mode is not None:
-            self._track0 = [(float(self._state[0, 0]), float(self._state[1, 0]))]
-        # Route tracking of the new start states, from the global closest point.
-        sub = track_route(env, self._state[:, idx], self._current[:, idx], self._s[idx], ARRAY)
-        # In place: the step made these arrays afresh and has not handed them out yet.
-        for old, new in zip(self._kin, sub, strict=True):
-            for part, value in (
-                zip(old, new, strict=True) if isinstance(old, tuple) else ((old, new),)
-            ):
-                part[idx] = value
 
     def _observation(self) -> np.ndarray:
         env = self.env
@@ -499,8 +528,7 @@ class InlineMooringVectorEnv(VectorEnv):
             env,
             tuple(self._state),
             (cte, he, remaining, s, surge, sway, u_d),
-            wrap_angle(route.heading_ahead_batch(s, 25.0) - psi_r),
-            wrap_angle(route.heading_ahead_batch(s, 50.0) - psi_r),
+            *wrap_angle(route.heading_ahead_batch(s, self._lookahead) - psi_r),
             tuple(self._wind),
             tuple(self._current),
             tuple(self._prev_action),
@@ -509,10 +537,14 @@ class InlineMooringVectorEnv(VectorEnv):
             self._hold_elapsed,
             ARRAY,
         )
-        obs = np.stack([np.broadcast_to(t, (self.num_envs,)) for t in terms], axis=1)
-        obs = obs.astype(np.float32)
-        np.minimum(obs, env._obs_high, out=obs)
-        return np.maximum(obs, env._obs_low, out=obs)
+        # Row by row into (28, N) float32 (contiguous writes, one cast each), clipped in place,
+        # then one transposing copy to Gymnasium's (N, 28).
+        rows = np.empty((len(terms), self.num_envs), dtype=np.float32)
+        for row, term in zip(rows, terms, strict=True):
+            row[...] = term
+        np.minimum(rows, self._obs_high_col, out=rows)
+        np.maximum(rows, self._obs_low_col, out=rows)
+        return np.ascontiguousarray(rows.T)
 
     def _info(self) -> dict[str, Any]:
         n, env = self.num_envs, self.env
@@ -579,8 +611,13 @@ class InlineMooringVectorEnv(VectorEnv):
             info[f"_{key}"] = ones
         return info
 
-    def _add_episode(self, info: dict[str, Any], ended: np.ndarray, outcome: np.ndarray) -> None:
-        """The single env's ``outcome`` and ``episode`` (KPIs of §5) for the vessels that ended."""
+    def _add_episode(
+        self, info: dict[str, Any], ended: np.ndarray, outcome: np.ndarray, moored: np.ndarray
+    ) -> None:
+        """The single env's ``outcome`` and ``episode`` (KPIs of §5) for the vessels that ended.
+
+        ``moored`` marks the vessels that ended moored (a mask, cheaper than comparing strings).
+        """
         env = self.env
         steps = self._approach_steps
         has = steps > 0
@@ -592,7 +629,7 @@ class InlineMooringVectorEnv(VectorEnv):
             "mean_he_deg": np.where(has, np.degrees(self._sum_he / safe), math.nan),
             "max_he_deg": np.where(has, np.degrees(self._max_he), math.nan),
             "outcome": out,
-            "mooring_success": out == "moored",
+            "mooring_success": moored,
             "approach_steps": steps,
             "arrival_time_s": self._arrival_time,
             "hold_checks_passed": self._hold_checks,
@@ -601,12 +638,15 @@ class InlineMooringVectorEnv(VectorEnv):
             "duration_s": self._steps * env.control_dt,
             "steps": self._steps,
         }
-        info["outcome"], info["_outcome"] = out, ended.copy()
+        # One read-only mask serves every key.
+        mask = ended.copy()
+        mask.flags.writeable = False
+        info["outcome"], info["_outcome"] = out, mask
         ep: dict[str, Any] = {}
         for key, value in episode.items():
-            ep[key] = _blank(value, ended)
-            ep[f"_{key}"] = ended.copy()
-        info["episode"], info["_episode"] = ep, ended.copy()
+            ep[key] = _blank(value, mask)
+            ep[f"_{key}"] = mask
+        info["episode"], info["_episode"] = ep, mask
 
 
 def _blank(values: np.ndarray, mask: np.ndarray) -> np.ndarray:

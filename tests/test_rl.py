@@ -1,0 +1,223 @@
+"""Training (baselines.train), the curriculum start, the beacon reward and the comparison."""
+
+import json
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+import mooring_gym
+from baselines.compare import compare, episode_metrics
+from baselines.evaluate import EvalConfig, evaluate
+from baselines.policies import make_policy
+from baselines.train import ALGORITHMS, env_options, load_hyperparams, train
+from mooring_gym import StartDistribution
+from mooring_gym.berth import DEFAULT_PORT
+from mooring_gym.path import Route
+
+TINY = {
+    "ppo": {"n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1},
+    "sac": {"n_envs": 2, "learning_starts": 64, "batch_size": 32, "buffer_size": 2000},
+    "td3": {"n_envs": 2, "learning_starts": 64, "batch_size": 32, "buffer_size": 2000},
+    "tqc": {"n_envs": 2, "learning_starts": 64, "batch_size": 32, "buffer_size": 2000},
+}
+
+
+@pytest.mark.parametrize("algo", ALGORITHMS)
+def test_training_a_few_hundred_steps_saves_a_loadable_model(tmp_path, algo):
+    out = tmp_path / algo
+    result = train(
+        algo,
+        out,
+        total_timesteps=256,
+        overrides={**TINY[algo], "policy_kwargs": {"net_arch": [16, 16]}},
+        eval_freq=128,
+        eval_episodes=1,
+        checkpoint_freq=128,
+        progress_bar=False,
+    )
+    assert result["timesteps"] >= 256
+    for name in ("model.zip", "vecnormalize.pkl", "config.json", "training.json"):
+        assert (out / name).exists(), name
+    assert (out / "best" / "best_model.zip").exists()
+    assert (out / "best" / "vecnormalize.pkl").exists()
+    assert list((out / "checkpoints").glob(f"{algo}_*_steps.zip"))
+    assert list((out / "tb").iterdir()), "no TensorBoard log"
+    config = json.loads((out / "config.json").read_text())
+    assert config["hyperparams"]["n_envs"] == 2 and config["algo"] == algo
+    env = gym.make(mooring_gym.ENV_ID)
+    policy = make_policy(f"{algo}:{out / 'model.zip'}", env)
+    assert policy.obs_rms is not None  # the VecNormalize statistics were found and applied
+    obs, _ = env.reset(seed=0)
+    action, _ = policy.predict(obs, deterministic=True)
+    assert env.action_space.contains(np.asarray(action, dtype=np.float32))
+
+
+def test_hyperparams_file_has_every_algorithm_and_rejects_unknown_entries(tmp_path):
+    for algo in ALGORITHMS:
+        params = load_hyperparams(algo)
+        assert params["n_envs"] >= 1 and params["n_timesteps"] >= 1
+        env_options(params.get("env_kwargs", {}))  # builds its StartDistribution
+    with pytest.raises(ValueError, match="algo must be one of"):
+        load_hyperparams("dqn")
+    other = tmp_path / "h.yml"
+    other.write_text("CartPole-v1:\n  ppo: {}\n")
+    with pytest.raises(ValueError, match="no entry for env 'InlineMooring-v0'"):
+        load_hyperparams("ppo", other)
+    with pytest.raises(ValueError, match="unknown key"):
+        env_options({"start": {"along": 3.0}})
+    with pytest.raises(ValueError, match="scenario must be one of"):
+        train("ppo", tmp_path / "x", scenario="storm", total_timesteps=10, progress_bar=False)
+
+
+def _arc_length(route, s):
+    def speed(t):
+        _, _, dx, dy, _, _ = route.evaluate(t)
+        return math.hypot(dx, dy)
+
+    return quad(speed, 0.0, s, limit=200, points=[0.25, 0.5, 0.75])[0]
+
+
+def test_parameter_at_inverts_an_independent_arc_length_integral():
+    route = Route(DEFAULT_PORT.waypoints)
+    for s in (0.0, 0.1, 0.37, 0.5, 0.83, 1.0):
+        arc = _arc_length(route, s)
+        assert route.parameter_at(arc) == pytest.approx(s, abs=1e-5)
+    assert route.parameter_at(route.arc_length + 50.0) == 1.0
+    batch = route.parameter_at(np.array([0.0, 100.0, 300.0]))
+    assert batch.shape == (3,) and batch[0] == 0.0
+
+
+def test_curriculum_start_from_the_berth_lies_within_along_track_of_the_route_end():
+    along = 120.0
+    start = StartDistribution(along_track=along, cross_track=0.0, heading=0.0, from_berth=True)
+    env = gym.make(mooring_gym.ENV_ID, start=start)
+    route = env.unwrapped.route
+    remaining = []
+    for seed in range(40):
+        env.reset(seed=seed)
+        x, y = env.unwrapped.physical_state[:2]
+        s = route.closest_point_global(x, y)
+        remaining.append(route.arc_length - _arc_length(route, s))
+    remaining = np.array(remaining)
+    assert remaining.min() >= -1e-3 and remaining.max() <= along + 1e-3
+    assert remaining.max() - remaining.min() > 0.5 * along  # spread over the interval
+    with pytest.raises(ValueError, match="from_berth"):
+        StartDistribution(from_berth="yes")
+
+
+def test_berth_beacon_and_arrival_terms():
+    env = gym.make(mooring_gym.ENV_ID)
+    w = env.unwrapped.reward_weights
+    bx, by = DEFAULT_PORT.berth
+    psi = DEFAULT_PORT.berth_heading
+    # 30 m short of the berth along the quay heading, at rest: the cone gives w (1 - 30 / R).
+    state = [bx - 30.0 * math.cos(psi), by - 30.0 * math.sin(psi), psi, 0.0, 0.0, 0.0]
+    env.reset(seed=0, options={"state": state})
+    _, _, _, _, info = env.step(np.zeros(3))
+    x, y = info["state"]["x"], info["state"]["y"]
+    expected = w.berth * (1.0 - math.hypot(x - bx, y - by) / w.berth_radius)
+    assert info["reward_terms"]["berth"] == pytest.approx(expected, rel=1e-12)
+    assert info["reward_terms"]["arrival"] == 0.0
+    # At the berth and at rest: arrival on the first step, paid once.
+    env.reset(seed=0, options={"state": [bx, by, psi, 0.0, 0.0, 0.0]})
+    _, _, _, _, info = env.step(np.zeros(3))
+    assert info["phase"] == "hold"
+    assert info["reward_terms"]["arrival"] == w.arrival
+    assert info["reward_terms"]["berth"] == pytest.approx(w.berth, rel=1e-9)
+    _, _, _, _, info = env.step(np.zeros(3))
+    assert info["reward_terms"]["arrival"] == 0.0
+
+
+def test_episode_metrics_on_a_hand_made_trajectory():
+    n = 5
+    traj = {
+        "azimuth_force_N": np.full(n, 7.0e5),
+        "bow_force_N": np.array([0.0, 1.5e5, 1.5e5, -1.5e5, 0.0]),
+        "azimuth_angle_rad": np.array([0.0, 0.2, 0.2, math.pi - 0.1, -math.pi + 0.1]),
+        "phase": np.array(["approach", "approach", "hold", "hold", "hold"]),
+    }
+    m = episode_metrics(traj, "paper")
+    # Impulse: 0.7 MN each step, plus 0.15 MN in three steps, 0.8 s per step.
+    assert m["thrust_impulse_MNs"] == pytest.approx((5 * 0.7 + 3 * 0.15) * 0.8)
+    assert m["thrust_impulse_to_berth_MNs"] == pytest.approx((3 * 0.7 + 2 * 0.15) * 0.8)
+    # Changes from the zero start: F_T 1, 0, 0, 0, 0; F_B 0, 1, 0, 2, 1; α (wrapped) / π.
+    d_alpha = np.array([0.0, 0.2, 0.0, math.pi - 0.3, 0.2]) / math.pi
+    expected = (np.array([1, 0, 0, 0, 0]) + np.array([0, 1, 0, 2, 1]) + d_alpha) / 3.0
+    assert m["input_change"] == pytest.approx(expected.mean())
+
+
+def test_comparison_writes_one_report_from_evaluation_folders(tmp_path):
+    cfg = dict(scenarios=("none",), episodes=1, seed=3)
+    evaluate(EvalConfig(policy="pd", **cfg), tmp_path / "pd", figures=False, quiet=True)
+    rows = compare(
+        tmp_path / "cmp",
+        agents=["rand=random"],
+        runs=[tmp_path / "pd"],
+        scenarios=("none",),
+        episodes=1,
+        seed=3,
+    )
+    assert [(r["agent"], r["scenario"]) for r in rows] == [("pd", "none"), ("rand", "none")]
+    pd = rows[0]
+    assert pd["success_rate"] == 1.0 and pd["arrived"] == 1 and pd["time_to_berth_s"] > 0
+    summary = json.loads((tmp_path / "pd" / "summary.json").read_text())["scenarios"]["none"]
+    assert pd["mean_abs_cte_m"] == pytest.approx(summary["mean_cte_m"])
+    for name in ("report.md", "comparison.json", "comparison.csv", "trajectories.png"):
+        assert (tmp_path / "cmp" / name).stat().st_size > 0, name
+    report = (tmp_path / "cmp" / "report.md").read_text()
+    assert "| pd | 1 | 1.00 |" in report and "| rand | 1 | 0.00 |" in report
+    with pytest.raises(ValueError, match="not an evaluation folder"):
+        compare(tmp_path / "c2", runs=[tmp_path])
+
+
+def test_train_command_line_with_overrides(tmp_path):
+    from baselines.train import main
+
+    out = tmp_path / "cli"
+    result = main(
+        [
+            "--algo",
+            "ppo",
+            "--total-timesteps",
+            "128",
+            "--set",
+            "n_envs=2",
+            "--set",
+            "n_steps=64",
+            "--set",
+            "batch_size=64",
+            "--set",
+            "policy_kwargs={net_arch: [8]}",
+            "--eval-freq",
+            "1000000",
+            "--no-progress",
+            "--out",
+            str(out),
+        ]
+    )
+    assert result["hyperparams"]["policy_kwargs"] == {"net_arch": [8]}
+    assert json.loads((out / "training.json").read_text())["timesteps"] == result["timesteps"]
+    with pytest.raises(SystemExit):
+        main(["--set", "no-equals-sign", "--out", str(tmp_path / "bad")])
+
+
+@pytest.mark.parametrize(
+    ("model", "scenario", "seed"), [("ppo_none", "none", 0), ("ppo_heavy", "heavy", 0)]
+)
+def test_shipped_ppo_models_moor_from_the_protocol_start(model, scenario, seed):
+    from pathlib import Path
+
+    from baselines.evaluate import run_episode
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "models" / f"{model}.zip"
+    config = EvalConfig(policy=f"ppo:{path}", scenarios=(scenario,))
+    env = gym.make(mooring_gym.ENV_ID, **config.env_kwargs(scenario))
+    policy = make_policy(config.policy, env)
+    assert policy.obs_rms is not None  # <model>_vecnormalize.pkl was found
+    record, rows = run_episode(env, policy, seed)
+    assert record["outcome"] == "moored"
+    assert record["hold_checks_passed"] == 75
+    assert len(rows) == record["steps"]
