@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import importlib.util
 import json
 import math
 import multiprocessing
@@ -223,6 +224,12 @@ def _init_worker(config: EvalConfig) -> None:
     global _CONFIG
     _CONFIG = config
     _CACHE.clear()
+    if ":" in config.policy and importlib.util.find_spec("torch") is not None:
+        # Learned policies: one torch thread per worker, so that workers do not oversubscribe
+        # the cores and the decision time is that of one core (as the NMPC's).
+        import torch
+
+        torch.set_num_threads(1)
 
 
 def _work(task: tuple[str, int, int]) -> tuple[str, int, dict[str, Any], list[list[Any]]]:

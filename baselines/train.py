@@ -23,6 +23,7 @@ import dataclasses
 import json
 import math
 import platform
+import shlex
 import sys
 import time
 from collections.abc import Mapping
@@ -163,10 +164,12 @@ def train(
     checkpoint_freq: int = 1_000_000,
     progress_bar: bool = True,
     verbose: int = 0,
+    command: str | None = None,
 ) -> dict[str, Any]:
     """Train one agent and write its run folder (see the module docstring).
 
-    Returns the contents of ``training.json``.
+    ``command`` is recorded in ``config.json`` (the command line, when run as one). Returns the
+    contents of ``training.json``.
     """
     import torch
 
@@ -216,7 +219,7 @@ def train(
         "seed": seed,
         "total_timesteps": budget,
         "hyperparams": params,
-        "command": " ".join(["python -m baselines.train", *sys.argv[1:]]),
+        "command": command,
     }
     (out / "config.json").write_text(json.dumps(config, indent=2, default=str) + "\n")
     # Callback frequencies count calls, i.e. steps of the whole batch.
@@ -316,6 +319,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--verbose", type=int, default=0)
     args = parser.parse_args(argv)
     out = args.out or Path("runs") / f"{args.algo}-{args.scenario}"
+    words = sys.argv[1:] if argv is None else argv
+    command = shlex.join(["python", "-m", "baselines.train", *words])
     try:
         result = train(
             args.algo,
@@ -330,6 +335,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             checkpoint_freq=args.checkpoint_freq,
             progress_bar=not args.no_progress,
             verbose=args.verbose,
+            command=command,
         )
     except ValueError as exc:
         parser.error(str(exc))

@@ -199,13 +199,15 @@ def test_train_command_line_with_overrides(tmp_path):
         ]
     )
     assert result["hyperparams"]["policy_kwargs"] == {"net_arch": [8]}
+    assert "--set 'policy_kwargs={net_arch: [8]}'" in result["command"]  # quoted, repeatable
     assert json.loads((out / "training.json").read_text())["timesteps"] == result["timesteps"]
     with pytest.raises(SystemExit):
         main(["--set", "no-equals-sign", "--out", str(tmp_path / "bad")])
 
 
 @pytest.mark.parametrize(
-    ("model", "scenario", "seed"), [("ppo_none", "none", 0), ("ppo_heavy", "heavy", 0)]
+    ("model", "scenario", "seed"),
+    [("ppo_none", "none", 0), ("ppo_heavy", "heavy", 0), ("ppo_heavy_profile", "mild", 0)],
 )
 def test_shipped_ppo_models_moor_from_the_protocol_start(model, scenario, seed):
     from pathlib import Path
