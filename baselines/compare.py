@@ -8,7 +8,9 @@ evaluated with the same seeds, scenarios and start as the NMPC protocol into ``O
 ``--runs`` reuses finished evaluation folders instead. Writes to ``--out``: ``comparison.json``
 and ``comparison.csv`` (one row per agent and scenario), ``report.md``, ``trajectories.png``
 (every agent's paths over each scenario) and ``success.png`` (success rate per agent and
-scenario). The metrics are defined in :data:`METRICS`; all come from the trajectory files.
+scenario). The metrics are defined in :data:`METRICS`; they are computed from the evaluation
+folders' episode and trajectory files. Agents run with the protocol's defaults (paper thrusters,
+loaded vessel).
 """
 
 from __future__ import annotations
