@@ -10,7 +10,7 @@ and ``comparison.csv`` (one row per agent and scenario), ``report.md``, ``trajec
 (every agent's paths over each scenario) and ``success.png`` (success rate per agent and
 scenario). The metrics are defined in :data:`METRICS`; they are computed from the evaluation
 folders' episode and trajectory files. Agents run with the protocol's defaults (paper thrusters,
-loaded vessel).
+loaded vessel) unless ``--actuators`` / ``--vessel`` say otherwise.
 """
 
 from __future__ import annotations
@@ -109,6 +109,8 @@ def _agent_rows(label: str, run: Path) -> list[dict[str, Any]]:
             {
                 "agent": label,
                 "policy": summary.get("config", {}).get("policy", label),
+                "actuators": actuators,
+                "vessel": summary.get("config", {}).get("vessel", "loaded"),
                 "scenario": scenario,
                 "episodes": len(eps),
                 "successes": sum(int(e["mooring_success"]) for e in eps),
@@ -262,8 +264,14 @@ def compare(
     seed: int = 0,
     workers: int = 1,
     figures: bool = True,
+    actuators: str = "paper",
+    vessel: str = "loaded",
 ) -> list[dict[str, Any]]:
-    """Evaluate ``agents`` (and/or reuse ``runs``) and write the comparison to ``out``."""
+    """Evaluate ``agents`` (and/or reuse ``runs``) and write the comparison to ``out``.
+
+    ``actuators`` and ``vessel`` are the presets the agents are evaluated with (reused runs keep
+    their own, and each row reports its run's).
+    """
     out.mkdir(parents=True, exist_ok=True)
     folders: dict[str, Path] = {}
     for run in runs or []:
@@ -274,7 +282,14 @@ def compare(
         label, policy = _label(spec)
         print(f"evaluating {label} ({policy})", file=sys.stderr, flush=True)
         folder = out / label.replace("/", "_")
-        config = EvalConfig(policy=policy, scenarios=scenarios, episodes=episodes, seed=seed)
+        config = EvalConfig(
+            policy=policy,
+            scenarios=scenarios,
+            episodes=episodes,
+            seed=seed,
+            actuators=actuators,
+            vessel=vessel,
+        )
         evaluate(config, folder, workers=workers, figures=False)
         folders[label] = folder
     if not folders:
@@ -322,6 +337,8 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     )
     parser.add_argument("--episodes", type=int, default=30)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--actuators", default="paper", choices=["paper", "realistic"])
+    parser.add_argument("--vessel", default="loaded", choices=["loaded", "ballast"])
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--out", type=Path, default=Path("runs/compare"))
     parser.add_argument("--no-figures", action="store_true")
@@ -338,6 +355,8 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
             seed=args.seed,
             workers=args.workers,
             figures=not args.no_figures,
+            actuators=args.actuators,
+            vessel=args.vessel,
         )
     except ValueError as exc:
         parser.error(str(exc))

@@ -169,8 +169,20 @@ def test_comparison_writes_one_report_from_evaluation_folders(tmp_path):
         assert (tmp_path / "cmp" / name).stat().st_size > 0, name
     report = (tmp_path / "cmp" / "report.md").read_text()
     assert "| pd | 1 | 1.00 |" in report and "| rand | 1 | 0.00 |" in report
+    assert {r["actuators"] for r in rows} == {"paper"}
     with pytest.raises(ValueError, match="not an evaluation folder"):
         compare(tmp_path / "c2", runs=[tmp_path])
+    # Another actuator preset reaches the agents' evaluations and is reported per row.
+    weak = compare(
+        tmp_path / "c3",
+        agents=["pd"],
+        scenarios=("none",),
+        episodes=1,
+        actuators="realistic",
+        figures=False,
+    )
+    config = json.loads((tmp_path / "c3" / "pd" / "summary.json").read_text())["config"]
+    assert config["actuators"] == "realistic" and weak[0]["actuators"] == "realistic"
 
 
 def test_train_command_line_with_overrides(tmp_path):
