@@ -9,7 +9,7 @@
 #   policy_kwargs   the policy's options (net_arch as a list or a dict with pi / qf / vf)
 #
 # The off-policy agents take 4 gradient steps per batch of 32 transitions: on one core the updates,
-# not the env, bound their throughput (about 1k env steps/s here).
+# not the env, bound their throughput (SAC: about 450 env steps/s on one core here).
 #
 # The training start is the curriculum option StartDistribution(from_berth=True): anywhere on the
 # 618 m route, uniformly, so that the berth is seen from the first update on. Evaluation (the
