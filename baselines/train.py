@@ -257,6 +257,10 @@ def train(
         "wall_time_s": wall,
         "steps_per_s": model.num_timesteps / wall,
         "best_eval_success_rate": _best_success(out / "eval" / "evaluations.npz"),
+        # SB3 keeps the outcomes of the last 100 training episodes (training start distribution).
+        "train_success_rate_last_100": (
+            float(np.mean(model.ep_success_buffer)) if len(model.ep_success_buffer) else None
+        ),
         "last_eval_mean_reward": float(eval_cb.last_mean_reward),
         "machine": {"python": platform.python_version(), "processor": platform.machine()},
     }

@@ -52,3 +52,24 @@ def test_ppo_on_the_batched_env_example_saves_a_loadable_model(tmp_path, monkeyp
     obs, _ = env.reset(seed=0)
     action, _ = policy.predict(obs)
     assert policy.obs_rms is not None and env.action_space.contains(action.astype("float32"))
+
+
+def test_learning_ablation_script_writes_its_json(tmp_path, capsys):
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import ablate_learning
+    finally:
+        sys.path.pop(0)
+    out = tmp_path / "ablation"
+    result = ablate_learning.main(
+        ["--steps", "64", "--seeds", "0", "--workers", "1", "--out", str(out)]
+    )
+    saved = json.loads((out / "ablation.json").read_text())
+    assert saved == json.loads(capsys.readouterr().out) == result
+    assert set(saved["variants"]) == set(ablate_learning.VARIANTS)
+    assert len(saved["runs"]) == len(ablate_learning.VARIANTS)
+    # One PPO rollout (32 vessels x 256 steps) per variant, each in its own run folder.
+    for run in saved["runs"]:
+        rate = run["train_success_rate_last_100"]
+        assert rate is None or 0.0 <= rate <= 1.0
+    assert len(list(out.glob("*-seed0/model.zip"))) == len(ablate_learning.VARIANTS)
