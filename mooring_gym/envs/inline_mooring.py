@@ -299,6 +299,68 @@ def dense_reward_terms(
     }
 
 
+def step_info(
+    *,
+    time: Any,
+    phase: Any,
+    state: Sequence[Any],
+    surge: Any,
+    sway: Any,
+    reference: Sequence[Any],
+    desired_surge: Any,
+    path_parameter: Any,
+    remaining: Any,
+    forces: Sequence[Any],
+    azimuth_angle: Any,
+    azimuth_command: Any,
+    zero: Any,
+    disturbance: dict[str, Any],
+    reward_terms: dict[str, Any],
+    kpis: dict[str, Any],
+) -> dict[str, Any]:
+    """The layout of a step's ``info`` (floats, or arrays of vessels; see the env's docstring).
+
+    ``reference`` is (x_r, y_r, ψ_r) of eq. (17); ``zero`` fills its v and r. Shared by the
+    single and the batched env (which adds Gymnasium's ``_key`` masks).
+    """
+    x, y, psi, u_r, v_r, r = state
+    xr, yr, psi_r = reference
+    return {
+        "time": time,
+        "phase": phase,
+        "state": {
+            "x": x,
+            "y": y,
+            "psi": psi,
+            "u_r": u_r,
+            "v_r": v_r,
+            "r": r,
+            "u": surge,
+            "v": sway,
+            "azimuth_angle": azimuth_angle,
+        },
+        "reference": {
+            "x": xr,
+            "y": yr,
+            "psi": psi_r,
+            "u": desired_surge,
+            "v": zero,
+            "r": zero,
+            "s": path_parameter,
+            "remaining_distance": remaining,
+        },
+        "input": {
+            "azimuth_force": forces[0],
+            "bow_force": forces[1],
+            "azimuth_angle": azimuth_angle,
+            "azimuth_command": azimuth_command,
+        },
+        "disturbance": disturbance,
+        "reward_terms": reward_terms,
+        "kpis": kpis,
+    }
+
+
 @dataclass(frozen=True)
 class StartDistribution:
     """The seeded random start state, near the first way-point.
@@ -823,43 +885,25 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         return np.maximum(obs, self._obs_low, out=obs)
 
     def _info(self) -> dict[str, Any]:
-        x, y, psi, u_r, v_r, r = self._state
-        xr, yr, psi_r = self._ref
         stats = self._stats
         n = stats.steps
-        return {
-            "time": self._time,
-            "phase": self._phase,
-            "state": {
-                "x": x,
-                "y": y,
-                "psi": psi,
-                "u_r": u_r,
-                "v_r": v_r,
-                "r": r,
-                "u": self._surge,
-                "v": self._sway,
-                "azimuth_angle": self._alpha,
-            },
-            "reference": {
-                "x": xr,
-                "y": yr,
-                "psi": psi_r,
-                "u": self._u_d,
-                "v": 0.0,
-                "r": 0.0,
-                "s": self._s,
-                "remaining_distance": self._remaining,
-            },
-            "input": {
-                "azimuth_force": self._forces[0],
-                "bow_force": self._forces[1],
-                "azimuth_angle": self._alpha,
-                "azimuth_command": self._alpha_cmd,
-            },
-            "disturbance": dict(self._disturbance_info),
-            "reward_terms": self._last_terms,
-            "kpis": {
+        return step_info(
+            time=self._time,
+            phase=self._phase,
+            state=self._state,
+            surge=self._surge,
+            sway=self._sway,
+            reference=self._ref,
+            desired_surge=self._u_d,
+            path_parameter=self._s,
+            remaining=self._remaining,
+            forces=self._forces,
+            azimuth_angle=self._alpha,
+            azimuth_command=self._alpha_cmd,
+            zero=0.0,
+            disturbance=dict(self._disturbance_info),
+            reward_terms=self._last_terms,
+            kpis={
                 "cte_m": self._cte,
                 "he_deg": math.degrees(self._he),
                 "mean_cte_m": stats.sum_abs_cte / n if n else 0.0,
@@ -870,7 +914,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 "hold_elapsed_s": self._hold_elapsed,
                 "hold_check": self._hold_check,
             },
-        }
+        )
 
     def _render_frame(self) -> dict[str, Any]:
         return {

@@ -37,6 +37,7 @@ from mooring_gym.envs.inline_mooring import (
     observation_terms,
     start_numbers,
     start_state,
+    step_info,
     track_route,
 )
 from mooring_gym.ops import ARRAY
@@ -45,7 +46,6 @@ from mooring_gym.thrusters import rate_limit_azimuth, wrap_angle
 
 __all__ = ["InlineMooringVectorEnv"]
 
-_STATE_KEYS = ("x", "y", "psi", "u_r", "v_r", "r")
 _DISTURBANCE_KEYS = (
     "wind_north",
     "wind_east",
@@ -548,53 +548,26 @@ class InlineMooringVectorEnv(VectorEnv):
 
     def _info(self) -> dict[str, Any]:
         n, env = self.num_envs, self.env
-        surge, sway, s, (xr, yr, psi_r), _, cte, he, remaining, u_d = self._kin
-        # Every vessel has every key: one read-only mask serves them all.
-        ones = np.ones(n, dtype=bool)
-        ones.flags.writeable = False
+        surge, sway, s, ref, _, cte, he, remaining, u_d = self._kin
         steps = self._approach_steps
         safe = np.maximum(steps, 1)
-
-        def group(values: dict[str, Any]) -> dict[str, Any]:
-            out: dict[str, Any] = {}
-            for key, value in values.items():
-                out[key] = value
-                out[f"_{key}"] = ones
-            return out
-
-        st = self._state
-        info = group(
-            {
-                "time": self._steps * env.control_dt,
-                "phase": _PHASES[self._hold.astype(np.intp)],
-            }
-        )
-        nested = {
-            "state": {
-                **{k: st[i] for i, k in enumerate(_STATE_KEYS)},
-                "u": surge,
-                "v": sway,
-                "azimuth_angle": self._alpha,
-            },
-            "reference": {
-                "x": xr,
-                "y": yr,
-                "psi": psi_r,
-                "u": u_d,
-                "v": np.zeros(n),
-                "r": np.zeros(n),
-                "s": s,
-                "remaining_distance": remaining,
-            },
-            "input": {
-                "azimuth_force": self._forces[0],
-                "bow_force": self._forces[1],
-                "azimuth_angle": self._alpha,
-                "azimuth_command": self._alpha_cmd,
-            },
-            "disturbance": dict(self._disturbance_info),
-            "reward_terms": dict(self._terms),
-            "kpis": {
+        info = step_info(
+            time=self._steps * env.control_dt,
+            phase=_PHASES[self._hold.astype(np.intp)],
+            state=tuple(self._state),
+            surge=surge,
+            sway=sway,
+            reference=ref,
+            desired_surge=u_d,
+            path_parameter=s,
+            remaining=remaining,
+            forces=self._forces,
+            azimuth_angle=self._alpha,
+            azimuth_command=self._alpha_cmd,
+            zero=np.zeros(n),
+            disturbance=dict(self._disturbance_info),
+            reward_terms=dict(self._terms),
+            kpis={
                 "cte_m": cte,
                 "he_deg": np.degrees(he),
                 "mean_cte_m": np.where(steps > 0, self._sum_cte / safe, 0.0),
@@ -605,11 +578,19 @@ class InlineMooringVectorEnv(VectorEnv):
                 "hold_elapsed_s": self._hold_elapsed,
                 "hold_check": self._hold_check,
             },
-        }
-        for key, values in nested.items():
-            info[key] = group(values)
-            info[f"_{key}"] = ones
-        return info
+        )
+        # Every vessel has every key: one read-only mask serves them all.
+        ones = np.ones(n, dtype=bool)
+        ones.flags.writeable = False
+
+        def masked(values: dict[str, Any]) -> dict[str, Any]:
+            out: dict[str, Any] = {}
+            for key, value in values.items():
+                out[key] = masked(value) if isinstance(value, dict) else value
+                out[f"_{key}"] = ones
+            return out
+
+        return masked(info)
 
     def _add_episode(
         self, info: dict[str, Any], ended: np.ndarray, outcome: np.ndarray, moored: np.ndarray
