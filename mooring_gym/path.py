@@ -96,8 +96,8 @@ class Route:
         self._interior_breaks = knots[1:-1].copy()
         n = self.GLOBAL_SAMPLES_PER_PIECE * (len(knots) - 1) + 1
         self._grid = np.linspace(0.0, 1.0, n)
-        self._grid_xy = np.stack([sp(self._grid) for sp in self._splines], axis=1)
-        self._grid_complex = self._grid_xy[:, 0] + 1j * self._grid_xy[:, 1]
+        grid_x, grid_y = (sp(self._grid) for sp in self._splines)
+        self._grid_complex = grid_x + 1j * grid_y
         # Arc length and unwrapped heading on a fine grid, for look-ahead by distance.
         m = self.ARC_SAMPLES_PER_PIECE * (len(knots) - 1) + 1
         s_fine = np.linspace(0.0, 1.0, m)
