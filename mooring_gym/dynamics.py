@@ -107,18 +107,23 @@ def state_derivative(
         ops: ``math``, ``numpy`` or ``casadi``; elements may be scalars, arrays or symbols.
     """
     tau = thrust_forces(inputs[0], inputs[1], inputs[2], coeffs.l_azimuth, coeffs.l_bow, ops)
-    return _derivative(state, tau, wind, current, coeffs, ops)
+    air = (wind[0] - current[0], wind[1] - current[1])
+    return _derivative(state, tau, air, current, coeffs, ops)
 
 
 def _derivative(
     state: Sequence[Any],
     tau: Sequence[Any],
-    wind: Sequence[Any],
+    air: Sequence[Any],
     current: Sequence[Any],
     coeffs: ModelCoefficients,
     ops: ModuleType,
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
-    """:func:`state_derivative` with the body-frame thrust τ = [τ_u, τ_v, τ_r] already formed."""
+    """:func:`state_derivative` with τ = [τ_u, τ_v, τ_r] and ``air`` = v_a − v_c already formed.
+
+    Both are constant over a step: the thrust [N, N, N·m] and the air's velocity relative to the
+    water in the earth frame [m/s].
+    """
     _, _, psi, u_r, v_r, r = state
     c = ops.cos(psi)
     s = ops.sin(psi)
@@ -126,10 +131,9 @@ def _derivative(
     x_dot = c * u_r - s * v_r + current[0]
     y_dot = s * u_r + c * v_r + current[1]
     # eq. (5): relative wind R(ψ)ᵀ (v_a − v_n) with v_n = R(ψ) ν_r + v_c.
-    air_n = wind[0] - current[0]
-    air_e = wind[1] - current[1]
+    air_n, air_e = air
     w_x = c * air_n + s * air_e - u_r
-    w_y = -s * air_n + c * air_e - v_r
+    w_y = c * air_e - s * air_n - v_r
     x_wind, y_wind, n_wind = wind_load(w_x, w_y, coeffs.q_x, coeffs.q_y, coeffs.q_n, ops)
     # eq. (2): ν̇_r = M⁻¹ (τ + τ_wind − D_L ν_r), surge decoupled from sway-yaw.
     f_u = tau[0] + x_wind - coeffs.d11 * u_r
@@ -156,15 +160,16 @@ def rk4_step(
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
     """One classical Runge–Kutta step of :func:`state_derivative`, inputs held over ``dt`` [s]."""
     # Unrolled over the six states: this is the env's hot path, and it stays backend-agnostic.
-    # The inputs are held over the step, so the thrust is formed once.
+    # The inputs and the disturbance are held over the step: thrust and v_a − v_c are formed once.
     tau = thrust_forces(inputs[0], inputs[1], inputs[2], coeffs.l_azimuth, coeffs.l_bow, ops)
+    air = (wind[0] - current[0], wind[1] - current[1])
     x0, x1, x2, x3, x4, x5 = state
     h = 0.5 * dt
-    a0, a1, a2, a3, a4, a5 = _derivative(state, tau, wind, current, coeffs, ops)
+    a0, a1, a2, a3, a4, a5 = _derivative(state, tau, air, current, coeffs, ops)
     b0, b1, b2, b3, b4, b5 = _derivative(
         (x0 + h * a0, x1 + h * a1, x2 + h * a2, x3 + h * a3, x4 + h * a4, x5 + h * a5),
         tau,
-        wind,
+        air,
         current,
         coeffs,
         ops,
@@ -172,7 +177,7 @@ def rk4_step(
     c0, c1, c2, c3, c4, c5 = _derivative(
         (x0 + h * b0, x1 + h * b1, x2 + h * b2, x3 + h * b3, x4 + h * b4, x5 + h * b5),
         tau,
-        wind,
+        air,
         current,
         coeffs,
         ops,
@@ -180,7 +185,7 @@ def rk4_step(
     d0, d1, d2, d3, d4, d5 = _derivative(
         (x0 + dt * c0, x1 + dt * c1, x2 + dt * c2, x3 + dt * c3, x4 + dt * c4, x5 + dt * c5),
         tau,
-        wind,
+        air,
         current,
         coeffs,
         ops,

@@ -25,26 +25,43 @@ def _clip(x: float, low: float, high: float) -> float:
     return low if x < low else (high if x > high else x)
 
 
+# √(a² + b²) in both namespaces, rather than hypot: NumPy's hypot is several times slower than
+# the three operations, and the scalar and the array form must round alike. The overflow guard
+# of hypot is not needed at the magnitudes of a port (metres, metres per second).
+def _norm_scalar(a: float, b: float) -> float:
+    return math.sqrt(a * a + b * b)
+
+
+def _norm_array(a: Any, b: Any) -> Any:
+    return np.sqrt(a * a + b * b)
+
+
+def _index_array(a: Any) -> Any:
+    return a.astype(np.intp)
+
+
 SCALAR = SimpleNamespace(
     sin=math.sin,
     cos=math.cos,
     sqrt=math.sqrt,
     atan2=math.atan2,
-    hypot=math.hypot,
+    hypot=_norm_scalar,
+    index=int,
     minimum=min,
     maximum=max,
     where=_where,
     clip=_clip,
     abs=abs,
 )
-"""Python floats: ``where`` and ``clip`` as conditionals."""
+"""Python floats: ``where`` and ``clip`` as conditionals; ``index`` truncates a number ≥ 0."""
 
 ARRAY = SimpleNamespace(
     sin=np.sin,
     cos=np.cos,
     sqrt=np.sqrt,
     atan2=np.arctan2,
-    hypot=np.hypot,
+    hypot=_norm_array,
+    index=_index_array,
     minimum=np.minimum,
     maximum=np.maximum,
     where=np.where,

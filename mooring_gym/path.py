@@ -21,19 +21,42 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from mooring_gym.ops import ARRAY, SCALAR
+
 __all__ = ["Route"]
 
 
-def _polynomial(c3: Any, c2: Any, c1: Any, c0: Any, h: Any) -> tuple[Any, Any, Any]:
+def _polynomial(
+    c3: Any, c2: Any, c1: Any, c0: Any, c3x3: Any, c2x2: Any, c3x6: Any, h: Any
+) -> tuple[Any, Any, Any]:
     """A cubic piece c3 h³ + c2 h² + c1 h + c0 and its first two derivatives at offset h.
 
+    ``c3x3, c2x2, c3x6`` are 3 c3, 2 c2 and 6 c3, the derivatives' coefficients (formed once).
     Floats for one coordinate, or arrays: the batch evaluates x and y stacked as rows at once.
     """
-    return (
-        ((c3 * h + c2) * h + c1) * h + c0,
-        (3.0 * c3 * h + 2.0 * c2) * h + c1,
-        6.0 * c3 * h + 2.0 * c2,
-    )
+    return ((c3 * h + c2) * h + c1) * h + c0, (c3x3 * h + c2x2) * h + c1, c3x6 * h + c2x2
+
+
+def _piece_coefficients(c: np.ndarray) -> np.ndarray:
+    """(7, pieces): a spline's powers c3, c2, c1, c0 and 3 c3, 2 c2, 6 c3 of :func:`_polynomial`."""
+    return np.concatenate([c, [3.0 * c[0], 2.0 * c[1], 6.0 * c[0]]])
+
+
+def _heading_ahead(s: Any, distance: Any, tables: tuple[Any, ...], ops: Any) -> Any:
+    """The unwrapped route heading ``distance`` metres of arc beyond s [rad] (floats or arrays).
+
+    Two linear interpolations in uniform tables: the arc length at s, then the heading at that
+    arc length plus ``distance`` (the end heading beyond the end of the route). ``tables`` is
+    (arc length on the s grid, heading on the arc grid, s spacing, arc spacing, last interval).
+    """
+    arc, heading, ds, da, last = tables
+    q = s / ds
+    i = ops.minimum(ops.index(q), last)
+    target = arc[i] + (arc[i + 1] - arc[i]) * (q - i) + distance
+    q = target / da
+    j = ops.minimum(ops.index(q), last)
+    ahead = heading[j] + (heading[j + 1] - heading[j]) * (q - j)
+    return ops.where(target >= arc[-1], heading[-1], ahead)
 
 
 class Route:
@@ -84,34 +107,36 @@ class Route:
             )
             for k in range(2)
         ]
-        # Piecewise coefficients, highest power first: p(s) = c0 h³ + c1 h² + c2 h + c3.
+        # Piecewise coefficients, highest power first, with the derivatives' (see _polynomial).
         self._breaks = knots.tolist()
-        cx = self._splines[0].c
-        cy = self._splines[1].c
-        self._coef = [(*cx[:, i].tolist(), *cy[:, i].tolist()) for i in range(len(knots) - 1)]
+        cx = _piece_coefficients(self._splines[0].c)
+        cy = _piece_coefficients(self._splines[1].c)
+        self._coef = list(zip(map(tuple, cx.T.tolist()), map(tuple, cy.T.tolist()), strict=True))
         self._last_piece = len(knots) - 2
         self._breaks_arr = knots.copy()
-        # (power, coordinate, piece): a gather gives x and y rows for _polynomial in one call.
-        self._coef_arr = np.stack([cx, cy], axis=1)
+        # (power, coordinate, piece): np.take along the pieces gives contiguous x and y rows for
+        # _polynomial in one call (a fancy-index gather gives strided rows, 3x slower to compute).
+        self._coef_arr = np.ascontiguousarray(np.stack([cx, cy], axis=1))
         self._interior_breaks = knots[1:-1].copy()
         n = self.GLOBAL_SAMPLES_PER_PIECE * (len(knots) - 1) + 1
         self._grid = np.linspace(0.0, 1.0, n)
-        grid_x, grid_y = (sp(self._grid) for sp in self._splines)
-        self._grid_complex = grid_x + 1j * grid_y
-        # Arc length and unwrapped heading on a fine grid, for look-ahead by distance.
+        self._grid_x, self._grid_y = (sp(self._grid) for sp in self._splines)
+        # Arc length on a fine grid of s, for look-ahead by distance and the inverse parameter_at.
         m = self.ARC_SAMPLES_PER_PIECE * (len(knots) - 1) + 1
         s_fine = np.linspace(0.0, 1.0, m)
-        dx = self._splines[0](s_fine, 1)
-        dy = self._splines[1](s_fine, 1)
-        speed = np.hypot(dx, dy)
+        speed = np.hypot(self._splines[0](s_fine, 1), self._splines[1](s_fine, 1))
         arc = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(s_fine))])
         self.arc_length = float(arc[-1])
-        self._arc_s = s_fine.tolist()
-        self._arc = arc.tolist()
-        self._arc_heading = np.unwrap(np.arctan2(dy, dx)).tolist()
-        self._arc_ds = 1.0 / (m - 1)
         self._arc_arr, self._arc_s_arr = arc, s_fine
-        self._arc_heading_arr = np.asarray(self._arc_heading)
+        # The unwrapped route heading on a uniform grid of arc length (as many nodes): both tables
+        # are uniform, so a look-ahead is index arithmetic, with no search.
+        s_by_arc = self.parameter_at(np.linspace(0.0, self.arc_length, m))
+        heading = np.unwrap(
+            np.arctan2(self._splines[1](s_by_arc, 1), self._splines[0](s_by_arc, 1))
+        )
+        spacing = (1.0 / (m - 1), self.arc_length / (m - 1))
+        self._ahead_tables = (arc.tolist(), heading.tolist(), *spacing, m - 2)
+        self._ahead_arrays = (arc, heading, *spacing, m - 2)
 
     # ----------------------------------------------------------------- evaluation
     def evaluate(self, s: float) -> tuple[float, float, float, float, float, float]:
@@ -119,17 +144,17 @@ class Route:
         # The piece of s, clamped to the first and last (the env's hot path: no helper call).
         i = bisect.bisect_right(self._breaks, s) - 1
         i = 0 if i < 0 else (self._last_piece if i > self._last_piece else i)
-        a3, a2, a1, a0, b3, b2, b1, b0 = self._coef[i]
+        coef_x, coef_y = self._coef[i]
         h = s - self._breaks[i]
-        x, dx, ddx = _polynomial(a3, a2, a1, a0, h)
-        y, dy, ddy = _polynomial(b3, b2, b1, b0, h)
+        x, dx, ddx = _polynomial(*coef_x, h)
+        y, dy, ddy = _polynomial(*coef_y, h)
         return x, y, dx, dy, ddx, ddy
 
     def evaluate_batch(self, s: np.ndarray) -> tuple[np.ndarray, ...]:
         """:meth:`evaluate` for an array of parameters."""
         # Searching the interior breaks gives the piece index, already clamped to the end pieces.
         i = np.searchsorted(self._interior_breaks, s, side="right")
-        p, dp, ddp = _polynomial(*self._coef_arr[:, :, i], s - self._breaks_arr[i])
+        p, dp, ddp = _polynomial(*np.take(self._coef_arr, i, axis=2), s - self._breaks_arr[i])
         return p[0], p[1], dp[0], dp[1], ddp[0], ddp[1]
 
     def point(self, s: float) -> tuple[float, float]:
@@ -145,7 +170,7 @@ class Route:
     def path_speed(self, s: float) -> float:
         """v_c(s) = ‖r′(s)‖ of eq. (15) [m per unit s]."""
         _, _, dx, dy, _, _ = self.evaluate(s)
-        return math.hypot(dx, dy)
+        return SCALAR.hypot(dx, dy)
 
     def remaining_distance(self, s: float) -> float:
         """D = L (1 − s) of eq. (13) [m]."""
@@ -160,19 +185,11 @@ class Route:
         return float(s) if np.ndim(s) == 0 else s
 
     def heading_ahead(self, s: float, distance: float) -> float:
-        """Route heading ``distance`` metres of arc length beyond s (clamped at the end) [rad].
+        """Route heading ``distance`` ≥ 0 metres of arc length beyond s (clamped at the end) [rad].
 
-        Linear interpolation in the arc-length table: unwrapped, so it is continuous in s.
+        Unwrapped, so it is continuous in s; see :func:`_heading_ahead`.
         """
-        ds = self._arc_ds
-        i = min(int(s / ds), len(self._arc) - 2)
-        arc = self._arc
-        target = arc[i] + (arc[i + 1] - arc[i]) * (s - self._arc_s[i]) / ds + distance
-        if target >= arc[-1]:
-            return self._arc_heading[-1]
-        j = bisect.bisect_right(arc, target, lo=i) - 1
-        w = (target - arc[j]) / (arc[j + 1] - arc[j])
-        return self._arc_heading[j] + w * (self._arc_heading[j + 1] - self._arc_heading[j])
+        return _heading_ahead(s, distance, self._ahead_tables, SCALAR)
 
     def heading_ahead_batch(self, s: np.ndarray, distance: float | np.ndarray) -> np.ndarray:
         """:meth:`heading_ahead` for an array of parameters.
@@ -180,15 +197,7 @@ class Route:
         ``distance`` broadcasts against ``s``: a (k, 1) column gives k look-aheads of every s in
         one pass, shape (k, len(s)).
         """
-        ds = self._arc_ds
-        arc, heading = self._arc_arr, self._arc_heading_arr
-        i = np.minimum((s / ds).astype(np.int64), len(arc) - 2)
-        target = arc[i] + (arc[i + 1] - arc[i]) * (s - self._arc_s_arr[i]) / ds + distance
-        j = np.clip(np.searchsorted(arc, target, side="right") - 1, 0, len(arc) - 2)
-        w = (target - arc[j]) / (arc[j + 1] - arc[j])
-        return np.where(
-            target >= arc[-1], heading[-1], heading[j] + w * (heading[j + 1] - heading[j])
-        )
+        return _heading_ahead(s, distance, self._ahead_arrays, ARRAY)
 
     def closest_point_local_batch(
         self, x: np.ndarray, y: np.ndarray, s_prev: np.ndarray, window: np.ndarray
@@ -197,7 +206,7 @@ class Route:
 
         The rare vessels whose Newton iteration fails fall back to the scalar scan.
         """
-        speed = np.hypot(*self.evaluate_batch(s_prev)[2:4])
+        speed = ARRAY.hypot(*self.evaluate_batch(s_prev)[2:4])
         half = window / speed
         low = np.maximum(0.0, s_prev - half)
         high = np.minimum(1.0, s_prev + half)
@@ -207,15 +216,6 @@ class Route:
                 float(x[k]), float(y[k]), float(s_prev[k]), float(window[k])
             )
         return s
-
-    def closest_point_global_batch(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """:meth:`closest_point_global` for arrays of points."""
-        grid = self._grid[np.argmin(self._grid_distance(x[:, None], y[:, None]), axis=1)]
-        step = 1.0 / (len(self._grid) - 1)
-        s, failed = self._newton_batch(
-            x, y, grid.copy(), np.maximum(0.0, grid - step), np.minimum(1.0, grid + step)
-        )
-        return np.where(failed, grid, s)  # as _refine: keep the grid point where Newton fails
 
     def _newton_batch(
         self, x: np.ndarray, y: np.ndarray, s: np.ndarray, low: np.ndarray, high: np.ndarray
@@ -250,13 +250,15 @@ class Route:
         return np.stack([sp(grid) for sp in self._splines], axis=1)
 
     # -------------------------------------------------------------- closest point
-    def _grid_distance(self, x: Any, y: Any) -> np.ndarray:
-        """Distances from (x, y) to the search grid's points (complex: two array operations)."""
-        return np.abs(self._grid_complex - (x + 1j * y))
+    def _grid_distance_sq(self, x: Any, y: Any) -> np.ndarray:
+        """Squared distances from (x, y) to the search grid's points."""
+        dx = self._grid_x - x
+        dy = self._grid_y - y
+        return dx * dx + dy * dy
 
     def closest_point_global(self, x: float, y: float) -> float:
         """s* of eq. (12) by a dense search over the whole route, refined by Newton's method."""
-        k = int(np.argmin(self._grid_distance(x, y)))
+        k = int(np.argmin(self._grid_distance_sq(x, y)))
         step = 1.0 / (len(self._grid) - 1)
         return self._refine(
             x,

@@ -339,3 +339,27 @@ def test_batched_disturbance_and_start_numbers_are_numpys_own_uniform_draws():
         got = [*disturbance_numbers(uniform[:DISTURBANCE_DRAWS])]
         got += list(start_numbers(uniform[DISTURBANCE_DRAWS:]))
         assert got == expected  # bit for bit
+
+
+@pytest.mark.parametrize(
+    "start",
+    [
+        mooring_gym.StartDistribution(),
+        mooring_gym.StartDistribution(along_track=700.0, cross_track=20.0, from_berth=True),
+    ],
+)
+def test_a_drawn_start_is_placed_at_its_global_closest_point(start):
+    # The first step tracks the route from the start's own parameter; that is only right if the
+    # parameter is where an independent global search of the route puts the start position.
+    env = InlineMooringEnv(start=start)
+    for seed in range(40):
+        _, state, s_start = env.draw_episode(np.random.default_rng(seed))
+        s_grid = np.linspace(0.0, 1.0, 200_001)
+        pts = np.stack([sp(s_grid) for sp in env.route._splines], axis=1)
+        d = np.hypot(pts[:, 0] - state[0], pts[:, 1] - state[1])
+        k = int(np.argmin(d))
+        assert s_start == pytest.approx(s_grid[k], abs=2.0 / len(s_grid))
+        # No point of the dense grid is nearer than the route point at s_start.
+        assert math.hypot(*(np.array(env.route.point(s_start)) - state[:2])) <= d[k] + 1e-9
+    _, _, s_given = env.draw_episode(np.random.default_rng(0), {"state": BERTH_STATE})
+    assert s_given is None  # a given state is located by the global search at reset

@@ -155,12 +155,16 @@ def start_numbers(uniform: Any) -> Any:
 
 def start_state(
     env: InlineMooringEnv, along: Any, side: Any, dpsi: Any, current: Sequence[Any], ops: Any
-) -> tuple[Any, ...]:
+) -> tuple[tuple[Any, ...], Any]:
     """The start state [x, y, ψ, u_r, v_r, r] from three U(−1, 1) numbers (see StartDistribution).
 
     Along the route from w_0, to the side of it, and heading noise; under way at the given speed
     *over ground* (at rest over ground by default): ν_r = [surge, 0] − R(ψ)ᵀ v_c, so a current
     does not sweep the vessel off at t = 0.
+
+    Returns the state and the route parameter it was placed at. The start lies on the route's
+    normal there, so that parameter is where the closest-point search of the first step starts
+    (it is the closest point while the offset is below the route's radius of curvature).
     """
     start, route = env.start, env.route
     arc = 0.5 * (along + 1.0) * start.along_track
@@ -173,7 +177,8 @@ def start_state(
     psi0 = wrap_angle(psi_path + dpsi * start.heading)
     cn, ce = current
     c0, s0_ = ops.cos(psi0), ops.sin(psi0)
-    return (x0, y0, psi0, start.surge - (c0 * cn + s0_ * ce), -(-s0_ * cn + c0 * ce), 0.0 * x0)
+    state = (x0, y0, psi0, start.surge - (c0 * cn + s0_ * ce), -(-s0_ * cn + c0 * ce), 0.0 * x0)
+    return state, s0
 
 
 def track_route(
@@ -424,7 +429,8 @@ NO_HOLD_CHECK = -1
 """``info["kpis"]["hold_check"]``: -1 no check this step (approach or arrival), 0 eq. (21)
 failed, 1 passed. An int in every step, so that vector envs batch it with one dtype."""
 
-_OUTCOMES = ("moored", "mooring_failed", "quay_contact", "left_area", "time_limit")
+OUTCOMES = ("moored", "mooring_failed", "quay_contact", "left_area", "time_limit")
+"""The values of ``info["outcome"]`` at the end of an episode (see :class:`InlineMooringEnv`)."""
 
 
 class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -629,12 +635,14 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     # ------------------------------------------------------------- gym API
     def draw_episode(
         self, rng: np.random.Generator, options: Mapping[str, Any] | None = None
-    ) -> tuple[Disturbance, list[float]]:
-        """One episode's disturbance and start state [x, y, ψ, u_r, v_r, r], drawn from ``rng``.
+    ) -> tuple[Disturbance, list[float], float | None]:
+        """One episode's disturbance, start state [x, y, ψ, u_r, v_r, r] and start parameter.
 
-        The draws come in a fixed order whatever the options (wind and current directions, wind
-        coefficients, then the start perturbation), so one seed gives one episode; the batched
-        env draws each of its vessels' episodes with this same method.
+        The draws from ``rng`` come in a fixed order whatever the options (wind and current
+        directions, wind coefficients, then the start perturbation), so one seed gives one
+        episode; the batched env makes the same numbers with the same functions. The start
+        parameter is the route parameter of a drawn start (see :func:`start_state`), None for a
+        start state given in ``options``.
         """
         options = {} if options is None else dict(options)
         unknown = sorted(set(options) - set(self.RESET_OPTIONS))
@@ -656,7 +664,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 coefficients=drawn.coefficients,
             )
         along, side, dpsi = (float(v) for v in start_numbers(rng.random(START_DRAWS)))
-        state = list(start_state(self, along, side, dpsi, disturbance.current, SCALAR))
+        drawn_state, s_start = start_state(self, along, side, dpsi, disturbance.current, SCALAR)
+        state = list(drawn_state)
         if "state" in options:
             state = [float(v) for v in np.asarray(options["state"], dtype=float).ravel()]
             if len(state) != 6 or not all(math.isfinite(v) for v in state):
@@ -664,20 +673,27 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                     "reset option 'state' must be 6 finite numbers "
                     "[x, y, psi, u_r, v_r, r] (m, m, rad, m/s, m/s, rad/s)"
                 )
-        return disturbance, state
+            s_start = None
+        return disturbance, state, s_start
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode: draw the disturbance and the start state from ``np_random``."""
         super().reset(seed=seed)
-        disturbance, self._state = self.draw_episode(self.np_random, options)
+        disturbance, self._state, s_start = self.draw_episode(self.np_random, options)
         self._set_disturbance(disturbance)
         self._alpha = 0.0
         self._alpha_cmd = 0.0
         self._forces = (0.0, 0.0)
         self._prev_action = (0.0, 0.0, 0.0)
-        self._s = self.route.closest_point_global(self._state[0], self._state[1])
+        # A given state is located on the route by the global search; a drawn one knows its
+        # route parameter, and the first tracking searches locally from there.
+        self._s = (
+            self.route.closest_point_global(self._state[0], self._state[1])
+            if s_start is None
+            else s_start
+        )
         self._time = 0.0
         self._steps = 0
         self._phase = "approach"
@@ -726,8 +742,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
         w = self.reward_weights
         x, y, psi = state[0], state[1], state[2]
-        berth_distance = math.hypot(x - self._berth_x, y - self._berth_y)
-        speed = math.hypot(self._surge, self._sway)
+        berth_distance = SCALAR.hypot(x - self._berth_x, y - self._berth_y)
+        speed = SCALAR.hypot(self._surge, self._sway)
         terms = dict.fromkeys(REWARD_TERMS, 0.0)
         terms.update(
             dense_reward_terms(

@@ -2,8 +2,9 @@
 
 ``gymnasium.make_vec("InlineMooring-v0", num_envs=N, vectorization_mode="vector_entry_point",
 ...)`` builds it. It takes the single env's keyword arguments, and it uses the single env's
-functions throughout: the dynamics (``rk4_step`` on arrays), the episode draw
-(``InlineMooringEnv.draw_episode``), route tracking, observation and reward terms. Only the
+functions throughout: the dynamics (``rk4_step`` on arrays), the episode draw (the disturbance
+and start-state functions ``InlineMooringEnv.draw_episode`` uses), route tracking, observation and
+reward terms. Only the
 episode's control flow (phases, outcomes, autoreset) is written here, with masks instead of
 ``if``s. Env i of a vector reset with seed s behaves like a single env reset with seed s + i
 (each vessel has its own random generator), and the tests pin the two to each other.
@@ -31,6 +32,7 @@ from mooring_gym.dynamics import ModelCoefficients, rk4_step
 from mooring_gym.envs.inline_mooring import (
     LOOKAHEAD_DISTANCES,
     NO_HOLD_CHECK,
+    OUTCOMES,
     START_DRAWS,
     InlineMooringEnv,
     dense_reward_terms,
@@ -62,6 +64,8 @@ _DISTURBANCE_KEYS = (
 
 
 _PHASES = np.array(["approach", "hold"], dtype=object)
+# The info's outcome of an ended episode, by the index the step computes (0: still running).
+_OUTCOMES = np.array([None, *OUTCOMES], dtype=object)
 # Per-vessel arrays that each step makes afresh (and so may hand out in its info uncopied).
 _PER_STEP_ARRAYS = (
     "_state",
@@ -284,8 +288,8 @@ class InlineMooringVectorEnv(VectorEnv):
 
         w, crit = env.reward_weights, env.criterion
         x, y, psi = self._state[0], self._state[1], self._state[2]
-        berth_distance = np.hypot(x - env._berth_x, y - env._berth_y)
-        speed = np.hypot(surge, sway)
+        berth_distance = ARRAY.hypot(x - env._berth_x, y - env._berth_y)
+        speed = ARRAY.hypot(surge, sway)
         terms = {k: np.zeros(n) for k in REWARD_TERMS}
         terms.update(
             dense_reward_terms(
@@ -344,14 +348,13 @@ class InlineMooringVectorEnv(VectorEnv):
         terms["quay_contact"] = np.where(contact, -w.quay_contact, 0.0)
         left = ~contact & (route_distance > env.port.corridor_half_width)
         terms["left_area"] = np.where(left, -w.left_area, 0.0)
-        outcome = np.full(n, None, dtype=object)
-        outcome[moored] = "moored"
-        outcome[failed] = "mooring_failed"
-        outcome[contact] = "quay_contact"
-        outcome[left] = "left_area"
         terminated = moored | failed | contact | left
         timed_out = ~terminated & (time >= env.max_duration - 1e-9)
-        outcome[timed_out] = "time_limit"
+        # Outcomes as indices into _OUTCOMES, in the order of OUTCOMES (later ones take
+        # precedence, as in the single env); strings are only formed for the vessels that ended.
+        outcome = np.zeros(n, dtype=np.intp)
+        for code, mask in enumerate((moored, failed, contact, left, timed_out), start=1):
+            outcome[mask] = code
         truncated = timed_out.copy()
         if self.max_episode_steps is not None:
             truncated |= ~terminated & (self._steps >= self.max_episode_steps)
@@ -364,13 +367,10 @@ class InlineMooringVectorEnv(VectorEnv):
             terminated &= ~restart
             truncated &= ~restart
             reward = np.where(restart, 0.0, reward)
-            info_outcome = np.where(restart, None, outcome)
             self._clear_episodes(restart_idx)
-        else:
-            info_outcome = outcome
         info = self._info()
         if ended.any():
-            self._add_episode(info, ended, info_outcome, moored & ended)
+            self._add_episode(info, ended, outcome, moored & ended)
         obs = self._observation()
         if self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any():
             final = {
@@ -443,10 +443,10 @@ class InlineMooringVectorEnv(VectorEnv):
             )
         if idx.size == 0:
             return
-        s_global = self._draw_episodes(idx)
+        s_start = self._draw_episodes(idx)
         self._clear_episodes(idx)
-        # Route tracking of the new start states, from the global closest point.
-        sub = track_route(self.env, self._state[:, idx], self._current[:, idx], s_global, ARRAY)
+        # Route tracking of the new start states, searching from their route parameters.
+        sub = track_route(self.env, self._state[:, idx], self._current[:, idx], s_start, ARRAY)
         # In place: the step made these arrays afresh and has not handed them out yet.
         for old, new in zip(self._kin, sub, strict=True):
             for part, value in (
@@ -455,7 +455,7 @@ class InlineMooringVectorEnv(VectorEnv):
                 part[idx] = value
 
     def _draw_episodes(self, idx: np.ndarray) -> np.ndarray:
-        """Draw the disturbance and start state of the vessels ``idx``; their global s*.
+        """Draw the disturbance and start state of the vessels ``idx``; their start parameters.
 
         Only the draws loop over the vessels (each has its own stream, in the single env's
         order); turning the numbers into disturbances and start states is batched, with the
@@ -491,11 +491,11 @@ class InlineMooringVectorEnv(VectorEnv):
             column = self._disturbance_info[key].copy()
             column[idx] = value
             self._disturbance_info[key] = column
-        state = start_state(env, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
+        state, s_start = start_state(env, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
         self._state[:, idx] = state
         if 0 in idx and self.render_mode is not None:
             self._track0 = [(float(self._state[0, 0]), float(self._state[1, 0]))]
-        return env.route.closest_point_global_batch(state[0], state[1])
+        return s_start
 
     def _clear_episodes(self, idx: np.ndarray) -> None:
         """Zero the inputs, phase, counters and reward terms of the vessels ``idx``."""
@@ -597,13 +597,14 @@ class InlineMooringVectorEnv(VectorEnv):
     ) -> None:
         """The single env's ``outcome`` and ``episode`` (KPIs of §5) for the vessels that ended.
 
-        ``moored`` marks the vessels that ended moored (a mask, cheaper than comparing strings).
+        ``outcome`` holds indices into ``_OUTCOMES``; ``moored`` marks the vessels that ended
+        moored.
         """
         env = self.env
         steps = self._approach_steps
         has = steps > 0
         safe = np.maximum(steps, 1)
-        out = _objects(np.where(ended, outcome, None))
+        out = _OUTCOMES[np.where(ended, outcome, 0)]
         episode = {
             "mean_cte_m": np.where(has, self._sum_cte / safe, math.nan),
             "max_cte_m": np.where(has, self._max_cte, math.nan),
@@ -633,13 +634,8 @@ class InlineMooringVectorEnv(VectorEnv):
 def _blank(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """Values where ``mask``, the zero of the dtype (None for objects) elsewhere, as Gymnasium."""
     values = np.asarray(values)
-    out = (
-        np.full(values.shape, None, dtype=object)
-        if values.dtype == object
-        else np.zeros_like(values)
-    )
-    out[mask] = values[mask]
-    return out
+    blank = None if values.dtype == object else values.dtype.type(0)
+    return np.where(mask, values, blank)
 
 
 def _mask_info(info: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
