@@ -251,8 +251,7 @@ class NMPCPolicy:
         inputs = [u[0] * fu, u[1] * fu, u[2]]
         wind, current = [env_p[0], env_p[1]], [env_p[2], env_p[3]]
         h = self._dt / cfg.stage_substeps
-        for _ in range(cfg.stage_substeps):
-            x = list(rk4_step(x, inputs, wind, current, coeffs, h, casadi))
+        x = list(rk4_step(x, inputs, wind, current, coeffs, h, casadi, steps=cfg.stage_substeps))
         step = casadi.Function("stage", [z, u, env_p], [casadi.vertcat(*x, u)])
         self.prediction = step
 

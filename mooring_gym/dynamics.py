@@ -157,12 +157,31 @@ def rk4_step(
     coeffs: ModelCoefficients,
     dt: float,
     ops: ModuleType = math,
+    steps: int = 1,
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
-    """One classical Runge–Kutta step of :func:`state_derivative`, inputs held over ``dt`` [s]."""
-    # Unrolled over the six states: this is the env's hot path, and it stays backend-agnostic.
-    # The inputs and the disturbance are held over the step: thrust and v_a − v_c are formed once.
+    """``steps`` classical Runge–Kutta steps of ``dt`` [s] of :func:`state_derivative`.
+
+    The inputs and the disturbance are held over all of them, so the thrust and v_a − v_c are
+    formed once.
+    """
     tau = thrust_forces(inputs[0], inputs[1], inputs[2], coeffs.l_azimuth, coeffs.l_bow, ops)
     air = (wind[0] - current[0], wind[1] - current[1])
+    for _ in range(steps):
+        state = _rk4(state, tau, air, current, coeffs, dt, ops)
+    return tuple(state)  # type: ignore[return-value]
+
+
+def _rk4(
+    state: Sequence[Any],
+    tau: Sequence[Any],
+    air: Sequence[Any],
+    current: Sequence[Any],
+    coeffs: ModelCoefficients,
+    dt: float,
+    ops: ModuleType,
+) -> tuple[Any, Any, Any, Any, Any, Any]:
+    """One RK4 step of :func:`_derivative`."""
+    # Unrolled over the six states: this is the env's hot path, and it stays backend-agnostic.
     x0, x1, x2, x3, x4, x5 = state
     h = 0.5 * dt
     a0, a1, a2, a3, a4, a5 = _derivative(state, tau, air, current, coeffs, ops)

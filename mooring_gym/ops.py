@@ -40,6 +40,11 @@ def _index_array(a: Any) -> Any:
     return a.astype(np.intp)
 
 
+def _clip_array(a: Any, low: Any, high: Any) -> Any:
+    # np.clip's result (NaN included) without its per-call overhead.
+    return np.minimum(np.maximum(a, low), high)
+
+
 SCALAR = SimpleNamespace(
     sin=math.sin,
     cos=math.cos,
@@ -65,7 +70,7 @@ ARRAY = SimpleNamespace(
     minimum=np.minimum,
     maximum=np.maximum,
     where=np.where,
-    clip=np.clip,
+    clip=_clip_array,
     abs=np.abs,
 )
 """NumPy arrays, element-wise."""

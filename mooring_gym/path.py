@@ -23,7 +23,13 @@ from scipy.interpolate import CubicSpline
 
 from mooring_gym.ops import ARRAY, SCALAR
 
-__all__ = ["Route"]
+__all__ = ["NEWTON_STEP_TOL", "Route"]
+
+NEWTON_STEP_TOL = 1e-8
+"""The closest-point Newton iteration stops after a step in s smaller than this (7 µm on a
+700 m route). It converges quadratically, so the point after that last step is accurate to the
+order of the step squared: the same s as a 1e-12 tolerance to within 1e-13 m, one iteration
+sooner."""
 
 
 def _polynomial(
@@ -206,11 +212,11 @@ class Route:
 
         The rare vessels whose Newton iteration fails fall back to the scalar scan.
         """
-        speed = ARRAY.hypot(*self.evaluate_batch(s_prev)[2:4])
-        half = window / speed
+        at_prev = self.evaluate_batch(s_prev)
+        half = window / ARRAY.hypot(at_prev[2], at_prev[3])
         low = np.maximum(0.0, s_prev - half)
         high = np.minimum(1.0, s_prev + half)
-        s, failed = self._newton_batch(x, y, s_prev.copy(), low, high)
+        s, failed = self._newton_batch(x, y, s_prev, low, high, at_prev)
         for k in np.flatnonzero(failed):
             s[k] = self.closest_point_local(
                 float(x[k]), float(y[k]), float(s_prev[k]), float(window[k])
@@ -218,31 +224,41 @@ class Route:
         return s
 
     def _newton_batch(
-        self, x: np.ndarray, y: np.ndarray, s: np.ndarray, low: np.ndarray, high: np.ndarray
+        self,
+        x: np.ndarray,
+        y: np.ndarray,
+        s: np.ndarray,
+        low: np.ndarray,
+        high: np.ndarray,
+        at_s: tuple[np.ndarray, ...] | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_newton` element-wise: (s, failed); each iteration only on the unconverged."""
-        s = s.copy()
+        """:meth:`_newton` element-wise: (s, failed).
+
+        Every iteration evaluates all elements and masks the update of the converged and failed
+        ones: most vessels take the same few iterations, and gathering the rest costs more than
+        the evaluation. ``at_s`` is :meth:`evaluate_batch` at ``s`` where the caller has it.
+        """
+        active = np.ones(s.shape, dtype=bool)
         failed = np.zeros(s.shape, dtype=bool)
-        idx = np.arange(s.size)
+        at = at_s
         for _ in range(10):
-            si = s[idx]
-            px, py, dx, dy, ddx, ddy = self.evaluate_batch(si)
-            ex, ey = px - x[idx], py - y[idx]
+            px, py, dx, dy, ddx, ddy = self.evaluate_batch(s) if at is None else at
+            at = None
+            ex, ey = px - x, py - y
             g = ex * dx + ey * dy
             dg = dx * dx + dy * dy + ex * ddx + ey * ddy
             bad = dg <= 0.0
             if bad.any():
-                failed[idx[bad]] = True
-                good = ~bad
-                idx, si, g, dg = idx[good], si[good], g[good], dg[good]
-            # np.clip's result, without its per-call overhead.
-            s_new = np.minimum(np.maximum(si - g / dg, low[idx]), high[idx])
-            s[idx] = s_new
-            idx = idx[np.abs(s_new - si) >= 1e-12]  # the converged stop here
-            if idx.size == 0:
+                failed |= bad & active
+                active &= ~bad
+                dg = np.where(bad, 1.0, dg)  # their update is masked; no division by zero
+            s_new = ARRAY.clip(s - g / dg, low, high)
+            moved = np.abs(s_new - s) >= NEWTON_STEP_TOL
+            s = np.where(active, s_new, s)
+            active &= moved  # the converged stop here, with their last update
+            if not active.any():
                 break
-        failed[idx] = True  # no convergence within the iterations
-        return s, failed
+        return s, failed | active  # still active: no convergence within the iterations
 
     def sample(self, n: int = 400) -> np.ndarray:
         """(n, 2) points along the route, for plotting [m]."""
@@ -275,11 +291,11 @@ class Route:
         another part of the route; it is meant for consecutive control steps, with a window
         larger than the distance the vessel can sail in one step.
         """
-        speed = self.path_speed(s_prev)
-        half = window / speed
+        at_prev = self.evaluate(s_prev)
+        half = window / SCALAR.hypot(at_prev[2], at_prev[3])
         low = max(0.0, s_prev - half)
         high = min(1.0, s_prev + half)
-        s = self._newton(x, y, s_prev, low, high)
+        s = self._newton(x, y, s_prev, low, high, at_prev)
         if s is not None:
             return s
         # Newton left the convex region (far off the path inside a bend): scan the window first.
@@ -299,13 +315,24 @@ class Route:
         refined = self._newton(x, y, s, low, high)
         return s if refined is None else refined
 
-    def _newton(self, x: float, y: float, s: float, low: float, high: float) -> float | None:
+    def _newton(
+        self,
+        x: float,
+        y: float,
+        s: float,
+        low: float,
+        high: float,
+        at_s: tuple[float, ...] | None = None,
+    ) -> float | None:
         """Solve g(s) = (r(s) − p)·r′(s) = 0 in [low, high]; None where g′ ≤ 0 or no convergence.
 
         At a bound with g pushing outwards the bound is the constrained minimum and is returned.
+        ``at_s`` is :meth:`evaluate` at ``s`` where the caller has it.
         """
+        at = at_s
         for _ in range(10):
-            px, py, dx, dy, ddx, ddy = self.evaluate(s)
+            px, py, dx, dy, ddx, ddy = self.evaluate(s) if at is None else at
+            at = None
             ex = px - x
             ey = py - y
             g = ex * dx + ey * dy
@@ -313,7 +340,7 @@ class Route:
             if dg <= 0.0:
                 return None
             s_new = min(max(s - g / dg, low), high)
-            if abs(s_new - s) < 1e-12:
+            if abs(s_new - s) < NEWTON_STEP_TOL:
                 return s_new
             s = s_new
         return None

@@ -725,10 +725,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         # between intervals by at most rate x interval (the paper's |Δα| ≤ 15 °/s · T_s).
         alpha = rate_limit_azimuth(self._alpha, alpha_cmd, lim.max_azimuth_rate * self.control_dt)
         wind, current, coeffs = self._wind, self._current, self._coeffs
-        state = self._state
         inputs = (f_t, f_b, alpha)
-        for _ in range(self._substeps):
-            state = rk4_step(state, inputs, wind, current, coeffs, self.plant_dt)
+        state = rk4_step(
+            self._state, inputs, wind, current, coeffs, self.plant_dt, steps=self._substeps
+        )
         self._state = list(state)
         if self.render_mode is not None:
             self._track.append((state[0], state[1]))

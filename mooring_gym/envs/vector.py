@@ -250,10 +250,12 @@ class InlineMooringVectorEnv(VectorEnv):
             raise ValueError(
                 f"actions must have shape ({n}, 3) [a_T, a_B, a_alpha] per env, got {a.shape}"
             )
-        if not np.all(np.isfinite(a)):
+        # One sum is cheaper than the element-wise test; it is only inf or NaN when an action
+        # is (or when finite actions overflow it, which the full test then lets pass).
+        if not math.isfinite(a.sum()) and not np.isfinite(a).all():
             bad = np.flatnonzero(~np.all(np.isfinite(a), axis=1)).tolist()
             raise ValueError(f"actions must be finite; envs {bad} are not")
-        a = np.clip(a, -1.0, 1.0)
+        a = ARRAY.clip(a, -1.0, 1.0)
         restart = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
         lim = env.actuators
         f_t = a[:, 0] * lim.max_azimuth_force
@@ -262,13 +264,18 @@ class InlineMooringVectorEnv(VectorEnv):
         alpha = rate_limit_azimuth(
             self._alpha, alpha_cmd, lim.max_azimuth_rate * env.control_dt, ARRAY
         )
-        coeffs = self._coeffs()
-        state = tuple(self._state)
-        for _ in range(env._substeps):
-            state = rk4_step(
-                state, (f_t, f_b, alpha), self._wind, self._current, coeffs, env.plant_dt, np
+        self._state = np.array(
+            rk4_step(
+                tuple(self._state),
+                (f_t, f_b, alpha),
+                self._wind,
+                self._current,
+                self._coeffs(),
+                env.plant_dt,
+                np,
+                steps=env._substeps,
             )
-        self._state = np.array(state)
+        )
         if self.render_mode is not None:
             self._track0.append((float(self._state[0, 0]), float(self._state[1, 0])))
         self._alpha, self._alpha_cmd = alpha, alpha_cmd
