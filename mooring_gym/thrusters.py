@@ -121,12 +121,13 @@ _TWO_PI = 2.0 * math.pi
 def wrap_angle(angle: Any) -> Any:
     """Wrap an angle (float or array) to [-π, π) [rad].
 
-    Subtracting whole turns (floor) rather than ``%``: NumPy's floored modulo is three times
-    slower, and floats and arrays take the same operations, so they round alike.
+    Floats take Python's floored ``%``; arrays take the same exact remainder as ``np.fmod`` moved
+    to [0, 2π), which rounds alike and is three times faster than NumPy's floored modulo.
     """
-    turns = (angle + math.pi) / _TWO_PI
-    whole = np.floor(turns) if isinstance(turns, np.ndarray) else math.floor(turns)
-    return angle - _TWO_PI * whole
+    if isinstance(angle, float):
+        return (angle + math.pi) % _TWO_PI - math.pi
+    remainder = np.fmod(angle + math.pi, _TWO_PI)
+    return np.where(remainder < 0.0, remainder + _TWO_PI, remainder) - math.pi
 
 
 def rate_limit_azimuth(current: Any, commanded: Any, max_step: float, ops: Any = SCALAR) -> Any:

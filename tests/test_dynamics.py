@@ -170,6 +170,13 @@ def test_numpy_batch_equals_scalar_evaluation():
         )
 
 
+def test_several_steps_equal_repeated_single_steps():
+    c = coeffs()
+    for s, u, w, cur in random_cases(10, seed=2):
+        once = rk4_step(rk4_step(s, u, w, cur, c, DT), u, w, cur, c, DT)
+        assert rk4_step(s, u, w, cur, c, DT, steps=2) == once
+
+
 def test_casadi_evaluation_equals_float_evaluation():
     c = coeffs()
     x = casadi.SX.sym("x", 6)

@@ -104,3 +104,49 @@ def test_remaining_distance_and_heading_ahead():
 def test_invalid_waypoints_raise(waypoints, match):
     with pytest.raises(ValueError, match=f"waypoints.*{match}|{match}.*"):
         Route(waypoints)
+
+
+def test_batched_route_functions_equal_the_scalar_ones_bit_for_bit():
+    # The batched env is pinned to the single env; here its route functions are pinned to the
+    # scalar ones directly, including the local search's fallback far off the route.
+    rng = np.random.default_rng(3)
+    s = np.concatenate([rng.uniform(0.0, 1.0, 300), [0.0, 1.0, *ROUTE.knots]])
+    batch = ROUTE.evaluate_batch(s)
+    for k, sk in enumerate(s):
+        assert tuple(b[k] for b in batch) == ROUTE.evaluate(float(sk))
+    ahead = ROUTE.heading_ahead_batch(s, np.array([[25.0], [50.0]]))
+    for k, sk in enumerate(s):
+        assert (ahead[0, k], ahead[1, k]) == (
+            ROUTE.heading_ahead(float(sk), 25.0),
+            ROUTE.heading_ahead(float(sk), 50.0),
+        )
+    s_prev = rng.uniform(0.0, 1.0, 300)
+    px, py = (np.array(c) for c in zip(*(ROUTE.point(float(v)) for v in s_prev), strict=True))
+    # Near the route, and far off it (where Newton fails for some and the scan takes over).
+    spread = np.where(np.arange(s_prev.size) < 100, 150.0, 20.0)
+    x = px + rng.normal(0.0, 1.0, s_prev.size) * spread
+    y = py + rng.normal(0.0, 1.0, s_prev.size) * spread
+    window = rng.uniform(5.0, 40.0, s_prev.size)
+    at = ROUTE.evaluate_batch(s_prev)
+    half = window / np.sqrt(at[2] ** 2 + at[3] ** 2)
+    low, high = np.maximum(s_prev - half, 0.0), np.minimum(s_prev + half, 1.0)
+    assert ROUTE._newton_batch(x, y, s_prev, low, high)[1].sum() >= 3  # the fallback is taken
+    local = ROUTE.closest_point_local_batch(x, y, s_prev, window)
+    for k in range(s_prev.size):
+        assert local[k] == ROUTE.closest_point_local(
+            float(x[k]), float(y[k]), float(s_prev[k]), float(window[k])
+        )
+
+
+def test_wrap_angle_floats_and_arrays_agree_and_stay_in_range():
+    from mooring_gym.thrusters import wrap_angle
+
+    angles = np.concatenate(
+        [np.random.default_rng(0).uniform(-50.0, 50.0, 2000), np.arange(-5, 6) * math.pi]
+    )
+    wrapped = wrap_angle(angles)
+    assert [float(w) for w in wrapped] == [wrap_angle(float(a)) for a in angles]
+    assert np.all(wrapped >= -math.pi) and np.all(wrapped < math.pi)
+    np.testing.assert_allclose(np.cos(wrapped), np.cos(angles), atol=1e-12)
+    np.testing.assert_allclose(np.sin(wrapped), np.sin(angles), atol=1e-12)
+    assert wrap_angle(math.pi) == -math.pi
