@@ -1,11 +1,11 @@
 """Throughput of the batched InlineMooring-v0 against Gymnasium's sync/async vectorisation, as JSON.
 
 Env-steps per second (vessels × steps / s) with random actions for the native vector env at
-several N (median of ``--repeats`` runs; also with zero thrust at N = 1024, where episodes and
-so resets are rarer), for ``"sync"`` and ``"async"`` at N = 16, and for the stable-baselines3
-adapter at N = 256; resident memory per vessel of the native env; CartPole-v1 in the same
-process as a reference for the machine's speed. Run it pinned to one core for the
-single-process figures:
+several N: the median of ``--repeats`` runs, each after a CartPole-v1 run, with the median ratio
+of the pairs (it follows the machine's speed from run to run); also with zero thrust at
+N = 1024, where episodes and so resets are rarer. Then ``"sync"`` and ``"async"`` at N = 16,
+``"sync"`` at N = 1024, the stable-baselines3 adapter at N = 256, and the Python memory per
+vessel of the native env. Run it pinned to one core for the single-process figures:
 
     taskset -c 1 python benchmarks/bench_vector.py [--seconds 3] [--out results.json]
 """
@@ -50,11 +50,19 @@ def vector(
     if zero:
         actions = [np.zeros((n, 3), dtype=np.float32)]
     k = iter(range(10**12))
-    runs = [
-        rate(lambda: env.step(actions[next(k) % len(actions)]), n, seconds) for _ in range(repeats)
-    ]
+    runs, reference = [], []
+    for _ in range(repeats):
+        # CartPole just before each run: the ratio follows the machine's speed from run to run.
+        reference.append(cartpole_steps_per_second(20_000))
+        runs.append(rate(lambda: env.step(actions[next(k) % len(actions)]), n, seconds))
     env.close()
-    return {"num_envs": n, "env_steps_per_s": float(np.median(runs)), "runs": runs}
+    return {
+        "num_envs": n,
+        "env_steps_per_s": float(np.median(runs)),
+        "runs": runs,
+        "cartpole_steps_per_s": reference,
+        "over_cartpole": float(np.median(np.array(runs) / np.array(reference))),
+    }
 
 
 def memory_per_env(n: int = 4096) -> float:

@@ -68,7 +68,7 @@ class ModelCoefficients:
     def from_params(cls, vessel: VesselParams, wind: WindCoefficients) -> ModelCoefficients:
         """Derive the coefficients of ``vessel`` with the wind coefficients ``wind``."""
         minv = vessel.mass_matrix_inv
-        half_rho = 0.5 * vessel.rho_air
+        q_x, q_y, q_n = cls.wind_constants(vessel, wind.c_x, wind.c_y, wind.c_n)
         return cls(
             minv11=float(minv[0, 0]),
             minv22=float(minv[1, 1]),
@@ -82,9 +82,19 @@ class ModelCoefficients:
             d33=vessel.d33,
             l_azimuth=vessel.l_azimuth,
             l_bow=vessel.l_bow,
-            q_x=half_rho * wind.c_x * vessel.area_frontal,
-            q_y=half_rho * wind.c_y * vessel.area_lateral,
-            q_n=half_rho * wind.c_n * vessel.area_lateral * vessel.loa,
+            q_x=q_x,
+            q_y=q_y,
+            q_n=q_n,
+        )
+
+    @staticmethod
+    def wind_constants(vessel: VesselParams, c_x: Any, c_y: Any, c_n: Any) -> tuple[Any, Any, Any]:
+        """(q_x, q_y, q_n) of eq. (4) for wind coefficients (floats, or arrays of vessels)."""
+        half_rho = 0.5 * vessel.rho_air
+        return (
+            half_rho * c_x * vessel.area_frontal,
+            half_rho * c_y * vessel.area_lateral,
+            half_rho * c_n * vessel.area_lateral * vessel.loa,
         )
 
 

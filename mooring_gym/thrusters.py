@@ -119,15 +119,14 @@ _TWO_PI = 2.0 * math.pi
 
 
 def wrap_angle(angle: Any) -> Any:
-    """Wrap an angle (float or array) to [-π, π) [rad].
+    """Wrap an angle (float or array) to [-π, π) [rad], up to rounding at the two ends.
 
-    Floats take Python's floored ``%``; arrays take the same exact remainder as ``np.fmod`` moved
-    to [0, 2π), which rounds alike and is three times faster than NumPy's floored modulo.
+    Whole turns are subtracted (floor) rather than taken with ``%``: NumPy's floored modulo is
+    four times slower, and floats and arrays take the same operations, so they round alike.
     """
-    if isinstance(angle, float):
-        return (angle + math.pi) % _TWO_PI - math.pi
-    remainder = np.fmod(angle + math.pi, _TWO_PI)
-    return np.where(remainder < 0.0, remainder + _TWO_PI, remainder) - math.pi
+    turns = (angle + math.pi) / _TWO_PI
+    whole = math.floor(turns) if isinstance(turns, float) else np.floor(turns)
+    return angle - _TWO_PI * whole
 
 
 def rate_limit_azimuth(current: Any, commanded: Any, max_step: float, ops: Any = SCALAR) -> Any:

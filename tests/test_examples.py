@@ -3,6 +3,7 @@ import runpy
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).parents[1]
@@ -31,6 +32,25 @@ def test_env_benchmark_prints_json(capsys):
     assert printed["inline_mooring_steps_per_s"]["median"] > 0
     assert set(printed) >= {"cartpole_steps_per_s", "ratio_to_cartpole"}
     assert result == printed
+
+
+def test_vector_benchmark_prints_and_saves_its_json(tmp_path, capsys):
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import bench_vector
+    finally:
+        sys.path.pop(0)
+    out = tmp_path / "bench.json"
+    args = ["--seconds", "0.01", "--sizes", "16", "--repeats", "2", "--out", str(out)]
+    result = bench_vector.main(args)
+    assert json.loads(capsys.readouterr().out) == json.loads(out.read_text()) == result
+    (native,) = result["native"]
+    assert native["num_envs"] == 16 and len(native["runs"]) == 2
+    ratios = np.array(native["runs"]) / np.array(native["cartpole_steps_per_s"])
+    assert native["over_cartpole"] == pytest.approx(float(np.median(ratios)))
+    for key in ("sync_16", "async_16", "sb3_adapter_256", "sync_1024"):
+        assert result[key]["env_steps_per_s"] > 0
+    assert result["python_bytes_per_env"] > 0
 
 
 def test_ppo_on_the_batched_env_example_saves_a_loadable_model(tmp_path, monkeypatch):

@@ -3,17 +3,16 @@
 ``gymnasium.make_vec("InlineMooring-v0", num_envs=N, vectorization_mode="vector_entry_point",
 ...)`` builds it. It takes the single env's keyword arguments, and it uses the single env's
 functions throughout: the dynamics (``rk4_step`` on arrays), the episode draw (the disturbance
-and start-state functions ``InlineMooringEnv.draw_episode`` uses), route tracking, observation and
-reward terms. Only the
-episode's control flow (phases, outcomes, autoreset) is written here, with masks instead of
-``if``s. Env i of a vector reset with seed s behaves like a single env reset with seed s + i
-(each vessel has its own random generator), and the tests pin the two to each other.
+and start-state functions of ``InlineMooringEnv.draw_episode``), route tracking, observation and
+reward terms. Only the episode's control flow (phases, outcomes, autoreset) is written here, with
+masks instead of ``if``s. Env i of a vector reset with seed s behaves like a single env reset
+with seed s + i (each vessel has its own random generator), and the tests pin the two to each
+other.
 """
 
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -157,7 +156,8 @@ class InlineMooringVectorEnv(VectorEnv):
         self._wind = np.zeros((2, n))
         self._current = np.zeros((2, n))
         self._q = np.zeros((3, n))
-        self._disturbance_info = {k: np.zeros(n) for k in _DISTURBANCE_KEYS}
+        # One row per key of info["disturbance"] (the info hands out the rows).
+        self._disturbance_rows = np.zeros((len(_DISTURBANCE_KEYS), n))
         self._alpha = np.zeros(n)
         self._alpha_cmd = np.zeros(n)
         self._forces = np.zeros((2, n))
@@ -489,15 +489,13 @@ class InlineMooringVectorEnv(VectorEnv):
         else:
             wc = env.wind_coefficients
             cx, cy, cnn = np.full(k, wc.c_x), np.full(k, wc.c_y), np.full(k, wc.c_n)
-        coeffs = ModelCoefficients.from_params(env.vessel, SimpleNamespace(c_x=cx, c_y=cy, c_n=cnn))
-        self._q[:, idx] = (coeffs.q_x, coeffs.q_y, coeffs.q_n)
+        self._q[:, idx] = ModelCoefficients.wind_constants(env.vessel, cx, cy, cnn)
         self._wind[:, idx] = (wn, we)
         self._current[:, idx] = (cn, ce)
-        for key, value in disturbance_summary(wn, we, cn, ce, cx, cy, cnn, ARRAY).items():
-            # Copy on write: earlier infos hold the previous arrays.
-            column = self._disturbance_info[key].copy()
-            column[idx] = value
-            self._disturbance_info[key] = column
+        summary = disturbance_summary(wn, we, cn, ce, cx, cy, cnn, ARRAY)
+        # Copy on write: earlier infos hold rows of the previous array.
+        self._disturbance_rows = self._disturbance_rows.copy()
+        self._disturbance_rows[:, idx] = [summary[key] for key in _DISTURBANCE_KEYS]
         state, s_start = start_state(env, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
         self._state[:, idx] = state
         if 0 in idx and self.render_mode is not None:
@@ -572,7 +570,7 @@ class InlineMooringVectorEnv(VectorEnv):
             azimuth_angle=self._alpha,
             azimuth_command=self._alpha_cmd,
             zero=np.zeros(n),
-            disturbance=dict(self._disturbance_info),
+            disturbance=dict(zip(_DISTURBANCE_KEYS, self._disturbance_rows, strict=True)),
             reward_terms=dict(self._terms),
             kpis={
                 "cte_m": cte,
