@@ -25,11 +25,11 @@ from mooring_gym.ops import ARRAY, SCALAR
 
 __all__ = ["NEWTON_STEP_TOL", "Route"]
 
-NEWTON_STEP_TOL = 1e-8
-"""The closest-point Newton iteration stops after a step in s smaller than this (7 µm on a
+NEWTON_STEP_TOL = 1e-7
+"""The closest-point Newton iteration stops after a step in s smaller than this (70 µm on a
 700 m route). It converges quadratically, so the point after that last step is accurate to the
-order of the step squared: the same s as a 1e-12 tolerance to within 1e-13 m, one iteration
-sooner."""
+order of the step squared: over random-action rollouts the same s as a 1e-12 tolerance to within
+1e-10 m, with one iteration fewer."""
 
 
 def _polynomial(

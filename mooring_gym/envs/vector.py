@@ -12,6 +12,7 @@ other.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -195,8 +196,10 @@ class InlineMooringVectorEnv(VectorEnv):
         self._lookahead = np.array(LOOKAHEAD_DISTANCES)[:, None]
         self._obs_low_col = env._obs_low[:, None]
         self._obs_high_col = env._obs_high[:, None]
+        # The vessel's coefficients with per-vessel wind constants: rows of _q, which the episode
+        # draws update in place, so this one object stays current.
         base = ModelCoefficients.from_params(env.vessel, env.wind_coefficients)
-        self._base_coeffs = base
+        self._model = dataclasses.replace(base, q_x=self._q[0], q_y=self._q[1], q_n=self._q[2])
 
     # ------------------------------------------------------------------ API
     def reset(
@@ -270,7 +273,7 @@ class InlineMooringVectorEnv(VectorEnv):
                 (f_t, f_b, alpha),
                 self._wind,
                 self._current,
-                self._coeffs(),
+                self._model,
                 env.plant_dt,
                 np,
                 steps=env._substeps,
@@ -297,7 +300,7 @@ class InlineMooringVectorEnv(VectorEnv):
         x, y, psi = self._state[0], self._state[1], self._state[2]
         berth_distance = ARRAY.hypot(x - env._berth_x, y - env._berth_y)
         speed = ARRAY.hypot(surge, sway)
-        terms = {k: np.zeros(n) for k in REWARD_TERMS}
+        terms: dict[str, Any] = dict.fromkeys(REWARD_TERMS)  # the order; every term is set below
         terms.update(
             dense_reward_terms(
                 w,
@@ -421,26 +424,6 @@ class InlineMooringVectorEnv(VectorEnv):
         self.env.close()
 
     # ------------------------------------------------------------- internals
-    def _coeffs(self) -> ModelCoefficients:
-        b = self._base_coeffs
-        return ModelCoefficients(
-            b.minv11,
-            b.minv22,
-            b.minv23,
-            b.minv32,
-            b.minv33,
-            b.d11,
-            b.d22,
-            b.d23,
-            b.d32,
-            b.d33,
-            b.l_azimuth,
-            b.l_bow,
-            self._q[0],
-            self._q[1],
-            self._q[2],
-        )
-
     def _reset_envs(self, idx: np.ndarray, options: dict[str, Any]) -> None:
         """Start new episodes for the vessels ``idx``: draw, clear the counters, track the route."""
         if options:
@@ -609,21 +592,39 @@ class InlineMooringVectorEnv(VectorEnv):
         steps = self._approach_steps
         has = steps > 0
         safe = np.maximum(steps, 1)
+        # Gymnasium's zero (None for the outcome) for the vessels that did not end: the float
+        # and the integer KPIs are blanked as one array each.
+        (mean_cte, max_cte, mean_he, max_he, arrival, hold_elapsed, duration) = np.where(
+            ended,
+            [
+                np.where(has, self._sum_cte / safe, math.nan),
+                np.where(has, self._max_cte, math.nan),
+                np.where(has, np.degrees(self._sum_he / safe), math.nan),
+                np.where(has, np.degrees(self._max_he), math.nan),
+                self._arrival_time,
+                self._hold_elapsed,
+                self._steps * env.control_dt,
+            ],
+            0.0,
+        )
+        approach_steps, hold_checks, quay_contacts, total_steps = np.where(
+            ended, [steps, self._hold_checks, self._quay_contacts, self._steps], 0
+        )
         out = _OUTCOMES[np.where(ended, outcome, 0)]
         episode = {
-            "mean_cte_m": np.where(has, self._sum_cte / safe, math.nan),
-            "max_cte_m": np.where(has, self._max_cte, math.nan),
-            "mean_he_deg": np.where(has, np.degrees(self._sum_he / safe), math.nan),
-            "max_he_deg": np.where(has, np.degrees(self._max_he), math.nan),
+            "mean_cte_m": mean_cte,
+            "max_cte_m": max_cte,
+            "mean_he_deg": mean_he,
+            "max_he_deg": max_he,
             "outcome": out,
-            "mooring_success": moored,
-            "approach_steps": steps,
-            "arrival_time_s": self._arrival_time,
-            "hold_checks_passed": self._hold_checks,
-            "hold_elapsed_s": self._hold_elapsed,
-            "quay_contacts": self._quay_contacts,
-            "duration_s": self._steps * env.control_dt,
-            "steps": self._steps,
+            "mooring_success": moored & ended,
+            "approach_steps": approach_steps,
+            "arrival_time_s": arrival,
+            "hold_checks_passed": hold_checks,
+            "hold_elapsed_s": hold_elapsed,
+            "quay_contacts": quay_contacts,
+            "duration_s": duration,
+            "steps": total_steps,
         }
         # One read-only mask serves every key.
         mask = ended.copy()
@@ -631,7 +632,7 @@ class InlineMooringVectorEnv(VectorEnv):
         info["outcome"], info["_outcome"] = out, mask
         ep: dict[str, Any] = {}
         for key, value in episode.items():
-            ep[key] = _blank(value, mask)
+            ep[key] = value
             ep[f"_{key}"] = mask
         info["episode"], info["_episode"] = ep, mask
 
