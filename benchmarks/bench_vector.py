@@ -7,7 +7,7 @@ N = 1024, where episodes and so resets are rarer. Then ``"sync"`` and ``"async"`
 ``"sync"`` at N = 1024, the stable-baselines3 adapter at N = 256, and the Python memory per
 vessel of the native env. Run it pinned to one core for the single-process figures:
 
-    taskset -c 1 python benchmarks/bench_vector.py [--seconds 3] [--out results.json]
+    taskset -c 1 python benchmarks/bench_vector.py [--seconds 2] [--repeats 7] [--out results.json]
 """
 
 from __future__ import annotations
@@ -59,6 +59,8 @@ def vector(
     return {
         "num_envs": n,
         "env_steps_per_s": float(np.median(runs)),
+        # The least disturbed run (as timeit's minimum): on a shared host the median drifts.
+        "best_env_steps_per_s": float(max(runs)),
         "runs": runs,
         "cartpole_steps_per_s": reference,
         "over_cartpole": float(np.median(np.array(runs) / np.array(reference))),
@@ -97,10 +99,10 @@ def sb3_adapter(n: int, seconds: float, scenario: str) -> dict[str, float]:
 
 def main(argv: list[str] | None = None) -> dict[str, object]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=3.0, help="per measurement")
+    parser.add_argument("--seconds", type=float, default=2.0, help="per measurement")
     parser.add_argument("--scenario", default="heavy", choices=sorted(mooring_gym.SCENARIOS))
     parser.add_argument("--sizes", type=int, nargs="+", default=list(NATIVE_SIZES))
-    parser.add_argument("--repeats", type=int, default=3, help="native runs per size (median)")
+    parser.add_argument("--repeats", type=int, default=7, help="native runs per size (median)")
     parser.add_argument("--out", help="also write the JSON to this file")
     args = parser.parse_args(argv)
     native = []
@@ -115,7 +117,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     sync = vector("sync", 16, args.seconds, args.scenario)
     async_ = vector("async", 16, args.seconds, args.scenario)
     print("sync N=1024 ...", file=sys.stderr, flush=True)
-    sync_1024 = vector("sync", 1024, args.seconds, args.scenario)
+    sync_1024 = vector("sync", 1024, args.seconds, args.scenario, 3)
     native16 = next((r for r in native if r["num_envs"] == 16), None)
     by_n = {r["num_envs"]: r["env_steps_per_s"] for r in native}
     out = {
