@@ -1,3 +1,4 @@
+import importlib
 import json
 import runpy
 import sys
@@ -7,6 +8,15 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).parents[1]
+
+
+def _benchmark(name: str):
+    """A script of benchmarks/ as a module (they import their neighbour ``common``)."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.pop(0)
 
 
 def test_run_episode_example_writes_its_files(tmp_path, monkeypatch):
@@ -22,11 +32,7 @@ def test_run_episode_example_writes_its_files(tmp_path, monkeypatch):
 
 
 def test_env_benchmark_prints_json(capsys):
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import bench_env
-    finally:
-        sys.path.pop(0)
+    bench_env = _benchmark("bench_env")
     result = bench_env.main(["--steps", "200", "--repeats", "1"])
     printed = json.loads(capsys.readouterr().out)
     assert printed["inline_mooring_steps_per_s"]["median"] > 0
@@ -35,11 +41,7 @@ def test_env_benchmark_prints_json(capsys):
 
 
 def test_vector_benchmark_prints_and_saves_its_json(tmp_path, capsys):
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import bench_vector
-    finally:
-        sys.path.pop(0)
+    bench_vector = _benchmark("bench_vector")
     out = tmp_path / "bench.json"
     args = ["--seconds", "0.01", "--sizes", "16", "--repeats", "2", "--out", str(out)]
     result = bench_vector.main(args)
@@ -75,11 +77,7 @@ def test_ppo_on_the_batched_env_example_saves_a_loadable_model(tmp_path, monkeyp
 
 
 def test_learning_ablation_script_writes_its_json(tmp_path, capsys):
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import ablate_learning
-    finally:
-        sys.path.pop(0)
+    ablate_learning = _benchmark("ablate_learning")
     out = tmp_path / "ablation"
     result = ablate_learning.main(
         ["--steps", "64", "--seeds", "0", "--workers", "1", "--out", str(out)]
