@@ -617,7 +617,7 @@ class InlineMooringVectorEnv(VectorEnv):
             "mean_he_deg": mean_he,
             "max_he_deg": max_he,
             "outcome": out,
-            "mooring_success": moored & ended,
+            "mooring_success": moored,
             "approach_steps": approach_steps,
             "arrival_time_s": arrival,
             "hold_checks_passed": hold_checks,
