@@ -567,18 +567,8 @@ class InlineMooringVectorEnv(VectorEnv):
                 "hold_check": self._hold_check,
             },
         )
-        # Every vessel has every key: one read-only mask serves them all.
-        ones = np.ones(n, dtype=bool)
-        ones.flags.writeable = False
-
-        def masked(values: dict[str, Any]) -> dict[str, Any]:
-            out: dict[str, Any] = {}
-            for key, value in values.items():
-                out[key] = masked(value) if isinstance(value, dict) else value
-                out[f"_{key}"] = ones
-            return out
-
-        return masked(info)
+        # Every vessel has every key.
+        return _with_masks(info, np.ones(n, dtype=bool))
 
     def _add_episode(
         self, info: dict[str, Any], ended: np.ndarray, outcome: np.ndarray, moored: np.ndarray
@@ -626,15 +616,20 @@ class InlineMooringVectorEnv(VectorEnv):
             "duration_s": duration,
             "steps": total_steps,
         }
-        # One read-only mask serves every key.
-        mask = ended.copy()
-        mask.flags.writeable = False
-        info["outcome"], info["_outcome"] = out, mask
-        ep: dict[str, Any] = {}
-        for key, value in episode.items():
-            ep[key] = value
-            ep[f"_{key}"] = mask
-        info["episode"], info["_episode"] = ep, mask
+        info.update(_with_masks({"outcome": out, "episode": episode}, ended.copy()))
+
+
+def _with_masks(values: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
+    """``values`` (nested) with Gymnasium's ``_key`` mask beside every key.
+
+    One ``mask`` serves them all; it is made read-only, so no key's mask can change another's.
+    """
+    mask.flags.writeable = False
+    out: dict[str, Any] = {}
+    for key, value in values.items():
+        out[key] = _with_masks(value, mask) if isinstance(value, dict) else value
+        out[f"_{key}"] = mask
+    return out
 
 
 def _blank(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
