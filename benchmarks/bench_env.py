@@ -11,27 +11,10 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 
-import gymnasium as gym
-from common import emit
+from common import emit, steps_per_second
 
 import mooring_gym
-
-
-def steps_per_second(env_id: str, steps: int, seed: int, **kwargs: object) -> float:
-    env = gym.make(env_id, **kwargs)
-    env.reset(seed=seed)
-    env.action_space.seed(seed)
-    actions = [env.action_space.sample() for _ in range(1024)]
-    start = time.perf_counter()
-    for k in range(steps):
-        _, _, terminated, truncated, _ = env.step(actions[k & 1023])
-        if terminated or truncated:
-            env.reset()
-    elapsed = time.perf_counter() - start
-    env.close()
-    return steps / elapsed
 
 
 def main(argv: list[str] | None = None) -> dict[str, object]:

@@ -24,16 +24,28 @@ def platform_info() -> dict[str, Any]:
     }
 
 
-def cartpole_steps_per_second(steps: int = 50_000) -> float:
-    """Gymnasium's CartPole-v1 through ``gymnasium.make``: the machine's speed right now."""
-    env = gym.make("CartPole-v1")
-    env.reset(seed=0)
+def steps_per_second(env_id: str, steps: int, seed: int = 0, **kwargs: object) -> float:
+    """Steps per second of ``gymnasium.make(env_id, **kwargs)``.
+
+    Pre-drawn random actions; the env is reset on episode end.
+    """
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(1024)]
     start = time.perf_counter()
     for k in range(steps):
-        _, _, terminated, truncated, _ = env.step(k & 1)
+        _, _, terminated, truncated, _ = env.step(actions[k & 1023])
         if terminated or truncated:
             env.reset()
-    return steps / (time.perf_counter() - start)
+    elapsed = time.perf_counter() - start
+    env.close()
+    return steps / elapsed
+
+
+def cartpole_steps_per_second(steps: int = 50_000) -> float:
+    """Gymnasium's CartPole-v1 through ``gymnasium.make``: the machine's speed right now."""
+    return steps_per_second("CartPole-v1", steps)
 
 
 def emit(result: dict[str, Any], out: str | None) -> dict[str, Any]:
