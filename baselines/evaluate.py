@@ -183,7 +183,7 @@ def run_episode(env: gym.Env, policy: Any, seed: int) -> tuple[dict[str, Any], l
         base.port.berth_heading, dist.wind, dist.current, base.model, base.vessel.mass_matrix
     )
     hold_ft, hold_fb, _ = allocate_thrust(*tau, base.vessel.l_azimuth, base.vessel.l_bow)
-    episode = dict(info["episode"])
+    episode = dict(info["episode_kpis"])
     if episode.get("outcome") is None:  # truncated by an outer TimeLimit only
         episode["outcome"] = "time_limit"
     record = {

@@ -47,6 +47,7 @@ import math
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -56,6 +57,7 @@ from typing import Any
 import casadi
 import numpy as np
 
+from baselines.batching import act_on_each
 from mooring_gym.dynamics import ModelCoefficients, rk4_step
 from mooring_gym.envs.inline_mooring import CONTROL_DT
 from mooring_gym.governor import reference_horizon
@@ -143,35 +145,85 @@ def cache_dir() -> Path:
     return Path(root) if root else Path.home() / ".cache" / "mooring-gym"
 
 
+def _generated_code(solver: casadi.Function) -> str:
+    """C code of the NLP's functions (what ``generate_dependencies`` writes), as a string.
+
+    Built with a ``CodeGenerator`` in memory, so that nothing changes the process's working
+    directory (``generate_dependencies`` writes into it).
+    """
+    generator = casadi.CodeGenerator("nmpc.c")
+    generator.add(solver.oracle())
+    for name in solver.get_function():
+        generator.add(solver.get_function(name))
+    return str(generator.dump())
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _trusted(library: Path, record: Path) -> str | None:
+    """None if ``library`` is this user's, not writable by others and has its recorded hash."""
+    if not library.exists():
+        return "missing"
+    info = library.stat()
+    if hasattr(os, "getuid") and info.st_uid != os.getuid():
+        return "owned by another user"
+    if info.st_mode & 0o022:
+        return "writable by others"
+    if not record.exists():
+        return "no recorded hash"
+    if record.read_text().strip() != _sha256(library):
+        return "its hash differs from the one recorded at build (truncated or altered)"
+    return None
+
+
 def compiled_library(solver: casadi.Function, name: str) -> Path:
-    """C code of ``solver``'s NLP functions, compiled once and cached by the code's hash."""
+    """C code of ``solver``'s NLP functions, compiled once and cached by the code's hash.
+
+    The cache folder is the user's only (mode 700). Beside each library its SHA-256 is recorded
+    when it is built and checked before it is loaded: a truncated, altered or foreign entry is
+    rebuilt, with a message, instead of being loaded (a truncated library kills the process).
+    """
     directory = cache_dir() / "nmpc"
-    directory.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory() as tmp:
-        source = Path(tmp) / "nmpc.c"
-        cwd = os.getcwd()
-        os.chdir(tmp)  # generate_dependencies writes into the working directory
-        try:
-            solver.generate_dependencies("nmpc.c")
-        finally:
-            os.chdir(cwd)
-        code = source.read_bytes()
-        key = hashlib.sha256(code + casadi.__version__.encode()).hexdigest()[:16]
-        library = directory / f"{name}_{key}.so"
-        if library.exists():
-            return library
-        compiler = os.environ.get("CC", "gcc")
-        if shutil.which(compiler) is None:
-            raise RuntimeError(
-                f"NMPCConfig(compiled=True) needs a C compiler: {compiler!r} not found (set $CC)"
-            )
-        partial = library.with_suffix(f".{os.getpid()}.tmp")
-        subprocess.run(
-            [compiler, "-fPIC", "-shared", "-O1", str(source), "-o", str(partial), "-lm"],
-            check=True,
-            capture_output=True,
+    directory.mkdir(parents=True, exist_ok=True, mode=0o700)
+    directory.chmod(0o700)
+    code = _generated_code(solver)
+    key = hashlib.sha256(code.encode() + casadi.__version__.encode()).hexdigest()[:16]
+    library = directory / f"{name}_{key}.so"
+    record = library.with_suffix(".sha256")
+    problem = _trusted(library, record)
+    if problem is None:
+        return library
+    if problem != "missing":
+        print(f"NMPC cache: rebuilding {library} ({problem})", file=sys.stderr, flush=True)
+    compiler = os.environ.get("CC", "gcc")
+    if shutil.which(compiler) is None:
+        raise RuntimeError(
+            f"NMPCConfig(compiled=True) needs a C compiler: {compiler!r} not found (set $CC)"
         )
-        partial.replace(library)  # atomic: parallel workers never load a half-written file
+    with tempfile.TemporaryDirectory(dir=directory) as tmp:
+        source = Path(tmp) / "nmpc.c"
+        source.write_text(code)
+        partial = Path(tmp) / library.name
+        done = subprocess.run(
+            [compiler, "-fPIC", "-shared", "-O1", str(source), "-o", str(partial), "-lm"],
+            capture_output=True,
+            text=True,
+        )
+        if done.returncode != 0:
+            raise RuntimeError(
+                f"NMPC compile failed ({compiler} exit {done.returncode}):\n"
+                + (done.stderr or done.stdout)[-4000:]
+            )
+        partial.chmod(0o700)
+        digest = _sha256(partial)
+        pending = Path(tmp) / record.name
+        pending.write_text(digest + "\n")
+        pending.chmod(0o600)
+        # Atomic renames: parallel workers never load a half-written file.
+        pending.replace(record)
+        partial.replace(library)
     return library
 
 
@@ -353,12 +405,32 @@ class NMPCPolicy:
     ) -> tuple[np.ndarray, None]:
         """The first input of the optimal plan for the env's current measurement.
 
-        ``observation`` is accepted for interface compatibility; the NMPC acts on the env's
-        measurement (it must be the env this policy was built for). ``episode_start`` true, or
-        the env's clock going back (a new episode), resets the warm start and the counters.
+        SB3's convention: an observation (28,) gives an action (3,), a batch (1, 28) an action
+        (1, 3). The NMPC acts on the measurement of the env it was built on, so ``observation``
+        must be that env's current one; anything else (another env instance, a normalised
+        observation, a batch of several vessels) raises ``ValueError``. ``episode_start`` true,
+        or the env's clock going back (a new episode), resets the warm start and the counters.
         """
+        obs = np.asarray(observation)
+        if obs.ndim == 2 and obs.shape[0] != 1:
+            raise ValueError(
+                f"NMPCPolicy controls one vessel, got a batch of {obs.shape[0]} observations: "
+                "build one NMPCPolicy per env (e.g. NMPCPolicy(venv.envs[i]))"
+            )
         if episode_start is not None and np.any(episode_start):
             self.reset()
+        return act_on_each(obs, self._act, "NMPCPolicy"), None
+
+    def _act(self, observation: np.ndarray) -> np.ndarray:
+        """The normalised action for the bound env's current measurement (checked against it)."""
+        expected = self.env.observe()
+        if not np.allclose(observation, expected, rtol=1e-6, atol=1e-6):
+            raise ValueError(
+                "NMPCPolicy: the observation is not the current one of the env this policy was "
+                "built on, so its measurement would steer another vessel. Build it on the env "
+                "that is stepped (for a DummyVecEnv: NMPCPolicy(venv.envs[0])) and give it the "
+                "raw observations (no VecNormalize)."
+            )
         inputs = self.solve()
         lim = self.actuators
         action = np.array(
@@ -366,10 +438,9 @@ class NMPCPolicy:
                 inputs[0] / lim.max_azimuth_force,
                 inputs[1] / lim.max_bow_force,
                 wrap_angle(inputs[2]) / math.pi,
-            ],
-            dtype=np.float32,
+            ]
         )
-        return np.clip(action, -1.0, 1.0), None
+        return np.clip(action, -1.0, 1.0)
 
     def solve(self) -> np.ndarray:
         """Solve the NMPC for the env's current measurement; returns (F_T, F_B, α) [N, N, rad]."""

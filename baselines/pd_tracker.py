@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from baselines.batching import act_on_each
+
 from mooring_gym.envs.inline_mooring import OBSERVATION_FIELDS
 from mooring_gym.thrusters import ActuatorLimits, allocate_thrust, wrap_angle
 from mooring_gym.vessel import VesselParams
@@ -87,10 +89,7 @@ class PDPathTracker:
         deterministic: bool = True,
     ) -> tuple[np.ndarray, None]:
         """Action(s) for one observation (28,) or a batch (n, 28); the policy is stateless."""
-        obs = np.asarray(observation, dtype=float)
-        if obs.ndim == 2:
-            return np.stack([self._act(o) for o in obs]).astype(np.float32), None
-        return self._act(obs).astype(np.float32), None
+        return act_on_each(observation, self._act, "PDPathTracker"), None
 
     def _act(self, o: np.ndarray) -> np.ndarray:
         g = self.gains

@@ -7,6 +7,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from baselines.batching import act_on_each
+
 __all__ = ["RandomPolicy"]
 
 
@@ -30,7 +32,4 @@ class RandomPolicy:
         deterministic: bool = True,
     ) -> tuple[np.ndarray, None]:
         """A random action (a batch of them for a batch of observations)."""
-        obs = np.asarray(observation)
-        if obs.ndim == 2:
-            return np.stack([self.action_space.sample() for _ in obs]), None
-        return self.action_space.sample(), None
+        return act_on_each(observation, lambda _: self.action_space.sample(), "RandomPolicy"), None

@@ -49,7 +49,7 @@ def run(
             break
     times = np.array(policy.stats.times_ms)
     iters = np.array(policy.stats.iterations)
-    ep = info["episode"]
+    ep = info["episode_kpis"]
     return {
         "config": name,
         "overrides": overrides,

@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> dict:
         writer.writerows(rows)
     episode = {
         k: (None if isinstance(v, float) and math.isnan(v) else v)
-        for k, v in info["episode"].items()
+        for k, v in info["episode_kpis"].items()
     }
     result = {
         "scenario": args.scenario,

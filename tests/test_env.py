@@ -97,7 +97,7 @@ def test_pd_tracker_moors_and_episode_kpis_equal_recomputation():
     env = gym.make("InlineMooring-v0", scenario="mild")
     traj = rollout(env, seed=4)
     final = traj[-1][4]
-    assert final["outcome"] == "moored" and final["episode"]["mooring_success"]
+    assert final["outcome"] == "moored" and final["episode_kpis"]["mooring_success"]
     # Recompute eqs. (18)-(19) from the per-step state and reference of the approach phase.
     approach = [t[4] for t in traj[1:] if t[4]["phase"] == "approach"]
     # The arrival step is the last approach step; it is logged with phase "hold".
@@ -114,7 +114,7 @@ def test_pd_tracker_moors_and_episode_kpis_equal_recomputation():
         for i in approach
     ]
     he = [heading_error(i["state"]["psi"], i["reference"]["psi"]) for i in approach]
-    ep = final["episode"]
+    ep = final["episode_kpis"]
     assert ep["approach_steps"] == len(approach)
     assert ep["mean_cte_m"] == pytest.approx(np.mean(np.abs(cte)), rel=1e-12)
     assert ep["max_cte_m"] == pytest.approx(np.max(np.abs(cte)), rel=1e-12)
@@ -156,7 +156,7 @@ def test_drifting_off_the_berth_fails_the_mooring():
         if terminated:
             break
     assert info["outcome"] == "mooring_failed"
-    assert not info["episode"]["mooring_success"]
+    assert not info["episode_kpis"]["mooring_success"]
 
 
 def test_quay_contact_terminates_with_penalty():
@@ -185,7 +185,7 @@ def test_time_limit_truncates_with_kpis():
     for _ in range(10):
         _, _, terminated, truncated, info = env.step(np.zeros(3, dtype=np.float32))
     assert truncated and not terminated and info["outcome"] == "time_limit"
-    assert info["episode"]["approach_steps"] == 10
+    assert info["episode_kpis"]["approach_steps"] == 10
 
 
 def test_explicit_wind_and_current_are_used():

@@ -1,4 +1,5 @@
 import math
+import os
 
 import gymnasium as gym
 import numpy as np
@@ -67,7 +68,7 @@ def test_nmpc_moors_with_the_disturbance_it_knows():
         obs, _, terminated, truncated, info = env.step(action)
         if terminated or truncated:
             break
-    ep = info["episode"]
+    ep = info["episode_kpis"]
     assert ep["outcome"] == "moored"
     assert ep["max_cte_m"] < 1.0 and ep["mean_he_deg"] < 1.0
     # It follows the surge profile: the route takes about L / u_c plus the deceleration.
@@ -133,7 +134,7 @@ def test_invalid_configuration_raises():
 
 
 @pytest.mark.slow
-def test_compiled_solver_is_cached_and_gives_the_same_plan(tmp_path, monkeypatch):
+def test_compiled_solver_is_cached_and_gives_the_same_plan(tmp_path, monkeypatch, capfd):
     import shutil
     import time
 
@@ -151,7 +152,60 @@ def test_compiled_solver_is_cached_and_gives_the_same_plan(tmp_path, monkeypatch
     assert time.perf_counter() - t0 < 5.0
     assert list((tmp_path / "nmpc").glob("*.so")) == libraries
     for _ in range(3):
-        action, _ = plain.predict(None)
+        action, _ = plain.predict(env.unwrapped.observe())
         applied = compiled.solve()  # the same measurement, the same warm-start history
         np.testing.assert_allclose(applied, plain.last_applied, rtol=1e-6, atol=1e-3)
         env.step(action)
+    # User-only permissions; the working directory was never changed.
+    assert (tmp_path / "nmpc").stat().st_mode & 0o077 == 0
+    assert libraries[0].stat().st_mode & 0o077 == 0
+    # A truncated entry is not loaded (it would kill the process): it is rebuilt, with a message.
+    # (A new file replaces it: this process has the original mapped.)
+    data = libraries[0].read_bytes()
+    truncated = tmp_path / "truncated.so"
+    truncated.write_bytes(data[: len(data) // 3])
+    truncated.chmod(0o700)
+    truncated.replace(libraries[0])
+    cwd = os.getcwd()
+    NMPCPolicy(env, NMPCConfig(horizon=10, compiled=True))
+    assert os.getcwd() == cwd
+    assert "rebuilding" in capfd.readouterr().err
+    assert libraries[0].read_bytes() != data[: len(data) // 3]
+
+
+def test_nmpc_through_sb3_evaluate_policy_moors():
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    env = make_env("none")
+    venv = DummyVecEnv([lambda: Monitor(env)])
+    venv.seed(2)
+    policy = NMPCPolicy(venv.envs[0])
+    successes = []
+
+    def record(local_vars, _globals):
+        info = local_vars["info"]
+        if local_vars["done"]:
+            successes.append(info["is_success"])
+
+    rewards, lengths = evaluate_policy(
+        policy, venv, n_eval_episodes=1, callback=record, return_episode_rewards=True
+    )
+    assert successes == [True] and len(rewards) == 1 and lengths[0] > 300
+
+
+def test_nmpc_predict_follows_sb3_batching_and_refuses_another_env():
+    env = make_env("mild", max_duration=8.0)
+    obs, _ = env.reset(seed=0)
+    policy = NMPCPolicy(env, NMPCConfig(horizon=5))
+    single, _ = policy.predict(obs)
+    batch, _ = policy.predict(obs[None, :])
+    assert single.shape == (3,) and batch.shape == (1, 3)
+    np.testing.assert_allclose(batch[0], single, atol=1e-6)
+    other = make_env("mild", max_duration=8.0)  # another wind and current
+    other_obs, _ = other.reset(seed=5)
+    with pytest.raises(ValueError, match=r"venv\.envs\[0\]"):
+        policy.predict(other_obs)
+    with pytest.raises(ValueError, match="one vessel"):
+        policy.predict(np.stack([obs, obs]))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+import inspect
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -45,6 +47,7 @@ from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
 
 __all__ = [
     "CONTROL_DT",
+    "EPISODE_KPIS_KEY",
     "OBSERVATION_FIELDS",
     "PLANT_DT",
     "InlineMooringEnv",
@@ -425,9 +428,42 @@ class Measurement:
     time: float
 
 
+# Rendering needs pygame (the ``render`` extra); without it the env declares no render modes, so
+# that Gymnasium's checker, which renders every declared mode, passes on the base install.
+RENDER_MODES = ["human", "rgb_array"] if importlib.util.find_spec("pygame") is not None else []
+
+def outer_step_limit(env: gym.Env[Any, Any]) -> int | None:
+    """The step limit of a ``TimeLimit`` wrapped around ``env``, if one calls its ``reset``.
+
+    ``gymnasium.make(..., max_episode_steps=K)`` applies K as a ``TimeLimit`` outside the env and
+    never passes it in, so an episode it cut would end without ``outcome`` and KPIs. Every
+    wrapper's ``reset`` calls the next one's, so the env finds that wrapper among the callers of
+    its own ``reset`` and ends such episodes itself, with the same record as its own limit.
+    """
+    frame = inspect.currentframe()
+    limit = None
+    depth = 0
+    while frame is not None and depth < 64:
+        caller = frame.f_locals.get("self")
+        if isinstance(caller, gym.wrappers.TimeLimit) and caller.unwrapped is env:
+            k = getattr(caller, "_max_episode_steps", None)
+            if isinstance(k, int):
+                limit = k if limit is None else min(limit, k)
+        frame = frame.f_back
+        depth += 1
+    return limit
+
+
 NO_HOLD_CHECK = -1
 """``info["kpis"]["hold_check"]``: -1 no check this step (approach or arrival), 0 eq. (21)
 failed, 1 passed. An int in every step, so that vector envs batch it with one dtype."""
+
+EPISODE_KPIS_KEY = "episode_kpis"
+"""The key of the last ``info`` of an episode that holds its KPIs (:meth:`episode_summary`).
+
+Not ``"episode"``: that key belongs to Gymnasium's ``RecordEpisodeStatistics`` and to SB3's
+``Monitor`` / ``VecMonitor``, which write ``{r, l, t}`` there and refuse or overwrite other
+content."""
 
 OUTCOMES = ("moored", "mooring_failed", "quay_contact", "left_area", "time_limit")
 """The values of ``info["outcome"]`` at the end of an episode (see :class:`InlineMooringEnv`)."""
@@ -478,7 +514,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     outline touches the quay edge, ``"left_area"`` when the vessel is farther than the corridor
     half-width from the route. Truncated (``"time_limit"``) after ``max_duration`` seconds;
     ``gymnasium.make`` also wraps a ``TimeLimit`` of the same length. The last ``info`` carries
-    ``outcome`` and ``episode`` (the KPIs of the paper's §5).
+    ``outcome``, ``episode_kpis`` (the KPIs of the paper's §5) and ``is_success`` (mooring success,
+which SB3's callbacks and rl-zoo log as a success rate).
 
     ## Arguments
     ``scenario`` ("none" | "mild" | "heavy" | Scenario), ``vessel`` ("loaded" | "ballast" |
@@ -496,7 +533,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     * v0: initial release.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": RENDER_MODES, "render_fps": 10}
 
     ACCEPTED_KWARGS: ClassVar[tuple[str, ...]] = (
         "scenario",
@@ -539,10 +576,13 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 f"InlineMooring-v0: unknown option(s) {sorted(unknown)}; accepted: "
                 f"{sorted(self.ACCEPTED_KWARGS)}"
             )
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+        if render_mode is not None and render_mode not in ("human", "rgb_array"):
             raise ValueError(
-                f"render_mode must be one of {self.metadata['render_modes']} or "
-                f"None, got {render_mode!r}"
+                f"render_mode must be one of ['human', 'rgb_array'] or None, got {render_mode!r}"
+            )
+        if render_mode is not None and not RENDER_MODES:
+            raise ValueError(
+                f"render_mode={render_mode!r} needs pygame: pip install 'mooring-gym[render]'"
             )
         if not (math.isfinite(max_duration) and max_duration >= CONTROL_DT):
             raise ValueError(
@@ -565,6 +605,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             None if current is None else Disturbance(current=tuple(current)).current
         )
         self.max_duration = float(max_duration)
+        # The env's own limit in whole steps (the step whose end reaches max_duration).
+        self._own_step_limit = math.ceil(self.max_duration / CONTROL_DT - 1e-9)
+        self._step_limit = self._own_step_limit
         self.render_mode = render_mode
 
         self.port.validate_berth(self.criterion, self.vessel.loa, self.vessel.beam)
@@ -622,6 +665,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             disturbance=self._disturbance,
             time=self._time,
         )
+
+    def observe(self) -> np.ndarray:
+        """The observation of the current state (what the last ``reset`` or ``step`` returned)."""
+        return self._observation()
 
     def scale_action(self, action: np.ndarray) -> tuple[float, float, float]:
         """Physical (F_T [N], F_B [N], α_cmd [rad]) of a normalised action (clipped to [-1, 1])."""
@@ -681,6 +728,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode: draw the disturbance and the start state from ``np_random``."""
         super().reset(seed=seed)
+        outer = outer_step_limit(self)
+        self._step_limit = self._own_step_limit if outer is None else min(self._own_step_limit, outer)
         disturbance, self._state, s_start = self.draw_episode(self.np_random, options)
         self._set_disturbance(disturbance)
         self._alpha = 0.0
@@ -794,7 +843,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             outcome = "left_area"
             terms["left_area"] = -w.left_area
         terminated = outcome is not None
-        truncated = not terminated and self._time >= self.max_duration - 1e-9
+        truncated = not terminated and self._steps >= self._step_limit
         if truncated:
             outcome = "time_limit"
         self._last_terms = terms
@@ -802,7 +851,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         info = self._info()
         if outcome is not None:
             info["outcome"] = outcome
-            info["episode"] = self.episode_summary(outcome)
+            info[EPISODE_KPIS_KEY] = self.episode_summary(outcome)
+            info["is_success"] = outcome == "moored"
             self._needs_reset = True
         if self.render_mode == "human":
             self.render()
@@ -847,6 +897,12 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The renderer holds pygame surfaces (and maybe a window): a copy draws its own.
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state
 
     # -------------------------------------------------------------- internals
     def _set_disturbance(self, disturbance: Disturbance) -> None:

@@ -7,7 +7,7 @@
 SB3 resets finished envs itself and expects the last observation of an episode in
 ``infos[i]["terminal_observation"]``; the batched env runs in Gymnasium's SAME_STEP autoreset mode,
 which gives exactly that. Each ``infos[i]`` of a finished episode also carries ``outcome``,
-``episode_kpis`` (the single env's ``info["episode"]``), ``is_success`` (mooring success, which
+``episode_kpis`` (the single env's ``info["episode_kpis"]``), ``is_success`` (mooring success, which
 SB3's callbacks log as a success rate) and ``TimeLimit.truncated``. Needs the ``rl`` extra.
 """
 
@@ -20,6 +20,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
+from mooring_gym.envs.inline_mooring import EPISODE_KPIS_KEY
 from mooring_gym.envs.vector import InlineMooringVectorEnv
 
 __all__ = ["InlineMooringSB3VecEnv"]
@@ -67,15 +68,15 @@ class InlineMooringSB3VecEnv(VecEnv):
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         if dones.any():
             final = info["final_info"]
-            episode = final["episode"]
+            episode = final[EPISODE_KPIS_KEY]
             for i in np.flatnonzero(dones):
                 kpis = {k: v[i] for k, v in episode.items() if not k.startswith("_")}
                 infos[i] = {
                     "terminal_observation": info["final_obs"][i],
                     "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
                     "outcome": final["outcome"][i],
-                    "is_success": bool(episode["mooring_success"][i]),
-                    "episode_kpis": kpis,
+                    "is_success": bool(final["is_success"][i]),
+                    EPISODE_KPIS_KEY: kpis,
                 }
         return obs, reward.astype(np.float32), dones, infos
 

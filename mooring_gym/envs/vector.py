@@ -30,6 +30,7 @@ from mooring_gym.disturbances import (
 )
 from mooring_gym.dynamics import ModelCoefficients, rk4_step
 from mooring_gym.envs.inline_mooring import (
+    EPISODE_KPIS_KEY,
     LOOKAHEAD_DISTANCES,
     NO_HOLD_CHECK,
     OUTCOMES,
@@ -573,7 +574,7 @@ class InlineMooringVectorEnv(VectorEnv):
     def _add_episode(
         self, info: dict[str, Any], ended: np.ndarray, outcome: np.ndarray, moored: np.ndarray
     ) -> None:
-        """The single env's ``outcome`` and ``episode`` (KPIs of §5) for the vessels that ended.
+        """The single env's ``outcome``, ``episode_kpis`` (KPIs of §5) and ``is_success``.
 
         ``outcome`` holds indices into ``_OUTCOMES``; ``moored`` marks the vessels that ended
         moored.
@@ -616,7 +617,12 @@ class InlineMooringVectorEnv(VectorEnv):
             "duration_s": duration,
             "steps": total_steps,
         }
-        info.update(_with_masks({"outcome": out, "episode": episode}, ended.copy()))
+        info.update(
+            _with_masks(
+                {"outcome": out, EPISODE_KPIS_KEY: episode, "is_success": moored & ended},
+                ended.copy(),
+            )
+        )
 
 
 def _with_masks(values: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:

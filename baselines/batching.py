@@ -1,0 +1,29 @@
+"""stable-baselines3's batch convention for ``predict``: one observation in, one action out;
+a batch of observations (an extra leading axis) in, a batch of actions out."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from mooring_gym.envs.inline_mooring import OBSERVATION_FIELDS
+
+__all__ = ["OBSERVATION_SHAPE", "act_on_each"]
+
+OBSERVATION_SHAPE = (len(OBSERVATION_FIELDS),)
+
+
+def act_on_each(
+    observation: np.ndarray, act: Callable[[np.ndarray], np.ndarray], owner: str
+) -> np.ndarray:
+    """``act`` on one observation (28,), or on each row of a batch (n, 28), as float32 actions."""
+    obs = np.asarray(observation, dtype=np.float64)
+    if obs.shape == OBSERVATION_SHAPE:
+        return np.asarray(act(obs), dtype=np.float32)
+    if obs.ndim == 2 and obs.shape[1:] == OBSERVATION_SHAPE:
+        return np.stack([np.asarray(act(o), dtype=np.float32) for o in obs])
+    raise ValueError(
+        f"{owner}.predict: observation must have shape {OBSERVATION_SHAPE} or (n, "
+        f"{OBSERVATION_SHAPE[0]}), got {obs.shape}"
+    )

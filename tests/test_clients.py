@@ -1,0 +1,165 @@
+"""Third-party clients run unchanged against InlineMooring-v0: their own wrappers, checkers, loops.
+
+Each path runs through at least two episode ends (short episodes: ``max_duration`` of 10 steps)
+and checks that the client's own statistics and the env's KPIs both arrive intact.
+"""
+
+from __future__ import annotations
+
+import copy
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mooring_gym
+from mooring_gym import ENV_ID
+
+SHORT = {"max_duration": 8.0}  # 10 steps of 0.8 s: every episode ends by the env's time limit
+KPI_KEYS = {"outcome", "mooring_success", "mean_cte_m", "max_cte_m", "steps", "duration_s"}
+
+
+def _run_single(env: gym.Env, episodes: int, seed: int = 0) -> list[dict]:
+    """Random actions until ``episodes`` episodes ended; the last info of each."""
+    finals = []
+    env.action_space.seed(seed)
+    env.reset(seed=seed)
+    while len(finals) < episodes:
+        _, _, terminated, truncated, info = env.step(env.action_space.sample())
+        if terminated or truncated:
+            finals.append(info)
+            env.reset()
+    return finals
+
+
+def test_record_episode_statistics_single_env_keeps_the_kpis():
+    env = gym.wrappers.RecordEpisodeStatistics(gym.make(ENV_ID, **SHORT))
+    finals = _run_single(env, 2)
+    for info in finals:
+        assert set(info["episode"]) >= {"r", "l", "t"}
+        assert info["episode"]["l"] == 10
+        assert KPI_KEYS <= set(info["episode_kpis"])
+        assert info["episode_kpis"]["steps"] == 10
+        assert info["outcome"] == "time_limit" and info["is_success"] is False
+
+
+@pytest.mark.parametrize("mode", ["vector_entry_point", "sync"])
+def test_record_episode_statistics_vector_keeps_the_kpis(mode):
+    from gymnasium.wrappers.vector import RecordEpisodeStatistics
+
+    envs = RecordEpisodeStatistics(gym.make_vec(ENV_ID, 3, vectorization_mode=mode, **SHORT))
+    envs.action_space.seed(0)
+    envs.reset(seed=0)
+    ended = 0
+    for _ in range(25):
+        _, _, term, trunc, info = envs.step(envs.action_space.sample())
+        done = term | trunc
+        if done.any():
+            # The native env ends episodes in the step's info (its SAME_STEP mode would put
+            # them in final_info); sync ends them in the step's info too (NEXT_STEP).
+            assert np.array_equal(info["_episode"], done)
+            assert np.all(info["episode"]["l"][done] == 10)
+            kpis = info["episode_kpis"]
+            assert np.array_equal(info["_episode_kpis"], done)
+            assert np.all(kpis["steps"][done] == 10)
+            assert list(info["outcome"][done]) == ["time_limit"] * int(done.sum())
+            assert not info["is_success"][done].any()
+            ended += int(done.sum())
+    envs.close()
+    assert ended >= 6
+
+
+def _learn_ppo(venv, steps: int = 64):
+    from stable_baselines3 import PPO
+
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=32, n_epochs=1, seed=0, device="cpu")
+    model.learn(steps)
+    return model
+
+
+def test_sb3_ppo_on_dummy_vec_env_without_monitor():
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    venv = DummyVecEnv([lambda: gym.make(ENV_ID, **SHORT)] * 2)
+    model = _learn_ppo(venv)
+    # No Monitor: SB3 has no episode statistics, but it saw the env's success flags.
+    assert len(model.ep_info_buffer) == 0
+    assert len(model.ep_success_buffer) >= 2 and not any(model.ep_success_buffer)
+
+
+def test_sb3_monitor_and_vec_monitor_keep_the_kpis():
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+
+    for venv in (
+        DummyVecEnv([lambda: Monitor(gym.make(ENV_ID, **SHORT))] * 2),
+        VecMonitor(DummyVecEnv([lambda: gym.make(ENV_ID, **SHORT)] * 2)),
+    ):
+        venv.seed(0)
+        venv.reset()
+        finals = []
+        for _ in range(12):
+            _, _, dones, infos = venv.step(np.zeros((2, 3), dtype=np.float32))
+            finals += [info for info, done in zip(infos, dones, strict=True) if done]
+        assert len(finals) == 2
+        for info in finals:
+            assert info["episode"]["l"] == 10 and set(info["episode"]) >= {"r", "l", "t"}
+            assert KPI_KEYS <= set(info["episode_kpis"])
+            assert info["is_success"] is False
+        model = _learn_ppo(venv)
+        assert len(model.ep_info_buffer) >= 2
+
+
+def test_sb3_adapter_under_vec_monitor_keeps_the_kpis():
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
+
+    venv = VecMonitor(InlineMooringSB3VecEnv(num_envs=2, **SHORT))
+    venv.seed(0)
+    venv.reset()
+    finals = []
+    for _ in range(10):
+        _, _, dones, infos = venv.step(np.zeros((2, 3), dtype=np.float32))
+        finals += [info for info, done in zip(infos, dones, strict=True) if done]
+    assert len(finals) == 2
+    for info in finals:
+        assert info["episode"]["l"] == 10
+        assert KPI_KEYS <= set(info["episode_kpis"]) and info["is_success"] is False
+
+
+def test_outer_time_limit_still_ends_with_outcome_and_kpis():
+    # gym.make's max_episode_steps wraps a TimeLimit outside the env; the env adopts it.
+    env = gym.make(ENV_ID, max_episode_steps=7)
+    (info,) = _run_single(env, 1)
+    assert info["outcome"] == "time_limit" and info["episode_kpis"]["steps"] == 7
+    # A limit longer than the env's own ends at the env's, with the same record.
+    env = gym.make(ENV_ID, max_episode_steps=50, **SHORT)
+    (info,) = _run_single(env, 1)
+    assert info["outcome"] == "time_limit" and info["episode_kpis"]["steps"] == 10
+
+
+def test_env_checkers_pass():
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    check_env(gym.make(ENV_ID).unwrapped)
+    sb3_check_env(gym.make(ENV_ID).unwrapped)
+
+
+def test_deepcopy_and_pickle_after_render():
+    pytest.importorskip("pygame")
+    env = gym.make(ENV_ID, render_mode="rgb_array").unwrapped
+    env.reset(seed=3)
+    env.step(np.zeros(3, dtype=np.float32))
+    assert env.render().ndim == 3
+    for clone in (copy.deepcopy(env), pickle.loads(pickle.dumps(env))):
+        obs_a = clone.step(np.ones(3, dtype=np.float32))[0]
+        obs_b = copy.deepcopy(env).step(np.ones(3, dtype=np.float32))[0]
+        np.testing.assert_array_equal(obs_a, obs_b)
+        assert clone.render().shape == env.render().shape
+
+
+def test_package_registers_once():
+    assert mooring_gym.ENV_ID in gym.registry
