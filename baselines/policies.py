@@ -1,36 +1,49 @@
 """Turn a ``--policy`` spec into an object with stable-baselines3's ``predict``.
 
-Specs: ``nmpc``, ``pd``, ``random``, ``ALGO:PATH`` for a stable-baselines3 model file
-(ALGO one of ``SB3_ALGORITHMS``; a ``vecnormalize.pkl`` beside the model, or ``PATH`` with
-``.zip`` replaced by ``_vecnormalize.pkl``, is applied to the observations), or
-``package.module:factory`` for a user's callable ``factory(env) -> policy``.
+Specs: ``nmpc``, ``pd``, ``random``, ``ALGO:PATH[@STATS]`` for a stable-baselines3 model file,
+or ``package.module:factory`` for a user's callable ``factory(env) -> policy``.
+
+``ALGO`` is one of ``SB3_ALGORITHMS`` and must be the algorithm the file was saved by. The
+observation normalisation comes from ``STATS`` if given (a ``normalization.json`` written by
+``baselines.train``, a stable-baselines3 ``vecnormalize.pkl`` the user trusts, or ``none``),
+otherwise from the JSON beside the model (``<stem>_normalization.json`` or the folder's
+``normalization.json``), otherwise none. A pickle is never loaded unless named. Loading the model
+zip itself uses stable-baselines3's ``load``, which unpickles parts of the file: load only models
+you trust.
 """
 
 from __future__ import annotations
 
 import importlib
+import json
+import zipfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from baselines.normalization import (
+    ObservationFilter,
+    announce,
+    find_statistics,
+    load_statistics,
+)
 from baselines.pd_tracker import PDPathTracker
 from baselines.random_policy import RandomPolicy
+from mooring_gym.envs.inline_mooring import OBSERVATION_FIELDS
 
-__all__ = ["BUILTIN_POLICIES", "SB3_ALGORITHMS", "make_policy"]
+__all__ = ["BUILTIN_POLICIES", "SB3_ALGORITHMS", "SB3Policy", "load_sb3", "make_policy"]
 
 BUILTIN_POLICIES = ("nmpc", "pd", "random")
 SB3_ALGORITHMS = ("a2c", "ddpg", "ppo", "sac", "td3", "tqc")
 
 
 class SB3Policy:
-    """A stable-baselines3 model, with its VecNormalize observation statistics if saved."""
+    """A stable-baselines3 model, with the observation filter it was trained under, if any."""
 
-    def __init__(
-        self, model: Any, obs_rms: Any = None, clip_obs: float = 10.0, epsilon: float = 1e-8
-    ) -> None:
+    def __init__(self, model: Any, normalize: ObservationFilter | None = None) -> None:
         self.model = model
-        self.obs_rms, self.clip_obs, self.epsilon = obs_rms, clip_obs, epsilon
+        self.normalize = normalize
 
     def predict(
         self,
@@ -39,43 +52,65 @@ class SB3Policy:
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, Any]:
-        """The model's action for a (normalised) observation."""
+        """The model's action for a (normalised) observation, batched as SB3's ``predict``."""
         obs = np.asarray(observation, dtype=np.float32)
-        if self.obs_rms is not None:
-            obs = np.clip(
-                (obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon),
-                -self.clip_obs,
-                self.clip_obs,
-            ).astype(np.float32)
+        if self.normalize is not None:
+            obs = self.normalize(obs)
         return self.model.predict(
             obs, state=state, episode_start=episode_start, deterministic=deterministic
         )
 
 
-def _load_sb3(algo: str, path: str) -> SB3Policy:
-    if algo == "tqc":
-        module = importlib.import_module("sb3_contrib")
-    else:
-        module = importlib.import_module("stable_baselines3")
-    cls = getattr(module, algo.upper())
-    file = Path(path)
-    if not file.exists():
-        raise ValueError(f"--policy {algo}:{path}: no such model file")
-    model = cls.load(str(file), device="cpu")
-    obs_rms, clip_obs, eps = None, 10.0, 1e-8
-    for stats in (
-        file.with_name("vecnormalize.pkl"),
-        file.with_name(file.stem + "_vecnormalize.pkl"),
-    ):
-        if stats.exists():
-            import pickle
+# Keys of a model zip's "data" JSON that tell its algorithm (read as data, nothing unpickled).
+_ALGORITHM_MARKS = (
+    ("top_quantiles_to_drop_per_net", ("tqc",)),
+    ("policy_delay", ("td3", "ddpg")),
+    ("target_entropy", ("sac",)),
+    ("clip_range", ("ppo",)),
+    ("n_steps", ("a2c",)),
+)
 
-            with open(stats, "rb") as fh:
-                vn = pickle.load(fh)
-            if getattr(vn, "norm_obs", True):
-                obs_rms, clip_obs, eps = vn.obs_rms, vn.clip_obs, vn.epsilon
-            break
-    return SB3Policy(model, obs_rms, clip_obs, eps)
+
+def saved_algorithm(path: Path) -> tuple[str, ...]:
+    """The algorithm(s) a stable-baselines3 model zip was saved by, from its parameter names."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+    except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError, UnicodeDecodeError):
+        raise ValueError(f"{path}: not a stable-baselines3 model file") from None
+    for key, algorithms in _ALGORITHM_MARKS:
+        if key in data:
+            return algorithms
+    raise ValueError(f"{path}: not a model of {list(SB3_ALGORITHMS)}")
+
+
+def load_sb3(algo: str, path: str, statistics: str | None = None) -> SB3Policy:
+    """Load ``ALGO:PATH[@STATS]`` (see the module docstring); says what it loaded from where."""
+    file = Path(path)
+    if not file.is_file():
+        raise ValueError(f"--policy {algo}:{path}: no such model file")
+    found = saved_algorithm(file)
+    if algo not in found:
+        raise ValueError(f"--policy {algo}:{path}: the file holds a {found[0].upper()} model")
+    if statistics is None:
+        stats_path = find_statistics(file)
+    elif statistics.lower() == "none":
+        stats_path = None
+    else:
+        stats_path = Path(statistics)
+    size = len(OBSERVATION_FIELDS)
+    normalize = None if stats_path is None else load_statistics(stats_path, size)
+    module = importlib.import_module("sb3_contrib" if algo == "tqc" else "stable_baselines3")
+    model = getattr(module, algo.upper()).load(str(file), device="cpu")
+    announce(
+        f"loaded {algo.upper()} model {file}"
+        + (
+            f" with observation normalization from {stats_path}"
+            if normalize is not None
+            else " without observation normalization"
+        )
+    )
+    return SB3Policy(model, normalize)
 
 
 def make_policy(spec: str, env: Any, seed: int | None = None, **nmpc_options: Any) -> Any:
@@ -91,7 +126,8 @@ def make_policy(spec: str, env: Any, seed: int | None = None, **nmpc_options: An
     if ":" in spec:
         head, tail = spec.split(":", 1)
         if head.lower() in SB3_ALGORITHMS:
-            return _load_sb3(head.lower(), tail)
+            model, _, statistics = tail.partition("@")
+            return load_sb3(head.lower(), model, statistics or None)
         try:
             factory = getattr(importlib.import_module(head), tail)
         except (ImportError, AttributeError) as exc:

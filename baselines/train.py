@@ -3,25 +3,31 @@
     python -m baselines.train --algo ppo --scenario none --out runs/ppo-none
     mooring-gym-train --algo sac --total-timesteps 200000 --seed 1
 
-Hyperparameters come from ``baselines/hyperparams.yml`` (or ``--hyperparams FILE``), keyed by env
-id and algorithm; ``--set key=value`` overrides one (YAML-parsed). Training runs on
-``InlineMooringSB3VecEnv`` (all vessels in one NumPy simulation) under ``VecMonitor`` and
-``VecNormalize``. An ``EvalCallback`` runs the evaluation protocol's start (the first way-point,
-at rest) deterministically every ``--eval-freq`` steps and keeps the best model; checkpoints go
-to ``checkpoints/`` with their normalisation statistics, TensorBoard logs to ``tb/``.
+Hyperparameters come from ``baselines/hyperparams/<algo>.yml`` (or ``--hyperparams FILE``), in
+rl-baselines3-zoo's own layout: one file per algorithm, keyed by env id, the same file that
+``python -m rl_zoo3.train -conf FILE`` reads. ``--set key=value`` overrides one (YAML-parsed).
+Nothing in them is evaluated as code: where rl-zoo takes Python strings (``policy_kwargs``,
+``normalize``), write YAML mappings. Training runs on ``InlineMooringSB3VecEnv`` (all vessels in
+one NumPy simulation) under ``VecMonitor`` and ``VecNormalize``. An ``EvalCallback`` runs the
+evaluation protocol's start (the first way-point, at rest) deterministically every
+``--eval-freq`` steps and keeps the best model; checkpoints go to ``checkpoints/`` with their
+normalisation statistics, TensorBoard logs to ``tb/``.
 
-The run folder gets ``model.zip`` + ``vecnormalize.pkl`` (the final agent), ``best/`` (the same
+The run folder gets ``model.zip`` with ``normalization.json`` (the observation statistics as
+data; ``vecnormalize.pkl`` is SB3's pickle of the same, to resume training), ``best/`` (the same
 for the best evaluation), ``config.json`` (everything needed to repeat the run) and
-``training.json`` (budget, wall time, final evaluation). ``python -m baselines.evaluate --policy
-ppo:RUN/model.zip`` evaluates the agent like the NMPC.
+``training.json`` (budget, wall time, final evaluation). An existing run folder is refused
+unless ``--overwrite``. ``python -m baselines.evaluate --policy ppo:RUN/model.zip`` evaluates the
+agent like the NMPC.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
+import inspect
 import math
+import os
 import platform
 import shlex
 import sys
@@ -32,24 +38,47 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
-from stable_baselines3.common.callbacks import (
-    BaseCallback,
-    CallbackList,
-    CheckpointCallback,
-    EvalCallback,
-)
 
 import mooring_gym
+from baselines import cli
+from baselines.files import write_json
 from mooring_gym import StartDistribution
+from mooring_gym.envs.inline_mooring import InlineMooringEnv
 
-__all__ = ["ALGORITHMS", "load_hyperparams", "make_vec_env", "train"]
+__all__ = [
+    "ALGORITHMS",
+    "LinearSchedule",
+    "TrainingPlan",
+    "hyperparams_path",
+    "load_hyperparams",
+    "plan_training",
+    "run_training",
+    "train",
+]
 
 ALGORITHMS = ("ppo", "sac", "td3", "tqc")
 #: Keys of a hyperparameter entry that configure the run rather than the algorithm.
-RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "policy_kwargs")
+RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs")
+#: rl-zoo keys that name Python code or wrappers; this trainer does not evaluate code.
+ZOO_CODE_KEYS = ("env_wrapper", "vec_env_wrapper", "callback", "frame_stack", "monitor_kwargs")
 #: The evaluation protocol's start (``baselines.evaluate --start paper``).
 PROTOCOL_START = StartDistribution(0.0, 0.0, 0.0, 0.0)
+#: Whole-rollout algorithms: they collect n_steps x n_envs steps between updates.
+ON_POLICY = ("ppo", "a2c")
+
+
+class LinearSchedule:
+    """rl-zoo's ``lin_X``: the value X at the start, falling linearly to 0 at the end."""
+
+    def __init__(self, initial: float) -> None:
+        self.initial = initial
+
+    def __call__(self, progress_remaining: float) -> float:
+        """The value at ``progress_remaining`` (1 at the start, 0 at the end)."""
+        return progress_remaining * self.initial
+
+    def __repr__(self) -> str:
+        return f"lin_{self.initial}"
 
 
 def _algorithm_class(algo: str) -> type:
@@ -59,45 +88,53 @@ def _algorithm_class(algo: str) -> type:
         return TQC
     import stable_baselines3
 
-    return getattr(stable_baselines3, algo.upper())
+    return getattr(stable_baselines3, algo.upper())  # type: ignore[no-any-return]
+
+
+def hyperparams_path(algo: str) -> Path:
+    """The packaged hyperparameter file of ``algo`` (rl-zoo layout)."""
+    return Path(str(resources.files("baselines").joinpath("hyperparams", f"{algo}.yml")))
 
 
 def load_hyperparams(
     algo: str, path: Path | None = None, env_id: str = mooring_gym.ENV_ID
 ) -> dict[str, Any]:
-    """The entry ``env_id`` / ``algo`` of a hyperparameter YAML file (default: the packaged one)."""
+    """The ``env_id`` entry of an rl-zoo hyperparameter file (default: the packaged one)."""
+    import yaml
+
     if algo not in ALGORITHMS:
         raise ValueError(f"algo must be one of {list(ALGORITHMS)}, got {algo!r}")
-    if path is None:
-        text = resources.files("baselines").joinpath("hyperparams.yml").read_text()
-    else:
-        text = Path(path).read_text()
-    table = yaml.safe_load(text) or {}
-    if env_id not in table:
-        raise ValueError(f"hyperparams: no entry for env {env_id!r}; found {sorted(table)}")
-    if algo not in table[env_id]:
+    file = hyperparams_path(algo) if path is None else Path(path)
+    if not file.is_file():
+        raise ValueError(f"hyperparams {file}: no such file")
+    try:
+        table = yaml.safe_load(file.read_text())
+    except yaml.YAMLError as exc:
+        where = getattr(exc, "problem_mark", None)
+        line = f" at line {where.line + 1}" if where is not None else ""
+        raise ValueError(f"hyperparams {file}: malformed YAML{line}") from None
+    if not isinstance(table, dict) or env_id not in table:
+        found = sorted(table) if isinstance(table, dict) else []
+        raise ValueError(f"hyperparams {file}: no entry for env {env_id!r}; found {found}")
+    entry = table[env_id]
+    if not isinstance(entry, dict):
+        raise ValueError(f"hyperparams {file}: the entry {env_id!r} must be a mapping")
+    if set(entry) & set(ALGORITHMS) and "n_timesteps" not in entry:
         raise ValueError(
-            f"hyperparams: no entry for {env_id} / {algo}; found {sorted(table[env_id])}"
+            f"hyperparams {file}: keyed by algorithm under {env_id!r}; rl-zoo's layout is one "
+            "file per algorithm with the parameters directly under the env id"
         )
-    return dict(table[env_id][algo])
+    return dict(entry)
 
 
-def env_options(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
-    """InlineMooring-v0 kwargs from a YAML mapping (``start`` becomes a StartDistribution)."""
+def env_options(env_kwargs: Any) -> dict[str, Any]:
+    """The ``env_kwargs`` mapping, checked by building the env once (options are plain data)."""
+    if not isinstance(env_kwargs, Mapping):
+        raise ValueError(
+            f"env_kwargs must be a mapping of InlineMooring-v0 options, got {env_kwargs!r}"
+        )
     kwargs = dict(env_kwargs)
-    start = kwargs.get("start")
-    if isinstance(start, Mapping):
-        start = dict(start)
-        if "heading_deg" in start:
-            start["heading"] = math.radians(float(start.pop("heading_deg")))
-        fields = {f.name for f in dataclasses.fields(StartDistribution)}
-        unknown = sorted(set(start) - fields)
-        if unknown:
-            raise ValueError(
-                f"env_kwargs.start: unknown key(s) {unknown}; accepted: {sorted(fields)} "
-                "and heading_deg"
-            )
-        kwargs["start"] = StartDistribution(**start)
+    InlineMooringEnv(**kwargs).close()  # the env's own validation, with its own messages
     return kwargs
 
 
@@ -115,7 +152,7 @@ def make_vec_env(
 
     from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
 
-    kwargs = env_options(env_kwargs)
+    kwargs = dict(env_kwargs)
     if evaluation:
         kwargs["start"] = PROTOCOL_START
     venv: Any = VecMonitor(InlineMooringSB3VecEnv(num_envs=n_envs, scenario=scenario, **kwargs))
@@ -128,30 +165,130 @@ def make_vec_env(
     return venv
 
 
-def _algorithm_kwargs(algo: str, params: Mapping[str, Any], n_actions: int) -> dict[str, Any]:
-    kwargs = {k: v for k, v in params.items() if k not in RUN_KEYS}
-    noise = kwargs.pop("action_noise", None)
-    if noise is not None:
-        from stable_baselines3.common.noise import NormalActionNoise
+def _normalize_options(value: Any) -> dict[str, Any] | None:
+    """rl-zoo's ``normalize``: true/false or a mapping of VecNormalize options."""
+    if value is None or value is False:
+        return None
+    if value is True:
+        return {}
+    if isinstance(value, Mapping):
+        return dict(value)
+    raise ValueError(
+        "hyperparams normalize must be true, false or a mapping of VecNormalize options "
+        f"(rl-zoo's Python strings are not evaluated here), got {value!r}"
+    )
 
-        if noise.get("type", "normal") != "normal":
-            raise ValueError("action_noise.type: only 'normal' is supported")
-        sigma = float(noise["sigma"])
-        kwargs["action_noise"] = NormalActionNoise(np.zeros(n_actions), sigma * np.ones(n_actions))
-    policy_kwargs = dict(params.get("policy_kwargs") or {})
-    if policy_kwargs:
-        kwargs["policy_kwargs"] = policy_kwargs
+
+def _algorithm_kwargs(algo: str, params: Mapping[str, Any], n_actions: int) -> dict[str, Any]:
+    """Constructor keywords of the algorithm from an rl-zoo entry; unknown keys are refused."""
+    code = sorted(set(params) & set(ZOO_CODE_KEYS))
+    if code:
+        raise ValueError(
+            f"hyperparams: {code} name Python code, which baselines.train does not run"
+        )
+    kwargs = {k: v for k, v in params.items() if k not in RUN_KEYS}
+    noise_type, noise_std = kwargs.pop("noise_type", None), kwargs.pop("noise_std", None)
+    if noise_type is not None:
+        from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+        noises = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}
+        if noise_type not in noises or not isinstance(noise_std, int | float):
+            raise ValueError(
+                f"hyperparams noise_type must be one of {sorted(noises)} with a number noise_std, "
+                f"got {noise_type!r} / {noise_std!r}"
+            )
+        kwargs["action_noise"] = noises[noise_type](
+            np.zeros(n_actions), float(noise_std) * np.ones(n_actions)
+        )
+    for key in ("learning_rate", "clip_range", "clip_range_vf"):
+        value = kwargs.get(key)
+        if isinstance(value, str):
+            kind, _, number = value.partition("_")
+            try:
+                initial = float(number)
+            except ValueError:
+                initial = math.nan
+            if kind != "lin" or not math.isfinite(initial):
+                raise ValueError(f"hyperparams {key}: expected a number or lin_X, got {value!r}")
+            kwargs[key] = LinearSchedule(initial)
+    if "train_freq" in kwargs and isinstance(kwargs["train_freq"], list):
+        kwargs["train_freq"] = tuple(kwargs["train_freq"])
+    policy_kwargs = kwargs.get("policy_kwargs")
+    if policy_kwargs is not None and not isinstance(policy_kwargs, Mapping):
+        raise ValueError(
+            "hyperparams policy_kwargs must be a YAML mapping (rl-zoo's Python strings are not "
+            f"evaluated here), got {policy_kwargs!r}"
+        )
+    accepted = set(inspect.signature(_algorithm_class(algo)).parameters) - {"policy", "env"}
+    unknown = sorted(set(kwargs) - accepted)
+    if unknown:
+        raise ValueError(
+            f"hyperparams: unknown key(s) {unknown} for {algo.upper()}; accepted: "
+            f"{sorted(accepted | set(RUN_KEYS) | {'noise_type', 'noise_std'})}"
+        )
     return kwargs
 
 
 def _parse_override(text: str) -> tuple[str, Any]:
+    import yaml
+
     if "=" not in text:
         raise argparse.ArgumentTypeError(f"--set takes key=value, got {text!r}")
     key, value = text.split("=", 1)
-    return key.strip(), yaml.safe_load(value)
+    try:
+        return key.strip(), yaml.safe_load(value)
+    except yaml.YAMLError:
+        raise argparse.ArgumentTypeError(f"--set {key.strip()}: malformed YAML value") from None
 
 
-def train(
+def _budget_warnings(
+    algo: str, budget: int, n_envs: int, params: Mapping[str, Any], eval_freq: int
+) -> int:
+    """Warn where the run will differ from what was asked; returns the steps it will take."""
+    if algo in ON_POLICY:
+        rollout = int(params.get("n_steps", 2048)) * n_envs
+        steps = -(-budget // rollout) * rollout
+        if steps != budget:
+            cli.warn(
+                f"{algo.upper()} collects whole rollouts of n_steps x n_envs = {rollout} steps: "
+                f"the budget of {budget} becomes {steps}"
+            )
+    else:
+        steps = -(-budget // n_envs) * n_envs
+        if steps != budget:
+            cli.warn(f"the budget of {budget} becomes {steps} (whole steps of {n_envs} vessels)")
+    if steps < eval_freq:
+        cli.warn(
+            f"the budget of {steps} steps is below --eval-freq {eval_freq}: no evaluation will "
+            "run and best/ will not be written"
+        )
+    return steps
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainingPlan:
+    """A validated training run: what :func:`run_training` does, decided before it starts."""
+
+    algo: str
+    out: Path
+    fresh_out: bool
+    scenario: str
+    seed: int
+    budget: int
+    params: dict[str, Any]
+    algo_kwargs: dict[str, Any]
+    env_kwargs: dict[str, Any]
+    normalize: dict[str, Any] | None
+    n_envs: int
+    eval_freq: int
+    eval_episodes: int
+    checkpoint_freq: int
+    progress_bar: bool
+    verbose: int
+    command: str | None
+
+
+def plan_training(
     algo: str,
     out: Path,
     scenario: str = "none",
@@ -165,18 +302,19 @@ def train(
     progress_bar: bool = True,
     verbose: int = 0,
     command: str | None = None,
-) -> dict[str, Any]:
-    """Train one agent and write its run folder (see the module docstring).
+    overwrite: bool = False,
+) -> TrainingPlan:
+    """Check every input of a run (``ValueError`` naming it); nothing is written here.
 
-    ``command`` is recorded in ``config.json`` (the command line, when run as one). Returns the
-    contents of ``training.json``.
+    An existing non-empty ``out`` is refused unless ``overwrite``; warnings say where the run will
+    differ from what was asked (budget rounded to whole rollouts, no evaluation within it).
     """
-    import torch
-
     if scenario not in mooring_gym.SCENARIOS:
         raise ValueError(
             f"scenario must be one of {sorted(mooring_gym.SCENARIOS)}, got {scenario!r}"
         )
+    if not (isinstance(seed, int) and seed >= 0):
+        raise ValueError(f"seed must be a whole number >= 0, got {seed!r}")
     params = load_hyperparams(algo, hyperparams)
     params.update(overrides or {})
     budget = int(total_timesteps if total_timesteps is not None else params["n_timesteps"])
@@ -190,67 +328,96 @@ def train(
     for key, value in frequencies.items():
         if value < 1:
             raise ValueError(f"{key} must be >= 1, got {value}")
-    n_envs = int(params.get("n_envs", 1))
-    gamma = float(params.get("gamma", 0.99))
-    normalize = params.get("normalize")
-    env_kwargs = dict(params.get("env_kwargs") or {})
+    n_envs = params.get("n_envs", 1)
+    if not (isinstance(n_envs, int) and n_envs >= 1):
+        raise ValueError(f"hyperparams n_envs must be a whole number >= 1, got {n_envs!r}")
+    normalize = _normalize_options(params.get("normalize"))
+    env_kwargs = env_options(params.get("env_kwargs") or {})
+    algo_kwargs = _algorithm_kwargs(algo, params, 3)
+    try:
+        mode = cli.prepare_out(out, overwrite=overwrite)
+    except cli.UsageError as exc:
+        raise ValueError(str(exc)) from None
+    _budget_warnings(algo, budget, n_envs, params, eval_freq)
+    if mode == "overwrite":
+        cli.warn(f"--overwrite: replacing the run in {out}")
+    return TrainingPlan(
+        algo, out, mode == "overwrite", scenario, seed, budget, params, algo_kwargs,
+        env_kwargs, normalize, n_envs, eval_freq, eval_episodes, checkpoint_freq, progress_bar,
+        verbose, command,
+    )  # fmt: skip
+
+
+def run_training(plan: TrainingPlan) -> dict[str, Any]:
+    """Train as planned and write the run folder; returns the contents of ``training.json``."""
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+
+    out, params, n_envs, normalize = plan.out, plan.params, plan.n_envs, plan.normalize
+    if plan.fresh_out:
+        cli.clear_out(out)
     out.mkdir(parents=True, exist_ok=True)
     # One thread: the networks are small, and the env runs in this process too.
     torch.set_num_threads(1)
-
-    venv = make_vec_env(n_envs, scenario, env_kwargs, normalize, gamma, seed)
+    gamma = float(params.get("gamma", 0.99))
+    venv = make_vec_env(n_envs, plan.scenario, plan.env_kwargs, normalize, gamma, plan.seed)
     eval_env = make_vec_env(
-        min(eval_episodes, 8), scenario, env_kwargs, normalize, gamma, seed + 10_000, True
+        min(plan.eval_episodes, 8),
+        plan.scenario,
+        plan.env_kwargs,
+        normalize,
+        gamma,
+        plan.seed + 10_000,
+        True,
     )
-    cls = _algorithm_class(algo)
-    model = cls(
+    model = _algorithm_class(plan.algo)(
         params.get("policy", "MlpPolicy"),
         venv,
-        seed=seed,
+        seed=plan.seed,
         device="cpu",
-        verbose=verbose,
+        verbose=plan.verbose,
         tensorboard_log=str(out / "tb"),
-        **_algorithm_kwargs(algo, params, venv.action_space.shape[0]),
+        **plan.algo_kwargs,
     )
     config = {
         "env_id": mooring_gym.ENV_ID,
-        "algo": algo,
-        "scenario": scenario,
-        "seed": seed,
-        "total_timesteps": budget,
+        "algo": plan.algo,
+        "scenario": plan.scenario,
+        "seed": plan.seed,
+        "total_timesteps": plan.budget,
         "hyperparams": params,
-        "command": command,
+        "command": plan.command,
     }
-    (out / "config.json").write_text(json.dumps(config, indent=2, default=str) + "\n")
+    write_json(out / "config.json", config)
     # Callback frequencies count calls, i.e. steps of the whole batch.
     best = out / "best"
     eval_cb = EvalCallback(
         eval_env,
-        n_eval_episodes=eval_episodes,
-        eval_freq=max(eval_freq // n_envs, 1),
+        n_eval_episodes=plan.eval_episodes,
+        eval_freq=max(plan.eval_freq // n_envs, 1),
         best_model_save_path=str(best),
         log_path=str(out / "eval"),
         deterministic=True,
-        verbose=verbose,
-        callback_on_new_best=_SaveNormalization(best) if normalize is not None else None,
+        verbose=plan.verbose,
+        callback_on_new_best=_normalization_saver(best) if normalize is not None else None,
     )
     checkpoints = CheckpointCallback(
-        save_freq=max(checkpoint_freq // n_envs, 1),
+        save_freq=max(plan.checkpoint_freq // n_envs, 1),
         save_path=str(out / "checkpoints"),
-        name_prefix=algo,
+        name_prefix=plan.algo,
         save_vecnormalize=normalize is not None,
     )
     start = time.perf_counter()
     model.learn(
-        total_timesteps=budget,
+        total_timesteps=plan.budget,
         callback=CallbackList([checkpoints, eval_cb]),
-        progress_bar=progress_bar,
-        tb_log_name=algo,
+        progress_bar=plan.progress_bar,
+        tb_log_name=plan.algo,
     )
     wall = time.perf_counter() - start
-    model.save(out / "model.zip")
+    _save_model(model, out / "model.zip")
     if normalize is not None:
-        venv.save(str(out / "vecnormalize.pkl"))
+        _save_normalization(venv, out)
     result = {
         **config,
         "timesteps": int(model.num_timesteps),
@@ -264,25 +431,47 @@ def train(
         "last_eval_mean_reward": float(eval_cb.last_mean_reward),
         "machine": {"python": platform.python_version(), "processor": platform.machine()},
     }
-    (out / "training.json").write_text(json.dumps(result, indent=2, default=str) + "\n")
+    write_json(out / "training.json", result)
     venv.close()
     eval_env.close()
     return result
 
 
-class _SaveNormalization(BaseCallback):
-    """EvalCallback's ``callback_on_new_best``: store the VecNormalize statistics beside best."""
+def train(algo: str, out: Path, **options: Any) -> dict[str, Any]:
+    """Plan and run one training (the keywords of :func:`plan_training`)."""
+    return run_training(plan_training(algo, out, **options))
 
-    def __init__(self, folder: Path) -> None:
-        super().__init__()
-        self.folder = folder
 
-    def _on_step(self) -> bool:
-        normalizer = self.model.get_vec_normalize_env()
-        if normalizer is not None:
-            self.folder.mkdir(parents=True, exist_ok=True)
-            normalizer.save(str(self.folder / "vecnormalize.pkl"))
-        return True
+def _save_model(model: Any, path: Path) -> None:
+    """``model.save`` to a temporary name, then renamed: no half-written model file."""
+    partial = path.with_name(f".{path.stem}.partial.zip")
+    model.save(partial)
+    os.replace(partial, path)
+
+
+def _save_normalization(vec_normalize: Any, folder: Path) -> None:
+    """The statistics as JSON (what evaluation loads) and as SB3's pickle (to resume training)."""
+    from baselines.normalization import save_statistics
+
+    folder.mkdir(parents=True, exist_ok=True)
+    save_statistics(vec_normalize, folder / "normalization.json")
+    partial = folder / ".vecnormalize.partial.pkl"
+    vec_normalize.save(str(partial))
+    os.replace(partial, folder / "vecnormalize.pkl")
+
+
+def _normalization_saver(folder: Path) -> Any:
+    """EvalCallback's ``callback_on_new_best``: store the normalisation statistics beside best."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class SaveNormalization(BaseCallback):
+        def _on_step(self) -> bool:
+            normalizer = self.model.get_vec_normalize_env()
+            if normalizer is not None:
+                _save_normalization(normalizer, folder)
+            return True
+
+    return SaveNormalization()
 
 
 def _best_success(path: Path) -> float | None:
@@ -294,19 +483,48 @@ def _best_success(path: Path) -> float | None:
     return float(np.max(np.mean(data["successes"], axis=1)))
 
 
+def _written(out: Path) -> str:
+    names = [
+        name
+        for name in (
+            "model.zip",
+            "normalization.json",
+            "vecnormalize.pkl",
+            "best/",
+            "checkpoints/",
+            "eval/",
+            "tb/",
+            "config.json",
+            "training.json",
+        )
+        if (out / name.rstrip("/")).exists()
+    ]
+    return ", ".join(names)
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     """Command-line entry point (``mooring-gym-train``)."""
-    parser = argparse.ArgumentParser(
-        prog="python -m baselines.train", description=__doc__.splitlines()[0]
-    )
+    prog = "python -m baselines.train"
+    parser = cli.parser(prog, "mooring-gym-train", __doc__.splitlines()[0].rstrip("."))
     parser.add_argument("--algo", default="ppo", choices=ALGORITHMS)
     parser.add_argument("--scenario", default="none", choices=sorted(mooring_gym.SCENARIOS))
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=cli.non_negative_int, default=0)
     parser.add_argument(
-        "--total-timesteps", type=int, default=None, help="default: n_timesteps of the YAML"
+        "--total-timesteps",
+        type=cli.positive_int,
+        default=None,
+        help="training budget in env steps (default: n_timesteps of the hyperparameter file)",
     )
-    parser.add_argument("--out", type=Path, default=None, help="default runs/<algo>-<scenario>")
-    parser.add_argument("--hyperparams", type=Path, default=None, help="YAML file (zoo layout)")
+    parser.add_argument(
+        "--out", type=Path, default=None, help="run folder (default runs/<algo>-<scenario>)"
+    )
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
+    parser.add_argument(
+        "--hyperparams",
+        type=Path,
+        default=None,
+        help="rl-zoo hyperparameter file (default: the packaged hyperparams/<algo>.yml)",
+    )
     parser.add_argument(
         "--set",
         dest="overrides",
@@ -316,40 +534,51 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         metavar="KEY=VALUE",
         help="override one hyperparameter, e.g. --set n_envs=16 --set learning_rate=1e-4",
     )
-    parser.add_argument("--eval-freq", type=int, default=100_000, help="env steps between evals")
-    parser.add_argument("--eval-episodes", type=int, default=4)
-    parser.add_argument("--checkpoint-freq", type=int, default=1_000_000, help="env steps")
+    parser.add_argument(
+        "--eval-freq", type=cli.positive_int, default=100_000, help="env steps between evaluations"
+    )
+    parser.add_argument("--eval-episodes", type=cli.positive_int, default=4)
+    parser.add_argument(
+        "--checkpoint-freq", type=cli.positive_int, default=1_000_000, help="env steps"
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--verbose", type=int, default=0)
-    args = parser.parse_args(argv)
-    out = args.out or Path("runs") / f"{args.algo}-{args.scenario}"
     words = sys.argv[1:] if argv is None else argv
+    args = parser.parse_args(words)
+    out = args.out or Path("runs") / f"{args.algo}-{args.scenario}"
     command = shlex.join(["python", "-m", "baselines.train", *words])
-    try:
-        result = train(
-            args.algo,
-            out,
-            scenario=args.scenario,
-            seed=args.seed,
-            total_timesteps=args.total_timesteps,
-            hyperparams=args.hyperparams,
-            overrides=dict(args.overrides),
-            eval_freq=args.eval_freq,
-            eval_episodes=args.eval_episodes,
-            checkpoint_freq=args.checkpoint_freq,
-            progress_bar=not args.no_progress,
-            verbose=args.verbose,
-            command=command,
-        )
-    except ValueError as exc:
-        parser.error(str(exc))
+
+    def plan() -> TrainingPlan:
+        needed = ("yaml", "stable_baselines3", "torch") + (("sb3_contrib",) * (args.algo == "tqc"))
+        for module in needed:
+            cli.require_extra(module, f"training {args.algo}")
+        try:
+            return plan_training(
+                args.algo,
+                out,
+                scenario=args.scenario,
+                seed=args.seed,
+                total_timesteps=args.total_timesteps,
+                hyperparams=args.hyperparams,
+                overrides=dict(args.overrides),
+                eval_freq=args.eval_freq,
+                eval_episodes=args.eval_episodes,
+                checkpoint_freq=args.checkpoint_freq,
+                progress_bar=not args.no_progress,
+                verbose=args.verbose,
+                command=command,
+                overwrite=args.overwrite,
+            )
+        except ValueError as exc:
+            raise cli.UsageError(str(exc)) from None
+
+    result = run_training(cli.run(prog, plan))
     print(
         f"trained {args.algo} for {result['timesteps']} steps in {result['wall_time_s']:.0f} s "
         f"({result['steps_per_s']:.0f} steps/s); best evaluation success rate "
-        f"{result['best_eval_success_rate']}; wrote {out}/model.zip, vecnormalize.pkl, best/, "
-        "checkpoints/, tb/, training.json"
+        f"{result['best_eval_success_rate']}; wrote {out}/: {_written(out)}"
     )
-    return result
+    return result  # type: ignore[no-any-return]
 
 
 if __name__ == "__main__":

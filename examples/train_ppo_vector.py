@@ -5,7 +5,8 @@
 
 stable-baselines3 drives the batched env through its ``VecEnv`` adapter, with ``VecMonitor``
 (episode statistics) and ``VecNormalize`` (observation and reward normalisation) on top. It saves
-``model.zip`` and ``vecnormalize.pkl``; ``python -m baselines.evaluate --policy
+``model.zip``, ``normalization.json`` (the observation statistics as data, which the evaluation
+loads) and ``vecnormalize.pkl`` (SB3's pickle, to resume training); ``python -m baselines.evaluate --policy
 ppo:runs/ppo-vector/model.zip`` evaluates the result like any other policy. This is the plumbing;
 a budget that learns to moor is the subject of the RL benchmark.
 """
@@ -20,6 +21,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 import mooring_gym
+from baselines.normalization import save_statistics
 from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
 
 
@@ -51,11 +53,12 @@ def main(argv: list[str] | None = None) -> PPO:
     elapsed = time.perf_counter() - start
     args.out.mkdir(parents=True, exist_ok=True)
     model.save(args.out / "model.zip")
-    venv.save(str(args.out / "vecnormalize.pkl"))
+    venv.save(str(args.out / "vecnormalize.pkl"))  # to resume training (a pickle)
+    save_statistics(venv, args.out / "normalization.json")  # to act (plain data)
     print(
         f"trained {model.num_timesteps} steps on {args.num_envs} vessels in {elapsed:.1f} s "
-        f"({model.num_timesteps / elapsed:.0f} steps/s); wrote {args.out}/model.zip and "
-        "vecnormalize.pkl"
+        f"({model.num_timesteps / elapsed:.0f} steps/s); wrote {args.out}/model.zip, "
+        "normalization.json and vecnormalize.pkl"
     )
     return model
 

@@ -7,14 +7,15 @@ vessel's centreline, ``hook_bow`` metres forward and ``hook_stern`` metres aft o
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 
 from mooring_gym.ops import SCALAR
-from mooring_gym.validation import require_numbers
+from mooring_gym.validation import as_pair, require_numbers, require_range, require_text
 
 __all__ = [
     "DEFAULT_PORT",
@@ -98,6 +99,10 @@ class QuayFrame:
         return ops.hypot(beyond, offset)
 
 
+PORT_EXTENT = 1.0e5
+"""Largest accepted coordinate of a port layout [m] (100 km from its origin)."""
+
+
 @dataclass(frozen=True)
 class PortLayout:
     """The route, quay and bollards of a port, in the earth frame [north, east] [m].
@@ -120,24 +125,24 @@ class PortLayout:
     bollard_stern: tuple[float, float]
     corridor_half_width: float = 40.0
     name: str = "custom"
-    _quay: QuayFrame = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        wps = tuple(tuple(float(c) for c in p) for p in self.waypoints)
+        require_text("PortLayout", self, "name")
+        points = self.waypoints
+        if isinstance(points, str | bytes | Mapping) or not isinstance(points, Iterable):
+            raise ValueError("PortLayout.waypoints must be a sequence of (north, east) points [m]")
+        wps = tuple(
+            self._point(f"PortLayout.waypoints[{i}]", p) for i, p in enumerate(list(points))
+        )
         object.__setattr__(self, "waypoints", wps)
         for name in ("quay_start", "quay_end", "bollard_bow", "bollard_stern"):
-            value = tuple(float(c) for c in getattr(self, name))
-            if len(value) != 2 or not all(math.isfinite(c) for c in value):
-                raise ValueError(
-                    f"PortLayout.{name} must be a finite (north, east) pair [m], "
-                    f"got {getattr(self, name)!r}"
-                )
-            object.__setattr__(self, name, value)
+            object.__setattr__(self, name, self._point(f"PortLayout.{name}", getattr(self, name)))
         if len(wps) < 2:
             raise ValueError(f"PortLayout.waypoints needs at least 2 points, got {len(wps)}")
         if math.dist(self.quay_start, self.quay_end) < 1.0:
             raise ValueError("PortLayout.quay_start and quay_end must be at least 1 m apart")
         require_numbers("PortLayout", self, ("corridor_half_width",))
+        require_range("PortLayout", self, {"corridor_half_width": (0.0, PORT_EXTENT)})
         berth, before = wps[-1], wps[-2]
         if math.dist(berth, before) < 1e-3:
             raise ValueError("PortLayout.waypoints: the last two way-points repeat")
@@ -148,14 +153,20 @@ class PortLayout:
             raise ValueError(
                 "PortLayout.waypoints: the berth (last way-point) lies on the quay edge"
             )
-        object.__setattr__(
-            self, "_quay", QuayFrame(self.quay_start, self.quay_end, 1.0 if offset > 0 else -1.0)
-        )
 
-    @property
+    @staticmethod
+    def _point(name: str, value: Any) -> tuple[float, float]:
+        north, east = as_pair(name, value, "m")
+        if max(abs(north), abs(east)) > PORT_EXTENT:
+            raise ValueError(f"{name} must lie within {PORT_EXTENT:g} m of the origin")
+        return north, east
+
+    @cached_property
     def quay(self) -> QuayFrame:
         """The quay edge's frame (water side towards the berth)."""
-        return self._quay
+        probe = QuayFrame(self.quay_start, self.quay_end, 1.0)
+        _, offset = probe.coordinates(*self.berth)
+        return QuayFrame(self.quay_start, self.quay_end, 1.0 if offset > 0 else -1.0)
 
     @property
     def berth(self) -> tuple[float, float]:

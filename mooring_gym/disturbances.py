@@ -8,7 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from mooring_gym.validation import require_numbers, resolve_preset
+from mooring_gym.validation import (
+    as_pair,
+    require_range,
+    require_text,
+    resolve_option,
+    resolve_preset,
+)
 from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, COEFFICIENT_RANGES, WindCoefficients
 
 __all__ = [
@@ -23,6 +29,14 @@ __all__ = [
     "resolve_scenario",
     "sample_disturbance",
 ]
+
+
+MAX_WIND_SPEED = 50.0
+"""Largest accepted wind speed [m/s]: well above hurricane force (Beaufort 12 from 32.7 m/s,
+WMO), where no port operates; the bound keeps every accepted input physical."""
+MAX_CURRENT_SPEED = 5.0
+"""Largest accepted current speed [m/s]: above the fastest river currents of navigable inland
+waterways (the Rhine's is about 3 m/s at high water) and most tidal streams."""
 
 
 @dataclass(frozen=True)
@@ -40,7 +54,12 @@ class Scenario:
     current_speed: float
 
     def __post_init__(self) -> None:
-        require_numbers("Scenario", self, ("wind_speed", "current_speed"), strict=False)
+        require_text("Scenario", self, "name")
+        require_range(
+            "Scenario",
+            self,
+            {"wind_speed": (0.0, MAX_WIND_SPEED), "current_speed": (0.0, MAX_CURRENT_SPEED)},
+        )
 
 
 SCENARIOS: dict[str, Scenario] = {
@@ -48,6 +67,14 @@ SCENARIOS: dict[str, Scenario] = {
     "mild": Scenario("mild", 10.0, 1.0),
     "heavy": Scenario("heavy", 20.0, 2.0),
 }
+
+
+def as_velocity(name: str, value: Any, limit: float) -> tuple[float, float]:
+    """A (north, east) velocity [m/s] of at most ``limit`` m/s; else ValueError naming it."""
+    north, east = as_pair(name, value, "m/s")
+    if math.hypot(north, east) > limit:
+        raise ValueError(f"{name}: speed {math.hypot(north, east):g} m/s exceeds {limit:g} m/s")
+    return north, east
 
 
 def resolve_scenario(scenario: str | Scenario) -> Scenario:
@@ -70,14 +97,13 @@ class Disturbance:
     coefficients: WindCoefficients = field(default=BLENDERMANN_CARGO_LOADED)
 
     def __post_init__(self) -> None:
-        for name in ("wind", "current"):
-            value = tuple(float(c) for c in getattr(self, name))
-            if len(value) != 2 or not all(math.isfinite(c) for c in value):
-                raise ValueError(
-                    f"Disturbance.{name} must be a finite (north, east) velocity "
-                    f"in m/s, got {getattr(self, name)!r}"
-                )
+        for name, limit in (("wind", MAX_WIND_SPEED), ("current", MAX_CURRENT_SPEED)):
+            value = as_velocity(f"Disturbance.{name}", getattr(self, name), limit)
             object.__setattr__(self, name, value)
+        coefficients = resolve_option(
+            "Disturbance.coefficients", self.coefficients, WindCoefficients
+        )
+        object.__setattr__(self, "coefficients", coefficients)
 
     @property
     def wind_speed(self) -> float:

@@ -24,12 +24,15 @@ from dataclasses import dataclass
 from types import ModuleType
 from typing import Any
 
+import numpy as np
+
 from mooring_gym.thrusters import thrust_forces
 from mooring_gym.vessel import VesselParams
 from mooring_gym.wind import WindCoefficients, wind_load
 
 __all__ = [
     "ModelCoefficients",
+    "require_stable_integration",
     "rk4_step",
     "state_derivative",
     "station_keeping_force",
@@ -179,6 +182,23 @@ def rk4_step(
     for _ in range(steps):
         state = _rk4(state, tau, air, current, coeffs, dt, ops)
     return tuple(state)  # type: ignore[return-value]
+
+
+def require_stable_integration(vessel: VesselParams, dt: float) -> None:
+    """Raise ValueError unless RK4 with step ``dt`` is stable on the vessel's linear dynamics.
+
+    The free motion ν̇_r = −M⁻¹ D_L ν_r has eigenvalues λ; one RK4 step multiplies each mode by
+    R(λ dt) = 1 + z + z²/2 + z³/6 + z⁴/24. A vessel whose |R| ≥ 1 would make any step diverge,
+    so it is refused at construction (the presets have |λ| dt ≈ 0.03).
+    """
+    z = -np.linalg.eigvals(vessel.mass_matrix_inv @ vessel.damping_matrix) * dt
+    growth = np.abs(1.0 + z + z**2 / 2.0 + z**3 / 6.0 + z**4 / 24.0)
+    if np.any(growth >= 1.0) or not np.all(np.isfinite(growth)):
+        fastest = 1.0 / float(np.max(np.abs(z / dt)))
+        raise ValueError(
+            f"vessel: its fastest damping time constant M/D_L is {fastest:.3g} s, too short for "
+            f"the plant step of {dt} s (RK4 diverges); make the mass larger or the damping smaller"
+        )
 
 
 def _rk4(

@@ -14,7 +14,7 @@ import numpy as np
 from mooring_gym.ops import SCALAR
 from mooring_gym.path import Route
 from mooring_gym.thrusters import wrap_angle
-from mooring_gym.validation import require_numbers
+from mooring_gym.validation import require_numbers, require_range
 
 __all__ = ["SurgeProfile", "reference_horizon"]
 
@@ -38,6 +38,8 @@ class SurgeProfile:
         require_numbers(
             "SurgeProfile", self, ("cruise_speed", "deceleration_length", "holding_tolerance")
         )
+        # The cruise speed is a speed through port waters: at most 10 m/s (36 km/h).
+        require_range("SurgeProfile", self, {"cruise_speed": (0.0, 10.0)})
         if self.holding_tolerance >= self.deceleration_length:
             raise ValueError("SurgeProfile.holding_tolerance must be < deceleration_length")
 

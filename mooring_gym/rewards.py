@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from mooring_gym.ops import SCALAR
-from mooring_gym.validation import require_numbers
+from mooring_gym.validation import require_numbers, require_range, resolve_option
 
 __all__ = ["REWARD_TERMS", "RewardWeights", "resolve_reward_weights"]
 
@@ -27,6 +27,10 @@ REWARD_TERMS = (
     "left_area",
 )
 """Names of the reward terms in ``info["reward_terms"]``; they sum to the reward."""
+
+
+MAX_WEIGHT = 1.0e6
+"""Largest accepted reward weight or scale."""
 
 
 @dataclass(frozen=True)
@@ -80,19 +84,15 @@ class RewardWeights:
             self,
             ("cross_track_scale", "heading_scale", "berth_radius"),
         )
+        # Bounded so that no sum of terms can overflow a float.
+        require_range("reward_weights", self, dict.fromkeys(names, (0.0, MAX_WEIGHT)))
 
 
 def resolve_reward_weights(weights: RewardWeights | Mapping[str, Any] | None) -> RewardWeights:
     """Accept a RewardWeights, a mapping of overrides (keys checked) or None (defaults)."""
     if weights is None:
         return RewardWeights()
-    if isinstance(weights, RewardWeights):
-        return weights
-    accepted = sorted(f.name for f in dataclasses.fields(RewardWeights))
-    unknown = sorted(set(weights) - set(accepted))
-    if unknown:
-        raise ValueError(f"reward_weights: unknown key(s) {unknown}; accepted: {accepted}")
-    return RewardWeights(**{k: float(v) for k, v in weights.items()})
+    return resolve_option("reward_weights", weights, RewardWeights)
 
 
 def saturated_square(error: Any, scale: float, ops: Any = SCALAR) -> Any:

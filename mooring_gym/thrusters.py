@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from mooring_gym.ops import SCALAR
-from mooring_gym.validation import require_numbers, resolve_preset
+from mooring_gym.validation import require_numbers, require_range, require_text, resolve_preset
 
 __all__ = [
     "ACTUATOR_PRESETS",
@@ -48,14 +48,28 @@ class ActuatorLimits:
     max_azimuth_rate: float
 
     def __post_init__(self) -> None:
+        require_text("ActuatorLimits", self, "name")
         require_numbers(
             "ActuatorLimits", self, ("max_azimuth_force", "max_bow_force", "max_azimuth_rate")
+        )
+        require_range(
+            "ActuatorLimits",
+            self,
+            {
+                "max_azimuth_force": (0.0, MAX_THRUST),
+                "max_bow_force": (0.0, MAX_THRUST),
+                "max_azimuth_rate": (0.0, 2.0 * math.pi),
+            },
         )
 
     def replace(self, **changes: float | str) -> ActuatorLimits:
         """Return a copy with some fields overridden (validated like the original)."""
         return dataclasses.replace(self, **changes)
 
+
+MAX_THRUST = 1.0e7
+"""Largest accepted thruster force [N]: 10 MN, about 3x the bollard pull of the strongest
+ocean tugs (≈ 300 t); 14x the paper's 700 kN."""
 
 PAPER_ACTUATORS = ActuatorLimits(
     # [S] the paper's Table 1. 6-14x what a Kempenaar's engines deliver; kept as the default so

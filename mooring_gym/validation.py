@@ -1,32 +1,135 @@
-"""Checks shared by the parameter dataclasses: clear ``ValueError``s that name the field."""
+"""Checks shared by the options and their dataclasses: clear ``ValueError``s that name the option.
+
+Every option of the env takes its dataclass, a preset name where there are presets, or a mapping
+of the dataclass's fields (what YAML, JSON, rl-zoo and ``EnvSpec.from_json`` pass). Numbers are
+real and finite (NumPy scalars included; bools, strings and complex numbers are refused) and lie
+in the physical range each field documents.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import numbers
+import typing
 from collections.abc import Iterable, Mapping
 from typing import Any, TypeVar
 
-__all__ = ["require_numbers", "resolve_preset"]
+import numpy as np
+
+__all__ = [
+    "as_number",
+    "as_pair",
+    "require_numbers",
+    "require_range",
+    "require_text",
+    "resolve_option",
+    "resolve_preset",
+]
 
 T = TypeVar("T")
 
 
+def as_number(name: str, value: Any) -> float:
+    """``value`` as a float if it is a finite real number (not a bool); else ValueError."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise ValueError(
+            f"{name} must be a finite real number, got {value!r} ({type(value).__name__})"
+        )
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{name} must be a finite real number, got {value!r}")
+    return number
+
+
+def as_pair(name: str, value: Any, unit: str) -> tuple[float, float]:
+    """A (north, east) pair of finite numbers from any sequence of two; else ValueError."""
+    if isinstance(value, str | bytes | Mapping) or not isinstance(value, Iterable):
+        raise ValueError(f"{name} must be a (north, east) pair in {unit}, got {value!r}")
+    items = list(value)
+    if len(items) != 2:
+        raise ValueError(f"{name} must be a (north, east) pair in {unit}, got {value!r}")
+    return as_number(f"{name}[0]", items[0]), as_number(f"{name}[1]", items[1])
+
+
 def require_numbers(owner: str, obj: Any, names: Iterable[str], *, strict: bool = True) -> None:
-    """Raise ValueError unless each named attribute is finite and > 0 (``strict``) or ≥ 0."""
+    """Each named field becomes a float, finite and > 0 (``strict``) or ≥ 0; else ValueError."""
     for name in names:
-        value = getattr(obj, name)
-        ok = isinstance(value, int | float) and math.isfinite(value)
-        if not ok or (value <= 0.0 if strict else value < 0.0):
+        number = as_number(f"{owner}.{name}", getattr(obj, name))
+        if number <= 0.0 if strict else number < 0.0:
             bound = "> 0" if strict else ">= 0"
-            raise ValueError(f"{owner}.{name} must be a finite number {bound}, got {value!r}")
+            raise ValueError(f"{owner}.{name} must be a finite number {bound}, got {number!r}")
+        object.__setattr__(obj, name, number)
 
 
-def resolve_preset(parameter: str, value: str | T, presets: Mapping[str, T], cls: type) -> T:
-    """The preset named ``value``, or ``value`` itself if it is a ``cls``; otherwise ValueError."""
+def require_range(owner: str, obj: Any, ranges: Mapping[str, tuple[float, float]]) -> None:
+    """Each named field becomes a float within its closed [low, high] range; else ValueError."""
+    for name, (low, high) in ranges.items():
+        number = as_number(f"{owner}.{name}", getattr(obj, name))
+        if not low <= number <= high:
+            raise ValueError(f"{owner}.{name} must lie in [{low:g}, {high:g}], got {number!r}")
+        object.__setattr__(obj, name, number)
+
+
+def require_text(owner: str, obj: Any, name: str) -> None:
+    """The named field must be a string."""
+    if not isinstance(getattr(obj, name), str):
+        raise ValueError(f"{owner}.{name} must be a string, got {getattr(obj, name)!r}")
+
+
+def resolve_option(
+    parameter: str, value: Any, cls: type[T], presets: Mapping[str, T] | None = None
+) -> T:
+    """``value`` as a ``cls``: itself, the preset it names, or ``cls`` built from a mapping.
+
+    A mapping must name fields of ``cls`` (unknown keys and missing required ones are listed)
+    and passes the same validation as the dataclass; nested dataclass fields take mappings too.
+    Anything else raises ValueError naming ``parameter`` and what it accepts.
+    """
     if isinstance(value, cls):
-        return value  # type: ignore[return-value]
-    if isinstance(value, str) and value in presets:
+        return value
+    if presets is not None and isinstance(value, str) and value in presets:
         return presets[value]
+    if isinstance(value, Mapping):
+        return _from_mapping(parameter, value, cls)
+    names = f"one of {sorted(presets)}, " if presets else ""
     raise ValueError(
-        f"{parameter} must be one of {sorted(presets)} or a {cls.__name__}, got {value!r}"
+        f"{parameter} must be {names}a {cls.__name__} or a mapping of its fields "
+        f"{_field_names(cls)}, got {value!r}"
     )
+
+
+def resolve_preset(parameter: str, value: str | T, presets: Mapping[str, T], cls: type[T]) -> T:
+    """The preset named ``value``, ``value`` itself if a ``cls``, or ``cls`` from a mapping."""
+    return resolve_option(parameter, value, cls, presets)
+
+
+def _field_names(cls: type) -> list[str]:
+    return [f.name for f in dataclasses.fields(cls) if f.init]  # type: ignore[arg-type]
+
+
+def _from_mapping(parameter: str, mapping: Mapping[Any, Any], cls: type[T]) -> T:
+    fields = [f for f in dataclasses.fields(cls) if f.init]  # type: ignore[arg-type]
+    accepted = [f.name for f in fields]
+    unknown = sorted(str(k) for k in mapping if k not in accepted)
+    if unknown:
+        raise ValueError(f"{parameter}: unknown key(s) {unknown}; accepted: {accepted}")
+    required = [
+        f.name
+        for f in fields
+        if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+    ]
+    missing = [name for name in required if name not in mapping]
+    if missing:
+        raise ValueError(f"{parameter}: missing key(s) {missing}; accepted: {accepted}")
+    hints = typing.get_type_hints(cls)
+    kwargs = {}
+    for name, value in mapping.items():
+        nested = hints.get(name)
+        if dataclasses.is_dataclass(nested) and isinstance(nested, type):
+            value = resolve_option(f"{parameter}.{name}", value, nested)
+        kwargs[name] = value
+    try:
+        return cls(**kwargs)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{parameter}: {exc}") from None

@@ -11,13 +11,18 @@ Values come from the project's vessel data sheet. Tags in the docstrings: [S] so
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from mooring_gym.validation import require_numbers, resolve_preset
+from mooring_gym.validation import (
+    as_number,
+    require_numbers,
+    require_range,
+    require_text,
+    resolve_preset,
+)
 
 __all__ = [
     "KEMPENAAR_BALLAST",
@@ -26,6 +31,21 @@ __all__ = [
     "VesselParams",
     "resolve_vessel",
 ]
+
+
+PHYSICAL_RANGES: dict[str, tuple[float, float]] = {
+    # Surface vessels from a launch to the largest ships afloat (about 460 m, 70 m beam).
+    "loa": (5.0, 500.0),
+    "lpp": (5.0, 500.0),
+    "beam": (1.0, 80.0),
+    "draught": (0.1, 30.0),
+    "mass": (1.0e3, 1.0e9),
+    "area_frontal": (0.0, 1.0e5),
+    "area_lateral": (0.0, 1.0e5),
+    # ISA sea-level density 1.225 kg/m³; -40 °C to +50 °C at sea level spans about 1.09-1.51.
+    "rho_air": (1.0, 1.6),
+}
+"""Accepted ranges of a vessel's main particulars; beyond them no vessel of this model exists."""
 
 
 @dataclass(frozen=True)
@@ -87,15 +107,14 @@ class VesselParams:
     rho_air: float = 1.225
 
     def __post_init__(self) -> None:
-        positive = ("loa", "lpp", "beam", "draught", "mass", "inertia_z", "d11", "d22", "d33")
+        require_text("VesselParams", self, "name")
         for field in dataclasses.fields(self):
-            value = getattr(self, field.name)
-            if field.name != "name" and not math.isfinite(value):
-                raise ValueError(f"VesselParams.{field.name} must be finite, got {value!r}")
+            if field.name != "name":
+                number = as_number(f"VesselParams.{field.name}", getattr(self, field.name))
+                object.__setattr__(self, field.name, number)
+        positive = ("loa", "lpp", "beam", "draught", "mass", "inertia_z", "d11", "d22", "d33")
         require_numbers("VesselParams", self, positive)
-        require_numbers(
-            "VesselParams", self, ("area_frontal", "area_lateral", "rho_air"), strict=False
-        )
+        require_range("VesselParams", self, PHYSICAL_RANGES)
         if not self.l_azimuth < 0.0 < self.l_bow:
             raise ValueError(
                 "VesselParams.l_azimuth must be < 0 (stern) and l_bow > 0 (bow), got "

@@ -13,11 +13,12 @@ cos γ_w and sin γ_w are taken as ratios (cos γ_w = −w_x/V, sin γ_w = w_y/V
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Any
+
+from mooring_gym.validation import require_range
 
 __all__ = [
     "BLENDERMANN_CARGO_LOADED",
@@ -54,13 +55,7 @@ class WindCoefficients:
     c_n: float = 0.125
 
     def __post_init__(self) -> None:
-        for field in dataclasses.fields(self):
-            low, high = COEFFICIENT_RANGES[field.name]
-            value = getattr(self, field.name)
-            if not low <= value <= high:
-                raise ValueError(
-                    f"WindCoefficients.{field.name} must lie in [{low}, {high}], got {value!r}"
-                )
+        require_range("WindCoefficients", self, COEFFICIENT_RANGES)
 
 
 BLENDERMANN_CARGO_LOADED = WindCoefficients(c_x=0.65, c_y=0.85, c_n=0.125)

@@ -163,3 +163,37 @@ def test_deepcopy_and_pickle_after_render():
 
 def test_package_registers_once():
     assert mooring_gym.ENV_ID in gym.registry
+
+
+@pytest.mark.parametrize("algo", ["ppo", "td3"])
+def test_rl_zoo_trains_with_the_packaged_hyperparameter_file(tmp_path, algo):
+    """rl-baselines3-zoo's own trainer reads our file unchanged (a few hundred steps)."""
+    import subprocess
+    import sys
+
+    from baselines.train import hyperparams_path
+
+    pytest.importorskip("rl_zoo3")
+    small = {
+        "ppo": ["n_envs:2", "n_steps:64", "batch_size:64"],
+        "td3": ["n_envs:2", "learning_starts:64", "batch_size:32", "buffer_size:1000"],
+    }[algo]
+    command = [
+        sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", ENV_ID,
+        "--gym-packages", "mooring_gym", "-conf", str(hyperparams_path(algo)), "-n", "256",
+        "--eval-freq", "128", "--eval-episodes", "1", "--seed", "0", "-f", str(tmp_path),
+        "-params", *small,
+    ]  # fmt: skip
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    (run,) = (tmp_path / algo).iterdir()
+    assert (run / f"{ENV_ID}.zip").is_file()
+    evaluations = np.load(run / "evaluations.npz")
+    assert evaluations["successes"].size >= 1  # zoo's EvalCallback read info["is_success"]
+    # The zoo's model evaluates here like ours, with its pickle named explicitly.
+    from baselines.policies import make_policy
+
+    env = gym.make(ENV_ID)
+    policy = make_policy(f"{algo}:{run / f'{ENV_ID}.zip'}@{run / ENV_ID / 'vecnormalize.pkl'}", env)
+    obs, _ = env.reset(seed=0)
+    assert env.action_space.contains(policy.predict(obs)[0])

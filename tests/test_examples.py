@@ -66,14 +66,17 @@ def test_ppo_on_the_batched_env_example_saves_a_loadable_model(tmp_path, monkeyp
         ["train_ppo_vector.py", "--num-envs", "8", "--total-timesteps", "512", "--out", str(out)],
     )
     runpy.run_path(str(ROOT / "examples" / "train_ppo_vector.py"), run_name="__main__")
-    assert (out / "model.zip").exists() and (out / "vecnormalize.pkl").exists()
+    assert (out / "model.zip").exists() and (out / "normalization.json").exists()
     import gymnasium as gym
 
     env = gym.make("InlineMooring-v0")
     policy = make_policy(f"ppo:{out / 'model.zip'}", env)
     obs, _ = env.reset(seed=0)
     action, _ = policy.predict(obs)
-    assert policy.obs_rms is not None and env.action_space.contains(action.astype("float32"))
+    assert policy.normalize is not None and env.action_space.contains(action.astype("float32"))
+    # The pickle beside it is SB3's own; its statistics are those of the JSON.
+    named = make_policy(f"ppo:{out / 'model.zip'}@{out / 'vecnormalize.pkl'}", env)
+    np.testing.assert_array_equal(named.normalize.mean, policy.normalize.mean)
 
 
 def test_learning_ablation_script_writes_its_json(tmp_path, capsys):

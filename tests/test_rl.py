@@ -39,17 +39,17 @@ def test_training_a_few_hundred_steps_saves_a_loadable_model(tmp_path, algo):
         progress_bar=False,
     )
     assert result["timesteps"] >= 256
-    for name in ("model.zip", "vecnormalize.pkl", "config.json", "training.json"):
+    for name in ("model.zip", "normalization.json", "vecnormalize.pkl", "config.json"):
         assert (out / name).exists(), name
     assert (out / "best" / "best_model.zip").exists()
-    assert (out / "best" / "vecnormalize.pkl").exists()
+    assert (out / "best" / "normalization.json").exists()
     assert list((out / "checkpoints").glob(f"{algo}_*_steps.zip"))
     assert list((out / "tb").iterdir()), "no TensorBoard log"
     config = json.loads((out / "config.json").read_text())
     assert config["hyperparams"]["n_envs"] == 2 and config["algo"] == algo
     env = gym.make(mooring_gym.ENV_ID)
     policy = make_policy(f"{algo}:{out / 'model.zip'}", env)
-    assert policy.obs_rms is not None  # the VecNormalize statistics were found and applied
+    assert policy.normalize is not None  # the JSON statistics were found and applied
     obs, _ = env.reset(seed=0)
     action, _ = policy.predict(obs, deterministic=True)
     assert env.action_space.contains(np.asarray(action, dtype=np.float32))
@@ -63,8 +63,14 @@ def test_hyperparams_file_has_every_algorithm_and_rejects_unknown_entries(tmp_pa
     with pytest.raises(ValueError, match="algo must be one of"):
         load_hyperparams("dqn")
     other = tmp_path / "h.yml"
-    other.write_text("CartPole-v1:\n  ppo: {}\n")
+    other.write_text("CartPole-v1:\n  n_timesteps: 10\n")
     with pytest.raises(ValueError, match="no entry for env 'InlineMooring-v0'"):
+        load_hyperparams("ppo", other)
+    other.write_text("InlineMooring-v0:\n  ppo: {n_envs: 2}\n")
+    with pytest.raises(ValueError, match="one file per algorithm"):
+        load_hyperparams("ppo", other)
+    other.write_text("InlineMooring-v0:\n  n_envs: [2\n")
+    with pytest.raises(ValueError, match="malformed YAML at line"):
         load_hyperparams("ppo", other)
     with pytest.raises(ValueError, match="unknown key"):
         env_options({"start": {"along": 3.0}})
@@ -230,7 +236,7 @@ def test_shipped_ppo_models_moor_from_the_protocol_start(model, scenario, seed):
     config = EvalConfig(policy=f"ppo:{path}", scenarios=(scenario,))
     env = gym.make(mooring_gym.ENV_ID, **config.env_kwargs(scenario))
     policy = make_policy(config.policy, env)
-    assert policy.obs_rms is not None  # <model>_vecnormalize.pkl was found
+    assert policy.normalize is not None  # <model>_normalization.json was found
     record, rows = run_episode(env, policy, seed)
     assert record["outcome"] == "moored"
     assert record["hold_checks_passed"] == 75

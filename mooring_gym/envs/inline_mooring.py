@@ -23,8 +23,21 @@ from mooring_gym.berth import (
     quay_contact,
     route_bounds,
 )
-from mooring_gym.disturbances import Disturbance, Scenario, resolve_scenario, sample_disturbance
-from mooring_gym.dynamics import ModelCoefficients, rk4_step, velocity_over_ground
+from mooring_gym.disturbances import (
+    MAX_CURRENT_SPEED,
+    MAX_WIND_SPEED,
+    Disturbance,
+    Scenario,
+    as_velocity,
+    resolve_scenario,
+    sample_disturbance,
+)
+from mooring_gym.dynamics import (
+    ModelCoefficients,
+    require_stable_integration,
+    rk4_step,
+    velocity_over_ground,
+)
 from mooring_gym.governor import SurgeProfile
 from mooring_gym.metrics import ApproachStats, cross_track_error, heading_error
 from mooring_gym.ops import SCALAR
@@ -41,7 +54,7 @@ from mooring_gym.thrusters import (
     resolve_actuators,
     wrap_angle,
 )
-from mooring_gym.validation import require_numbers
+from mooring_gym.validation import as_number, require_range, resolve_option
 from mooring_gym.vessel import VesselParams, resolve_vessel
 from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
 
@@ -147,6 +160,9 @@ def observation_bounds(
     return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
 
 
+MAX_DURATION = 1.0e5
+"""Longest accepted episode [s] (about 28 h)."""
+
 START_DRAWS = 3
 """Standard uniform numbers the start state takes from the generator (after the disturbance's)."""
 
@@ -154,6 +170,36 @@ START_DRAWS = 3
 def start_numbers(uniform: Any) -> Any:
     """U(−1, 1) numbers of :func:`start_state` from standard uniforms (NumPy's own formula)."""
     return -1.0 + 2.0 * uniform
+
+
+START_STATE_RANGES = (
+    ("x", 1.0e4),
+    ("y", 1.0e4),
+    ("psi", 100.0),
+    ("u_r", 20.0),
+    ("v_r", 20.0),
+    ("r", 1.0),
+)
+"""Reset option ``state``: bounds of |x − x_berth|, |y − y_berth| [m], |ψ| [rad], |u_r|, |v_r|
+[m/s] and |r| [rad/s]: within 10 km of the berth and at most 20 m/s through the water or
+1 rad/s of yaw rate (5x and 30x a Kempenaar's top speed and turn rate)."""
+
+
+def start_state_option(value: Any, berth: tuple[float, float]) -> list[float]:
+    """The reset option ``state`` as 6 floats within :data:`START_STATE_RANGES`."""
+    what = "reset option 'state'"
+    if isinstance(value, str | bytes | Mapping) or not isinstance(value, Sequence | np.ndarray):
+        raise ValueError(f"{what} must be 6 numbers [x, y, psi, u_r, v_r, r], got {value!r}")
+    items = list(np.asarray(value, dtype=object).ravel())
+    if len(items) != 6:
+        raise ValueError(f"{what} must be 6 numbers [x, y, psi, u_r, v_r, r], got {len(items)}")
+    state = [as_number(f"{what} {name}", v) for (name, _), v in zip(START_STATE_RANGES, items, strict=True)]
+    offsets = [state[0] - berth[0], state[1] - berth[1], *state[2:]]
+    for (name, bound), offset in zip(START_STATE_RANGES, offsets, strict=True):
+        if abs(offset) > bound:
+            where = " from the berth" if name in ("x", "y") else ""
+            raise ValueError(f"{what}: |{name}{where}| must be at most {bound:g}, got {offset!r}")
+    return state
 
 
 def start_state(
@@ -399,11 +445,22 @@ class StartDistribution:
     from_berth: bool = False
 
     def __post_init__(self) -> None:
-        require_numbers(
-            "start", self, ("along_track", "cross_track", "heading", "surge"), strict=False
+        # Beyond these a start is not a start of this task: 100 km along the route (the route
+        # clamps it to its length), 1 km to the side (the corridor is 40 m), a heading error of
+        # at most π, and at most 10 m/s over ground (2.5x a Kempenaar's top speed).
+        require_range(
+            "start",
+            self,
+            {
+                "along_track": (0.0, 1.0e5),
+                "cross_track": (0.0, 1.0e3),
+                "heading": (0.0, math.pi),
+                "surge": (0.0, 10.0),
+            },
         )
-        if not isinstance(self.from_berth, bool):
+        if not isinstance(self.from_berth, bool | np.bool_):
             raise ValueError(f"start.from_berth must be True or False, got {self.from_berth!r}")
+        object.__setattr__(self, "from_berth", bool(self.from_berth))
 
 
 @dataclass(frozen=True)
@@ -431,6 +488,7 @@ class Measurement:
 # Rendering needs pygame (the ``render`` extra); without it the env declares no render modes, so
 # that Gymnasium's checker, which renders every declared mode, passes on the base install.
 RENDER_MODES = ["human", "rgb_array"] if importlib.util.find_spec("pygame") is not None else []
+
 
 def outer_step_limit(env: gym.Env[Any, Any]) -> int | None:
     """The step limit of a ``TimeLimit`` wrapped around ``env``, if one calls its ``reset``.
@@ -515,7 +573,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     half-width from the route. Truncated (``"time_limit"``) after ``max_duration`` seconds;
     ``gymnasium.make`` also wraps a ``TimeLimit`` of the same length. The last ``info`` carries
     ``outcome``, ``episode_kpis`` (the KPIs of the paper's §5) and ``is_success`` (mooring success,
-which SB3's callbacks and rl-zoo log as a success rate).
+    which SB3's callbacks and rl-zoo log as a success rate).
 
     ## Arguments
     ``scenario`` ("none" | "mild" | "heavy" | Scenario), ``vessel`` ("loaded" | "ballast" |
@@ -584,30 +642,49 @@ which SB3's callbacks and rl-zoo log as a success rate).
             raise ValueError(
                 f"render_mode={render_mode!r} needs pygame: pip install 'mooring-gym[render]'"
             )
-        if not (math.isfinite(max_duration) and max_duration >= CONTROL_DT):
+        duration = as_number("max_duration", max_duration)
+        if not CONTROL_DT <= duration <= MAX_DURATION:
             raise ValueError(
-                f"max_duration must be a finite number >= {CONTROL_DT} s, got {max_duration!r}"
+                f"max_duration must lie in [{CONTROL_DT}, {MAX_DURATION:g}] s, got {max_duration!r}"
+            )
+        if not isinstance(randomize_wind_coefficients, bool | np.bool_):
+            raise ValueError(
+                "randomize_wind_coefficients must be True or False, got "
+                f"{randomize_wind_coefficients!r}"
             )
         self.scenario = resolve_scenario(scenario)
         self.vessel = resolve_vessel(vessel)
         self.actuators = resolve_actuators(actuators)
-        self.port = DEFAULT_PORT if port is None else port
-        if not isinstance(self.port, PortLayout):
-            raise ValueError(f"port must be a PortLayout or None, got {type(port).__name__}")
-        self.criterion = MooringCriterion() if criterion is None else criterion
-        self.surge_profile = SurgeProfile() if surge_profile is None else surge_profile
-        self.reward_weights = resolve_reward_weights(reward_weights)
-        self.start = StartDistribution() if start is None else start
-        self.wind_coefficients = wind_coefficients
-        self.randomize_wind_coefficients = bool(randomize_wind_coefficients)
-        self.fixed_wind = None if wind is None else Disturbance(wind=tuple(wind)).wind
-        self.fixed_current = (
-            None if current is None else Disturbance(current=tuple(current)).current
+        self.port = DEFAULT_PORT if port is None else resolve_option("port", port, PortLayout)
+        self.criterion = (
+            MooringCriterion()
+            if criterion is None
+            else resolve_option("criterion", criterion, MooringCriterion)
         )
-        self.max_duration = float(max_duration)
+        self.surge_profile = (
+            SurgeProfile()
+            if surge_profile is None
+            else resolve_option("surge_profile", surge_profile, SurgeProfile)
+        )
+        self.reward_weights = resolve_reward_weights(reward_weights)
+        self.start = (
+            StartDistribution()
+            if start is None
+            else resolve_option("start", start, StartDistribution)
+        )
+        self.wind_coefficients = resolve_option(
+            "wind_coefficients", wind_coefficients, WindCoefficients
+        )
+        self.randomize_wind_coefficients = bool(randomize_wind_coefficients)
+        self.fixed_wind = None if wind is None else as_velocity("wind", wind, MAX_WIND_SPEED)
+        self.fixed_current = (
+            None if current is None else as_velocity("current", current, MAX_CURRENT_SPEED)
+        )
+        self.max_duration = duration
         # The env's own limit in whole steps (the step whose end reaches max_duration).
         self._own_step_limit = math.ceil(self.max_duration / CONTROL_DT - 1e-9)
         self._step_limit = self._own_step_limit
+        require_stable_integration(self.vessel, PLANT_DT)
         self.render_mode = render_mode
 
         self.port.validate_berth(self.criterion, self.vessel.loa, self.vessel.beam)
@@ -701,9 +778,9 @@ which SB3's callbacks and rl-zoo log as a success rate).
             self.scenario, rng, self.randomize_wind_coefficients, self.wind_coefficients
         )
         if "disturbance" in options:
-            disturbance = options["disturbance"]
-            if not isinstance(disturbance, Disturbance):
-                raise ValueError("reset option 'disturbance' must be a Disturbance")
+            disturbance = resolve_option(
+                "reset option 'disturbance'", options["disturbance"], Disturbance
+            )
         else:
             disturbance = Disturbance(
                 wind=drawn.wind if self.fixed_wind is None else self.fixed_wind,
@@ -714,12 +791,7 @@ which SB3's callbacks and rl-zoo log as a success rate).
         drawn_state, s_start = start_state(self, along, side, dpsi, disturbance.current, SCALAR)
         state = list(drawn_state)
         if "state" in options:
-            state = [float(v) for v in np.asarray(options["state"], dtype=float).ravel()]
-            if len(state) != 6 or not all(math.isfinite(v) for v in state):
-                raise ValueError(
-                    "reset option 'state' must be 6 finite numbers "
-                    "[x, y, psi, u_r, v_r, r] (m, m, rad, m/s, m/s, rad/s)"
-                )
+            state = start_state_option(options["state"], self.port.berth)
             s_start = None
         return disturbance, state, s_start
 
@@ -729,7 +801,9 @@ which SB3's callbacks and rl-zoo log as a success rate).
         """Start an episode: draw the disturbance and the start state from ``np_random``."""
         super().reset(seed=seed)
         outer = outer_step_limit(self)
-        self._step_limit = self._own_step_limit if outer is None else min(self._own_step_limit, outer)
+        self._step_limit = (
+            self._own_step_limit if outer is None else min(self._own_step_limit, outer)
+        )
         disturbance, self._state, s_start = self.draw_episode(self.np_random, options)
         self._set_disturbance(disturbance)
         self._alpha = 0.0

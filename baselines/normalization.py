@@ -1,0 +1,134 @@
+"""Observation-normalisation statistics of a trained agent, in a format that cannot run code.
+
+stable-baselines3 saves ``VecNormalize`` with pickle, and unpickling a file runs whatever code it
+names. ``baselines.train`` therefore also writes the statistics an agent needs to act as JSON
+(``normalization.json``: mean, variance, clip and epsilon of the observation filter), and
+``--policy ALGO:PATH`` loads only that JSON from beside the model. A ``vecnormalize.pkl`` is
+unpickled only when the user names it (``ALGO:PATH@STATS.pkl``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import pickle
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from baselines.files import write_json
+
+__all__ = ["FORMAT", "ObservationFilter", "find_statistics", "load_statistics", "save_statistics"]
+
+FORMAT = "mooring-gym observation normalization v1"
+
+
+@dataclass(frozen=True)
+class ObservationFilter:
+    """VecNormalize's observation filter: clip((obs − mean) / √(var + ε), ±clip).
+
+    Attributes:
+        mean: Running mean of each observation element [its unit].
+        var: Running variance [its unit²].
+        clip: Clip of the normalised observation [-].
+        epsilon: Added to the variance [its unit²].
+    """
+
+    mean: np.ndarray
+    var: np.ndarray
+    clip: float = 10.0
+    epsilon: float = 1e-8
+
+    def __call__(self, observation: np.ndarray) -> np.ndarray:
+        """The normalised observation (float32), batched or not."""
+        obs = np.asarray(observation, dtype=np.float32)
+        scaled = (obs - self.mean) / np.sqrt(self.var + self.epsilon)
+        return np.clip(scaled, -self.clip, self.clip).astype(np.float32)
+
+
+def save_statistics(vec_normalize: Any, path: Path) -> None:
+    """Write a VecNormalize's observation filter as JSON (atomically)."""
+    rms = vec_normalize.obs_rms
+    write_json(
+        path,
+        {
+            "format": FORMAT,
+            "norm_obs": bool(vec_normalize.norm_obs),
+            "mean": np.asarray(rms.mean, dtype=float).tolist(),
+            "var": np.asarray(rms.var, dtype=float).tolist(),
+            "count": float(rms.count),
+            "clip_obs": float(vec_normalize.clip_obs),
+            "epsilon": float(vec_normalize.epsilon),
+        },
+    )
+
+
+def load_statistics(path: Path, size: int) -> ObservationFilter | None:
+    """The observation filter of a statistics file; None where it does not normalise.
+
+    ``.json`` is read as data. ``.pkl`` is a stable-baselines3 VecNormalize pickle: it is
+    unpickled, which can run code, so call this with a ``.pkl`` only for a file the user named.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"normalization statistics: no such file {path}")
+    if path.suffix == ".pkl":
+        with open(path, "rb") as fh:
+            vec_normalize = pickle.load(fh)  # the user named this file
+        if not getattr(vec_normalize, "norm_obs", True):
+            return None
+        rms = vec_normalize.obs_rms
+        data = {
+            "mean": rms.mean,
+            "var": rms.var,
+            "clip_obs": vec_normalize.clip_obs,
+            "epsilon": vec_normalize.epsilon,
+        }
+    elif path.suffix == ".json":
+        try:
+            data = json.loads(path.read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise ValueError(f"normalization statistics {path}: not valid JSON ({exc})") from exc
+        if not isinstance(data, dict) or data.get("format") != FORMAT:
+            raise ValueError(f"normalization statistics {path}: not a {FORMAT!r} file")
+        if not data.get("norm_obs", True):
+            return None
+    else:
+        raise ValueError(
+            f"normalization statistics {path}: expected a .json file (written by "
+            "baselines.train) or a stable-baselines3 vecnormalize .pkl"
+        )
+    mean = np.asarray(data["mean"], dtype=np.float64)
+    var = np.asarray(data["var"], dtype=np.float64)
+    clip, eps = float(data["clip_obs"]), float(data["epsilon"])
+    if mean.shape != (size,) or var.shape != (size,):
+        raise ValueError(
+            f"normalization statistics {path}: mean and var must have {size} elements, "
+            f"got {mean.shape} and {var.shape}"
+        )
+    if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(var)) and np.all(var >= 0.0)):
+        raise ValueError(f"normalization statistics {path}: mean/var not finite or var < 0")
+    if not (math.isfinite(clip) and clip > 0.0 and math.isfinite(eps) and eps >= 0.0):
+        raise ValueError(f"normalization statistics {path}: clip_obs or epsilon out of range")
+    return ObservationFilter(mean, var, clip, eps)
+
+
+def find_statistics(model: Path) -> Path | None:
+    """The JSON statistics beside a model: ``<stem>_normalization.json``, else the folder's
+    ``normalization.json`` (the layout of ``baselines.train``); None if there is neither.
+    """
+    for candidate in (
+        model.with_name(model.stem + "_normalization.json"),
+        model.with_name("normalization.json"),
+    ):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def announce(message: str) -> None:
+    """Tell the user what was loaded from where (on stderr, so stdout stays the result)."""
+    print(message, file=sys.stderr, flush=True)
