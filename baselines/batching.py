@@ -1,5 +1,7 @@
-"""stable-baselines3's batch convention for ``predict``: one observation in, one action out;
-a batch of observations (an extra leading axis) in, a batch of actions out.
+"""stable-baselines3's batch convention for ``predict``, shared by the baseline policies.
+
+One observation in, one action out; a batch of observations (an extra leading axis) in, a batch
+of actions out.
 """
 
 from __future__ import annotations

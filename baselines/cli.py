@@ -73,12 +73,12 @@ def _int(text: str, low: int) -> int:
 
 
 def positive_int(text: str) -> int:
-    """argparse type: a whole number >= 1."""
+    """Argparse type: a whole number >= 1."""
     return _int(text, 1)
 
 
 def non_negative_int(text: str) -> int:
-    """argparse type: a whole number >= 0 (seeds)."""
+    """Argparse type: a whole number >= 0 (seeds)."""
     return _int(text, 0)
 
 
@@ -106,7 +106,7 @@ def require_extra(module: str, purpose: str) -> None:
     """UsageError saying which extra to install when ``module`` is missing."""
     if importlib.util.find_spec(module) is None:
         extra = EXTRAS.get(module, "dev")
-        raise UsageError(f"{purpose} needs {module}: pip install -e \".[{extra}]\"")
+        raise UsageError(f'{purpose} needs {module}: pip install -e ".[{extra}]"')
 
 
 def prepare_out(out: Path, *, overwrite: bool, resume: bool | None = None) -> str:

@@ -117,8 +117,10 @@ def load_statistics(path: Path, size: int) -> ObservationFilter | None:
 
 
 def find_statistics(model: Path) -> Path | None:
-    """The JSON statistics beside a model: ``<stem>_normalization.json``, else the folder's
-    ``normalization.json`` (the layout of ``baselines.train``); None if there is neither.
+    """The JSON statistics beside a model file; None if there are none.
+
+    ``<stem>_normalization.json``, else the folder's ``normalization.json`` (the layout of
+    ``baselines.train``).
     """
     for candidate in (
         model.with_name(model.stem + "_normalization.json"),

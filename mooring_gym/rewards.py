@@ -29,6 +29,8 @@ REWARD_TERMS = (
 """Names of the reward terms in ``info["reward_terms"]``; they sum to the reward."""
 
 
+SCALES = ("cross_track_scale", "heading_scale", "berth_radius")
+"""The fields of RewardWeights that scale an error rather than weight a term."""
 MAX_WEIGHT = 1.0e6
 """Largest accepted reward weight or scale."""
 
@@ -79,13 +81,11 @@ class RewardWeights:
     def __post_init__(self) -> None:
         names = [f.name for f in dataclasses.fields(self)]
         require_numbers("reward_weights", self, names, strict=False)
-        require_numbers(
-            "reward_weights",
-            self,
-            ("cross_track_scale", "heading_scale", "berth_radius"),
-        )
-        # Bounded so that no sum of terms can overflow a float.
-        require_range("reward_weights", self, dict.fromkeys(names, (0.0, MAX_WEIGHT)))
+        # Bounded so that no term can overflow a float: weights up to 1e6, and scales of at
+        # least a millimetre (or milliradian), which (error / scale)² divides by.
+        ranges = dict.fromkeys(names, (0.0, MAX_WEIGHT))
+        ranges.update(dict.fromkeys(SCALES, (1e-3, MAX_WEIGHT)))
+        require_range("reward_weights", self, ranges)
 
 
 def resolve_reward_weights(weights: RewardWeights | Mapping[str, Any] | None) -> RewardWeights:

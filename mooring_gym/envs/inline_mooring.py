@@ -193,7 +193,10 @@ def start_state_option(value: Any, berth: tuple[float, float]) -> list[float]:
     items = list(np.asarray(value, dtype=object).ravel())
     if len(items) != 6:
         raise ValueError(f"{what} must be 6 numbers [x, y, psi, u_r, v_r, r], got {len(items)}")
-    state = [as_number(f"{what} {name}", v) for (name, _), v in zip(START_STATE_RANGES, items, strict=True)]
+    state = [
+        as_number(f"{what} {name}", v)
+        for (name, _), v in zip(START_STATE_RANGES, items, strict=True)
+    ]
     offsets = [state[0] - berth[0], state[1] - berth[1], *state[2:]]
     for (name, bound), offset in zip(START_STATE_RANGES, offsets, strict=True):
         if abs(offset) > bound:
@@ -687,7 +690,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         require_stable_integration(self.vessel, PLANT_DT)
         self.render_mode = render_mode
 
-        self.port.validate_berth(self.criterion, self.vessel.loa, self.vessel.beam)
+        try:
+            self.port.validate_berth(self.criterion, self.vessel.loa, self.vessel.beam)
+        except ValueError as exc:
+            raise ValueError(f"port, criterion and vessel do not fit together: {exc}") from None
         self.route = Route(self.port.waypoints)
         self.control_dt = CONTROL_DT
         self.plant_dt = PLANT_DT
@@ -987,7 +993,12 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._disturbance_info = disturbance.as_dict()
 
     def _check_action(self, action: Any) -> tuple[float, float, float]:
-        arr = np.asarray(action, dtype=np.float64)
+        arr = np.asarray(action)
+        if arr.dtype.kind not in "fiu":  # not real numbers: bools, strings, complex, objects
+            if arr.dtype != object or arr.shape != (3,):
+                raise ValueError(f"action must be 3 real numbers, got {action!r}")
+            arr = np.array([as_number(f"action[{i}]", v) for i, v in enumerate(arr)])
+        arr = arr.astype(np.float64, copy=False)
         if arr.shape != (3,):
             raise ValueError(f"action must have shape (3,) [a_T, a_B, a_alpha], got {arr.shape}")
         a0, a1, a2 = arr.tolist()
