@@ -7,8 +7,9 @@ stable-baselines3 drives the batched env through its ``VecEnv`` adapter, with ``
 (episode statistics) and ``VecNormalize`` (observation and reward normalisation) on top. It saves
 ``model.zip``, ``normalization.json`` (the observation statistics as data, which the
 evaluation loads) and ``vecnormalize.pkl`` (SB3's pickle, to resume training);
-``python -m baselines.evaluate --policy ppo:runs/ppo-vector/model.zip`` evaluates the result like any other policy. This is the plumbing;
-a budget that learns to moor is the subject of the RL benchmark.
+``python -m baselines.evaluate --policy ppo:runs/ppo-vector/model.zip`` evaluates the result like
+any other policy. This is the plumbing; a budget that learns to moor is the subject of the RL
+benchmark.
 """
 
 from __future__ import annotations
