@@ -30,13 +30,20 @@ __all__ = [
 ]
 
 
-class UsageError(Exception):
+class UsageError(ValueError):
     """A mistake in what the user asked for: printed as one line, exit status 2."""
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse, with its errors in one line (no usage block): ``prog: error: ...``."""
+
+    def error(self, message: str) -> NoReturn:
+        _fail(self.prog, f"{message} (see --help)")
 
 
 def parser(prog: str, script: str, description: str) -> argparse.ArgumentParser:
     """An argument parser whose ``--help`` names the console script and shows the defaults."""
-    return argparse.ArgumentParser(
+    return _OneLineParser(
         prog=prog,
         description=f"{description} (also installed as `{script}`).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,

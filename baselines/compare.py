@@ -15,7 +15,6 @@ loaded vessel) unless ``--actuators`` / ``--vessel`` say otherwise.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import math
@@ -27,8 +26,11 @@ from typing import Any
 import numpy as np
 
 import mooring_gym
+from baselines import cli
 from baselines.evaluate import EvalConfig, evaluate
+from baselines.files import write_csv, write_json, write_text
 from baselines.plots import load_trajectory
+from baselines.policies import check_policy_spec
 from mooring_gym.envs.inline_mooring import CONTROL_DT
 from mooring_gym.thrusters import ACTUATOR_PRESETS, wrap_angle
 
@@ -245,14 +247,50 @@ def plot_comparison(runs: dict[str, Path], rows: list[dict[str, Any]], out: Path
     return paths
 
 
+LABEL_CHARACTERS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-")
+
+
 def _label(spec: str) -> tuple[str, str]:
-    if "=" in spec:
+    """(label, policy spec) of an ``--agents`` entry; the label names a folder inside ``--out``."""
+    if "=" in spec.split(":", 1)[0]:
         label, spec = spec.split("=", 1)
-        return label, spec
-    if ":" in spec:
+    elif ":" in spec:
         algo, path = spec.split(":", 1)
-        return f"{algo}-{Path(path).stem}", spec
-    return spec, spec
+        label = f"{algo}-{Path(path.partition('@')[0]).stem}"
+    else:
+        label = spec
+    if not label or label in (".", "..") or not set(label) <= LABEL_CHARACTERS:
+        raise ValueError(
+            f"--agents {spec}: label {label!r} must be letters, digits, '.', '_' or '-' (it names "
+            "a folder inside --out)"
+        )
+    return label, spec
+
+
+def plan_comparison(
+    agents: list[str], runs: list[Path], nmpc_options: dict[str, Any] | None = None
+) -> tuple[list[tuple[str, str]], dict[str, Path]]:
+    """Check every agent spec and reused run before anything runs; returns (labels, runs)."""
+    planned = [_label(spec) for spec in agents]
+    for _, policy in planned:
+        check_policy_spec(policy, nmpc_options if policy == "nmpc" else None)
+    reused: dict[str, Path] = {}
+    for run in runs:
+        summary = run / "summary.json"
+        if not summary.is_file():
+            raise ValueError(f"--runs {run}: not an evaluation folder (no summary.json)")
+        if not json.loads(summary.read_text()).get("complete", True):
+            raise ValueError(
+                f"--runs {run}: the evaluation is incomplete (finish it with --resume)"
+            )
+        reused[run.name] = run
+    labels = [label for label, _ in planned] + list(reused)
+    twice = sorted({label for label in labels if labels.count(label) > 1})
+    if twice:
+        raise ValueError(f"--agents/--runs: label(s) {twice} given twice; name them LABEL=SPEC")
+    if not labels:
+        raise ValueError("nothing to compare: give --agents and/or --runs")
+    return planned, reused
 
 
 def compare(
@@ -266,22 +304,20 @@ def compare(
     figures: bool = True,
     actuators: str = "paper",
     vessel: str = "loaded",
+    resume: bool = False,
 ) -> list[dict[str, Any]]:
     """Evaluate ``agents`` (and/or reuse ``runs``) and write the comparison to ``out``.
 
     ``actuators`` and ``vessel`` are the presets the agents are evaluated with (reused runs keep
-    their own, and each row reports its run's).
+    their own, and each row reports its run's). ``resume`` keeps the finished episodes of the
+    agents' folders in ``out``.
     """
+    planned, folders = plan_comparison(list(agents or []), list(runs or []))
     out.mkdir(parents=True, exist_ok=True)
-    folders: dict[str, Path] = {}
-    for run in runs or []:
-        if not (run / "summary.json").exists():
-            raise ValueError(f"--runs {run}: not an evaluation folder (no summary.json)")
-        folders[run.name] = run
-    for spec in agents or []:
-        label, policy = _label(spec)
+    evaluated: dict[str, Path] = {}
+    for label, policy in planned:
         print(f"evaluating {label} ({policy})", file=sys.stderr, flush=True)
-        folder = out / label.replace("/", "_")
+        folder = out / label
         config = EvalConfig(
             policy=policy,
             scenarios=scenarios,
@@ -290,24 +326,16 @@ def compare(
             actuators=actuators,
             vessel=vessel,
         )
-        evaluate(config, folder, workers=workers, figures=False)
-        folders[label] = folder
-    if not folders:
-        raise ValueError("nothing to compare: give --agents and/or --runs")
+        evaluate(config, folder, workers=workers, figures=False, resume=resume and folder.is_dir())
+        evaluated[label] = folder
+    folders = {**folders, **evaluated}  # reused runs first, then the agents in order
     rows = [row for label, run in folders.items() for row in _agent_rows(label, run)]
-    (out / "comparison.json").write_text(
-        json.dumps(
-            {"metrics": METRICS, "rows": rows, "runs": {k: str(v) for k, v in folders.items()}},
-            indent=2,
-        )
-        + "\n"
+    write_json(
+        out / "comparison.json",
+        {"metrics": METRICS, "rows": rows, "runs": {k: str(v) for k, v in folders.items()}},
     )
-    with open(out / "comparison.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(
-            fh, fieldnames=[k for k in rows[0] if k != "outcomes"], extrasaction="ignore"
-        )
-        writer.writeheader()
-        writer.writerows(rows)
+    columns = [k for k in rows[0] if k != "outcomes"]
+    write_csv(out / "comparison.csv", columns, [[row[k] for k in columns] for row in rows])
     seeds = {
         json.loads((r / "summary.json").read_text())["config"]["seed"] for r in folders.values()
     }
@@ -316,7 +344,7 @@ def compare(
         f"of a scenario uses seed base + i; base {sorted(seeds)}), the protocol start (first "
         "way-point, at rest), deterministic actions."
     )
-    (out / "report.md").write_text(render_comparison(rows, note))
+    write_text(out / "report.md", render_comparison(rows, note))
     if figures:
         plot_comparison(folders, rows, out)
     return rows
@@ -324,9 +352,8 @@ def compare(
 
 def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     """Command-line entry point (``mooring-gym-compare``)."""
-    parser = argparse.ArgumentParser(
-        prog="python -m baselines.compare", description=__doc__.splitlines()[0]
-    )
+    prog = "python -m baselines.compare"
+    parser = cli.parser(prog, "mooring-gym-compare", __doc__.splitlines()[0].rstrip("."))
     parser.add_argument("--agents", nargs="*", default=[], help="[LABEL=]SPEC, SPEC as --policy")
     parser.add_argument("--runs", nargs="*", type=Path, default=[], help="finished eval folders")
     parser.add_argument(
@@ -335,31 +362,45 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         default=["none", "mild", "heavy"],
         choices=sorted(mooring_gym.SCENARIOS),
     )
-    parser.add_argument("--episodes", type=int, default=30)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--episodes", type=cli.positive_int, default=30)
+    parser.add_argument("--seed", type=cli.non_negative_int, default=0)
     parser.add_argument("--actuators", default="paper", choices=["paper", "realistic"])
     parser.add_argument("--vessel", default="loaded", choices=["loaded", "ballast"])
-    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--workers", type=cli.positive_int, default=1)
     parser.add_argument("--out", type=Path, default=Path("runs/compare"))
-    parser.add_argument("--no-figures", action="store_true")
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing comparison")
+    parser.add_argument(
+        "--resume", action="store_true", help="keep the agents' finished episodes in --out"
+    )
+    parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     args = parser.parse_args(argv)
-    if args.episodes < 1:
-        parser.error("--episodes must be >= 1")
-    try:
-        rows = compare(
-            args.out,
-            agents=args.agents,
-            runs=args.runs,
-            scenarios=tuple(args.scenarios),
-            episodes=args.episodes,
-            seed=args.seed,
-            workers=args.workers,
-            figures=not args.no_figures,
-            actuators=args.actuators,
-            vessel=args.vessel,
-        )
-    except ValueError as exc:
-        parser.error(str(exc))
+
+    def plan() -> str:
+        try:
+            plan_comparison(args.agents, args.runs)
+        except ValueError as exc:
+            raise cli.UsageError(str(exc)) from None
+        if not args.no_figures:
+            cli.require_extra("matplotlib", "the figures (or pass --no-figures)")
+        cli.check_workers(args.workers)
+        return cli.prepare_out(args.out, overwrite=args.overwrite, resume=args.resume)
+
+    mode = cli.run(prog, plan)
+    if mode == "overwrite":
+        cli.clear_out(args.out)
+    rows = compare(
+        args.out,
+        agents=args.agents,
+        runs=args.runs,
+        scenarios=tuple(args.scenarios),
+        episodes=args.episodes,
+        seed=args.seed,
+        workers=args.workers,
+        figures=not args.no_figures,
+        actuators=args.actuators,
+        vessel=args.vessel,
+        resume=mode == "resume",
+    )
     print((args.out / "report.md").read_text())
     print(
         f"wrote {args.out}/report.md, comparison.json, comparison.csv"

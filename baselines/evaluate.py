@@ -13,8 +13,6 @@ the paper's figures) and, unless ``--no-figures``, the figures of ``baselines.pl
 
 from __future__ import annotations
 
-import argparse
-import csv
 import importlib.util
 import json
 import math
@@ -29,7 +27,9 @@ import gymnasium as gym
 import numpy as np
 
 import mooring_gym
-from baselines.policies import make_policy
+from baselines import cli
+from baselines.files import plain, write_csv, write_json, write_text
+from baselines.policies import check_policy_spec, make_policy
 from baselines.report import render_report, summarize
 from mooring_gym import StartDistribution
 from mooring_gym.dynamics import station_keeping_force
@@ -245,26 +245,109 @@ def _work(task: tuple[str, int, int]) -> tuple[str, int, dict[str, Any], list[li
     return scenario, index, record, rows
 
 
-def evaluate(
-    config: EvalConfig, out: Path, workers: int = 1, figures: bool = True, quiet: bool = False
+RUN_FILE = "run.json"
+"""The run's configuration, written before its first episode; ``--resume`` requires the same."""
+RECORDS = "records"
+"""Folder of one JSON record per finished episode (written atomically when it finishes)."""
+
+
+def _task_name(scenario: str, index: int) -> str:
+    return f"{scenario}_{index:03d}"
+
+
+def _run_identity(config: EvalConfig) -> dict[str, Any]:
+    return {"format": "mooring-gym evaluation v1", "config": plain(asdict(config))}
+
+
+def finished_records(out: Path, config: EvalConfig) -> dict[str, dict[str, Any]]:
+    """The finished episodes of ``out`` by task name, if it is a run of ``config``.
+
+    Raises ValueError when ``out`` holds a run of another configuration (its episodes would mix
+    with this one's). An episode counts as finished when its record and trajectory both exist
+    (each is renamed into place only when complete).
+    """
+    run_file = out / RUN_FILE
+    if not run_file.is_file():
+        raise ValueError(f"--resume: {out} has no {RUN_FILE}; it is not an evaluation folder")
+    try:
+        saved = json.loads(run_file.read_text())
+    except json.JSONDecodeError:
+        raise ValueError(f"--resume: {run_file} is not valid JSON") from None
+    if saved != _run_identity(config):
+        theirs = saved.get("config", {}) if isinstance(saved, dict) else {}
+        ours = _run_identity(config)["config"]
+        differ = sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
+        raise ValueError(
+            f"--resume: {out} holds a run with other settings ({', '.join(differ)}); "
+            "use --overwrite or another --out"
+        )
+    records = {}
+    for path in sorted((out / RECORDS).glob("*.json")):
+        if (out / "trajectories" / f"{path.stem}.csv").is_file():
+            records[path.stem] = json.loads(path.read_text())
+    return records
+
+
+def _partial_summary(
+    records: list[dict[str, Any]], config: EvalConfig, planned: int, wall: float
 ) -> dict[str, Any]:
-    """Run the evaluation and write its folder; returns the summary."""
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "trajectories").mkdir(exist_ok=True)
+    done = sorted(records, key=lambda r: (config.scenarios.index(r["scenario"]), r["episode"]))
+    summary = summarize(done, config.scenarios) if done else {"scenarios": {}}
+    summary["config"] = asdict(config)
+    summary["config"]["scenarios"] = list(config.scenarios)
+    summary["complete"] = len(done) == planned
+    summary["episodes_done"] = len(done)
+    summary["episodes_planned"] = planned
+    summary["wall_time_s"] = wall
+    return summary
+
+
+def evaluate(
+    config: EvalConfig,
+    out: Path,
+    workers: int = 1,
+    figures: bool = True,
+    quiet: bool = False,
+    resume: bool = False,
+) -> dict[str, Any]:
+    """Run the evaluation and write its folder; returns the summary.
+
+    Each episode's record and trajectory are written atomically as it finishes, and
+    ``summary.json`` is rewritten after every episode, marked ``"complete": false`` until the
+    last: an interrupted run leaves a valid partial summary. ``resume=True`` keeps the finished
+    episodes of a folder of the same configuration and runs the rest; the result equals an
+    uninterrupted run (the episodes are independent and seeded).
+    """
     tasks = [(sc, i, config.seed + i) for sc in config.scenarios for i in range(config.episodes)]
-    records: list[dict[str, Any]] = []
+    finished = finished_records(out, config) if resume else {}
+    out.mkdir(parents=True, exist_ok=True)
+    if not resume:
+        write_json(out / RUN_FILE, _run_identity(config))
+    records = list(finished.values())
+    todo = [t for t in tasks if _task_name(t[0], t[1]) not in finished]
+    if finished and not quiet:
+        print(
+            f"resuming {out}: {len(finished)} of {len(tasks)} episodes finished, "
+            f"{len(todo)} to run",
+            file=sys.stderr,
+            flush=True,
+        )
     start = time.perf_counter()
 
     def done(result: tuple[str, int, dict[str, Any], list[list[Any]]]) -> None:
         scenario, index, record, rows = result
-        with open(out / "trajectories" / f"{scenario}_{index:03d}.csv", "w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(TRAJECTORY_COLUMNS)
-            writer.writerows(rows)
-        records.append(record)
+        name = _task_name(scenario, index)
+        write_csv(out / "trajectories" / f"{name}.csv", TRAJECTORY_COLUMNS, rows)
+        write_json(out / RECORDS / f"{name}.json", record)  # last: marks the episode finished
+        records.append(json.loads(json.dumps(plain(record))))  # as a resumed run reads it
+        write_json(
+            out / "summary.json",
+            _partial_summary(records, config, len(tasks), time.perf_counter() - start),
+        )
         if not quiet:
             elapsed = time.perf_counter() - start
-            eta = elapsed / len(records) * (len(tasks) - len(records))
+            ran = len(records) - len(finished)
+            eta = elapsed / ran * (len(tasks) - len(records))
             mean_cte = record["mean_cte_m"]
             cte_text = "n/a" if mean_cte is None else f"{mean_cte:.3f} m"
             print(
@@ -276,23 +359,22 @@ def evaluate(
                 flush=True,
             )
 
-    if workers <= 1:
+    if todo and workers <= 1:
         _init_worker(config)
-        for task in tasks:
+        for task in todo:
             done(_work(task))
-    else:
+    elif todo:
         ctx = multiprocessing.get_context("spawn")
-        with ctx.Pool(workers, initializer=_init_worker, initargs=(config,)) as pool:
-            for result in pool.imap_unordered(_work, tasks):
+        with ctx.Pool(
+            min(workers, len(todo)), initializer=_init_worker, initargs=(config,)
+        ) as pool:
+            for result in pool.imap_unordered(_work, todo):
                 done(result)
     records.sort(key=lambda r: (config.scenarios.index(r["scenario"]), r["episode"]))
     _write_episodes(out / "episodes.csv", records)
-    summary = summarize(records, config.scenarios)
-    summary["config"] = asdict(config)
-    summary["config"]["scenarios"] = list(config.scenarios)
-    summary["wall_time_s"] = time.perf_counter() - start
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    (out / "report.md").write_text(render_report(summary))
+    summary = _partial_summary(records, config, len(tasks), time.perf_counter() - start)
+    write_json(out / "summary.json", summary)
+    write_text(out / "report.md", render_report(summary))
     if figures:
         from baselines.plots import plot_run
 
@@ -330,21 +412,17 @@ def _episode_row(r: dict[str, Any]) -> dict[str, Any]:
 
 def _write_episodes(path: Path, records: list[dict[str, Any]]) -> None:
     rows = [_episode_row(r) for r in records]
-    with open(path, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(path, list(rows[0]), [list(row.values()) for row in rows])
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     """Command-line entry point (``mooring-gym-evaluate``)."""
-    parser = argparse.ArgumentParser(
-        prog="python -m baselines.evaluate", description=__doc__.splitlines()[0]
-    )
+    prog = "python -m baselines.evaluate"
+    parser = cli.parser(prog, "mooring-gym-evaluate", __doc__.splitlines()[0].rstrip("."))
     parser.add_argument(
         "--policy",
         default="nmpc",
-        help="nmpc | pd | random | ALGO:PATH (SB3 model) | module:factory",
+        help="nmpc | pd | random | ALGO:PATH[@STATS] (SB3 model) | module:factory",
     )
     parser.add_argument(
         "--scenarios",
@@ -352,11 +430,19 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         default=["none", "mild", "heavy"],
         choices=sorted(mooring_gym.SCENARIOS),
     )
-    parser.add_argument("--episodes", type=int, default=30, help="episodes per scenario")
-    parser.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
-    parser.add_argument("--workers", type=int, default=1, help="parallel processes")
+    parser.add_argument(
+        "--episodes", type=cli.positive_int, default=30, help="episodes per scenario"
+    )
+    parser.add_argument(
+        "--seed", type=cli.non_negative_int, default=0, help="episode i uses seed + i"
+    )
+    parser.add_argument("--workers", type=cli.positive_int, default=1, help="parallel processes")
     parser.add_argument(
         "--out", type=Path, default=None, help="run folder (default runs/eval-<policy>-<actuators>)"
+    )
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
+    parser.add_argument(
+        "--resume", action="store_true", help="keep the finished episodes of --out, run the rest"
     )
     parser.add_argument("--actuators", default="paper", choices=["paper", "realistic"])
     parser.add_argument("--vessel", default="loaded", choices=["loaded", "ballast"])
@@ -366,13 +452,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         choices=START_CHOICES,
         help="paper: start on the route at rest; random: the env's default",
     )
-    parser.add_argument("--horizon", type=int, default=None, help="NMPC horizon N_p")
+    parser.add_argument("--horizon", type=cli.positive_int, default=None, help="NMPC horizon N_p")
     parser.add_argument("--solver", default=None, choices=["ipopt", "fatrop"], help="NMPC solver")
-    parser.add_argument("--substeps", type=int, default=None, help="NMPC RK4 steps per stage")
-    parser.add_argument("--no-figures", action="store_true")
+    parser.add_argument(
+        "--substeps", type=cli.positive_int, default=None, help="NMPC RK4 steps per stage"
+    )
+    parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     args = parser.parse_args(argv)
-    if args.episodes < 1:
-        parser.error("--episodes must be >= 1")
     nmpc = {
         k: v
         for k, v in (
@@ -382,24 +468,43 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         )
         if v is not None
     }
-    if nmpc and args.policy != "nmpc":
-        parser.error("--horizon, --solver and --substeps apply to --policy nmpc only")
-    config = EvalConfig(
-        policy=args.policy,
-        scenarios=tuple(args.scenarios),
-        episodes=args.episodes,
-        seed=args.seed,
-        actuators=args.actuators,
-        vessel=args.vessel,
-        start=args.start,
-        nmpc=nmpc,
-    )
-    label = args.policy.replace(":", "-").replace("/", "_")
+    label = args.policy.replace(":", "-").replace("/", "_").replace("@", "_")
     out = args.out or Path("runs") / f"eval-{label}-{args.actuators}"
-    summary = evaluate(config, out, workers=args.workers, figures=not args.no_figures)
+
+    def plan() -> tuple[EvalConfig, str]:
+        if nmpc and args.policy != "nmpc":
+            raise cli.UsageError("--horizon, --solver and --substeps apply to --policy nmpc only")
+        check_policy_spec(args.policy, nmpc)
+        if not args.no_figures:
+            cli.require_extra("matplotlib", "the figures (or pass --no-figures)")
+        cli.check_workers(args.workers)
+        mode = cli.prepare_out(out, overwrite=args.overwrite, resume=args.resume)
+        config = EvalConfig(
+            policy=args.policy,
+            scenarios=tuple(args.scenarios),
+            episodes=args.episodes,
+            seed=args.seed,
+            actuators=args.actuators,
+            vessel=args.vessel,
+            start=args.start,
+            nmpc=nmpc,
+        )
+        if mode == "resume":
+            try:
+                finished_records(out, config)
+            except ValueError as exc:
+                raise cli.UsageError(str(exc)) from None
+        return config, mode
+
+    config, mode = cli.run(prog, plan)
+    if mode == "overwrite":
+        cli.clear_out(out)
+    summary = evaluate(
+        config, out, workers=args.workers, figures=not args.no_figures, resume=mode == "resume"
+    )
     print(render_report(summary))
     print(
-        f"wrote {out}/summary.json, report.md, episodes.csv, trajectories/"
+        f"wrote {out}/summary.json, report.md, episodes.csv, records/, trajectories/"
         + ("" if args.no_figures else ", figures")
     )
     return summary

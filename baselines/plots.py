@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import math
 from pathlib import Path
@@ -20,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from baselines.files import write_bytes
 from baselines.report import PAPER_TABLE3
 from mooring_gym.berth import DEFAULT_PORT, MooringCriterion, hook_positions, hull_outline
 from mooring_gym.path import Route
@@ -82,8 +84,10 @@ def save_figure(fig: Any, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, dpi=120, format="png")
     plt.close(fig)
+    write_bytes(path, buffer.getvalue())  # atomically: no half-written figure
     return path
 
 

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from baselines import cli
 from baselines.normalization import (
     ObservationFilter,
     announce,
@@ -32,7 +33,14 @@ from baselines.pd_tracker import PDPathTracker
 from baselines.random_policy import RandomPolicy
 from mooring_gym.envs.inline_mooring import OBSERVATION_FIELDS
 
-__all__ = ["BUILTIN_POLICIES", "SB3_ALGORITHMS", "SB3Policy", "load_sb3", "make_policy"]
+__all__ = [
+    "BUILTIN_POLICIES",
+    "SB3_ALGORITHMS",
+    "SB3Policy",
+    "check_policy_spec",
+    "load_sb3",
+    "make_policy",
+]
 
 BUILTIN_POLICIES = ("nmpc", "pd", "random")
 SB3_ALGORITHMS = ("a2c", "ddpg", "ppo", "sac", "td3", "tqc")
@@ -113,6 +121,62 @@ def load_sb3(algo: str, path: str, statistics: str | None = None) -> SB3Policy:
     return SB3Policy(model, normalize)
 
 
+def check_policy_spec(spec: str, nmpc_options: dict[str, Any] | None = None) -> None:
+    """Raise UsageError (one line) unless ``spec`` can build a policy; builds nothing heavy.
+
+    Checks the NMPC options, an SB3 model file (exists, saved by that algorithm, its extra
+    installed, its statistics readable) or a factory (importable, callable), so that a run fails
+    before its first episode rather than in it.
+    """
+    try:
+        if spec == "nmpc":
+            cli.require_extra("casadi", "--policy nmpc")
+            from baselines.nmpc import NMPCConfig
+
+            NMPCConfig(**(nmpc_options or {}))
+            return
+        if spec in BUILTIN_POLICIES:
+            return
+        head, sep, tail = spec.partition(":")
+        if not sep:
+            raise ValueError(_UNKNOWN_SPEC.format(spec=spec))
+        if head.lower() in SB3_ALGORITHMS:
+            algo = head.lower()
+            for module in ("stable_baselines3", "torch") + (("sb3_contrib",) * (algo == "tqc")):
+                cli.require_extra(module, f"--policy {algo}:...")
+            model, _, statistics = tail.partition("@")
+            file = Path(model)
+            if not file.is_file():
+                raise ValueError(f"--policy {spec}: no such model file {model}")
+            found = saved_algorithm(file)
+            if algo not in found:
+                raise ValueError(f"--policy {spec}: the file holds a {found[0].upper()} model")
+            named = statistics and statistics.lower() != "none"
+            stats_path = Path(statistics) if named else None
+            if not statistics:
+                stats_path = find_statistics(file)
+            if stats_path is not None:
+                if stats_path.suffix == ".pkl":
+                    if not stats_path.is_file():
+                        raise ValueError(f"--policy {spec}: no such statistics file {stats_path}")
+                else:
+                    load_statistics(stats_path, len(OBSERVATION_FIELDS))
+            return
+        factory = getattr(importlib.import_module(head), tail, None)
+        if not callable(factory):
+            raise ValueError(f"--policy {spec}: {head} has no callable {tail!r}")
+    except ImportError as exc:
+        raise cli.UsageError(f"--policy {spec}: cannot import {exc.name or head!r}") from None
+    except (ValueError, TypeError) as exc:
+        raise cli.UsageError(str(exc)) from None
+
+
+_UNKNOWN_SPEC = (
+    "--policy must be one of ['nmpc', 'pd', 'random'], ALGO:PATH[@STATS] with ALGO in "
+    f"{list(SB3_ALGORITHMS)}, or module:factory; got {{spec!r}}"
+)
+
+
 def make_policy(spec: str, env: Any, seed: int | None = None, **nmpc_options: Any) -> Any:
     """Build the policy named by ``spec`` for ``env`` (see the module docstring)."""
     if spec == "nmpc":
@@ -133,7 +197,4 @@ def make_policy(spec: str, env: Any, seed: int | None = None, **nmpc_options: An
         except (ImportError, AttributeError) as exc:
             raise ValueError(f"--policy {spec}: cannot import {tail!r} from {head!r}") from exc
         return factory(env)
-    raise ValueError(
-        f"--policy must be one of {list(BUILTIN_POLICIES)}, ALGO:PATH with ALGO in "
-        f"{list(SB3_ALGORITHMS)}, or module:factory; got {spec!r}"
-    )
+    raise ValueError(_UNKNOWN_SPEC.format(spec=spec))

@@ -483,6 +483,10 @@ def _best_success(path: Path) -> float | None:
     return float(np.max(np.mean(data["successes"], axis=1)))
 
 
+def _holds_something(path: Path) -> bool:
+    return path.is_file() or (path.is_dir() and any(path.iterdir()))
+
+
 def _written(out: Path) -> str:
     names = [
         name
@@ -497,7 +501,7 @@ def _written(out: Path) -> str:
             "config.json",
             "training.json",
         )
-        if (out / name.rstrip("/")).exists()
+        if _holds_something(out / name.rstrip("/"))
     ]
     return ", ".join(names)
 

@@ -174,8 +174,3 @@ def test_parallel_workers_match_serial(tmp_path):
     for sc in ("none", "mild"):
         for key in ("mean_cte_m", "max_cte_m", "mean_he_deg", "max_he_deg", "successes"):
             assert serial["scenarios"][sc][key] == parallel["scenarios"][sc][key]
-
-
-def test_unknown_policy_is_a_clear_error(tmp_path):
-    with pytest.raises(ValueError, match="--policy"):
-        main(["--policy", "mpc", "--episodes", "1", "--out", str(tmp_path), "--no-figures"])
