@@ -62,12 +62,24 @@ def draw_quay(ax: Any, port: Any = DEFAULT_PORT, crit: MooringCriterion | None =
         [m0[0], m1[0]],
         "r--",
         lw=1,
-        label=f"safety margin {crit.safety_distance:g} m",
+        label=f"hooks' safety margin: {crit.safety_distance:g} m off the quay (eq. 21)",
     )
-    for b in (port.bollard_bow, port.bollard_stern):
-        ax.plot(b[1], b[0], "ks", ms=5)
-        t = np.linspace(0, 2 * math.pi, 100)
-        ax.plot(b[1] + crit.reach * np.sin(t), b[0] + crit.reach * np.cos(t), "g-", lw=0.8)
+    t = np.linspace(0, 2 * math.pi, 100)
+    for i, b in enumerate((port.bollard_bow, port.bollard_stern)):
+        ax.plot(b[1], b[0], "ks", ms=5, label="bollards A (bow), B (stern)" if i == 0 else None)
+        ax.plot(
+            b[1] + crit.reach * np.sin(t),
+            b[0] + crit.reach * np.cos(t),
+            "g-",
+            lw=0.8,
+            label=f"reach of the arms: {crit.reach:g} m around a bollard" if i == 0 else None,
+        )
+
+
+def caption(fig: Any, text: str) -> None:
+    """A caption under the figure (what is drawn, and how to read it)."""
+    fig.text(0.01, 0.005, text, ha="left", va="bottom", fontsize=8, wrap=True)
+    fig.subplots_adjust(bottom=0.12)
 
 
 def map_axes(ax: Any, title: str) -> None:
@@ -83,7 +95,7 @@ def save_figure(fig: Any, path: Path) -> Path:
     """Lay out, write as PNG and close a figure; returns the path."""
     import matplotlib.pyplot as plt
 
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06 if fig.texts else 0, 1, 1))
     buffer = io.BytesIO()
     fig.savefig(buffer, dpi=120, format="png")
     plt.close(fig)
@@ -116,20 +128,30 @@ def plot_run(run: Path) -> list[Path]:
     )
     length = Route(port.waypoints).length
     for ax, sc in zip(axes[1], scenarios, strict=True):
-        for t in trajs[sc]:
-            ax.plot(length - t["remaining_m"], t["cte_m"], lw=0.7)
+        for i, t in enumerate(trajs[sc]):
+            label = f"one line per episode ({len(trajs[sc])})" if i == 0 else None
+            ax.plot(length - t["remaining_m"], t["cte_m"], lw=0.7, label=label)
         ax.set_xlabel("distance along the route [m]")
         ax.set_ylabel("CTE [m] (eq. 18)")
         ax.grid(alpha=0.3)
+        if trajs[sc]:
+            ax.legend(loc="upper right", fontsize=7)
     for ax, sc in zip(axes[0], scenarios, strict=True):
         draw_quay(ax)
         ax.plot(route[:, 1], route[:, 0], "k-", lw=2.5, alpha=0.35, label="reference route")
         wp = np.array(port.waypoints)
         ax.plot(wp[:, 1], wp[:, 0], "ko", ms=3, label="way-points")
         for i, t in enumerate(trajs[sc]):
-            ax.plot(t["y_m"], t["x_m"], lw=0.8, label="vessel CoG" if i == 0 else None)
+            label = "vessel CoG, one line per episode" if i == 0 else None
+            ax.plot(t["y_m"], t["x_m"], lw=0.8, label=label)
         map_axes(ax, f"{sc}: {len(trajs[sc])} episodes")
     axes[0][0].legend(loc="lower right", fontsize=7)
+    caption(
+        fig,
+        "Top: the CoG paths of every episode over the reference route (eqs. 8-11), the quay, "
+        "the bollards with the arms' reach and the hooks' safety margin. Bottom: the cross-track "
+        "error along the route; each colour is one episode (seed).",
+    )
     written.append(save_figure(fig, run / "fig1_route.png"))
 
     # Fig. 2: velocities and inputs over time, first episode of each scenario.
@@ -168,6 +190,11 @@ def plot_run(run: Path) -> list[Path]:
     axes[2][0].set_xlabel("time [s]")
     axes[2][1].set_xlabel("time [s]")
     fig.suptitle("Velocities over ground and control inputs (first episode per scenario)")
+    caption(
+        fig,
+        "F_T < 0 is reverse thrust along the azimuth angle α. α is drawn unwrapped: the thruster "
+        "turns continuously, so a value beyond ±180° is the same direction as that angle ∓ 360°.",
+    )
     written.append(save_figure(fig, run / "fig2_time.png"))
 
     # Fig. 3: mean |HE| over the approach per scenario.
@@ -189,23 +216,38 @@ def plot_run(run: Path) -> list[Path]:
         ax.plot(np.full(len(per_episode), i - 0.2), per_episode, "k.", ms=4)
     ax.set_xticks(x, scenarios)
     ax.set_ylabel("mean |HE| over the approach [°]")
+    ax.plot([], [], "k.", ms=4, label="one episode")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, axis="y")
+    caption(fig, "Mean |HE| over the approach phase (eq. 19): bars are means over episodes.")
     written.append(save_figure(fig, run / "fig3_mean_he.png"))
 
     # Fig. 4: the hold phase at the berth.
     fig, axes = plt.subplots(1, len(scenarios), figsize=(5 * len(scenarios), 4), squeeze=False)
     bn, be = port.berth
+    with open(run / "episodes.csv", newline="") as fh:
+        first_outcome: dict[str, str] = {}
+        for r in csv.DictReader(fh):
+            first_outcome.setdefault(r["scenario"], r["outcome"])
     for ax, sc in zip(axes[0], scenarios, strict=True):
         draw_quay(ax)
         for t in trajs[sc][:1]:
             hold = np.flatnonzero(t["phase"] == "hold")
+            if not len(hold):
+                ax.text(
+                    be,
+                    bn + 12,
+                    f"no hold phase (outcome: {first_outcome.get(sc, 'unknown')})",
+                    ha="center",
+                    fontsize=10,
+                )
             for j in hold[:: max(1, len(hold) // 4)] if len(hold) else []:
                 hull = np.array(
                     hull_outline(t["x_m"][j], t["y_m"][j], t["psi_rad"][j], vessel.loa, vessel.beam)
                 )
                 hull = np.vstack([hull, hull[:1]])
-                ax.plot(hull[:, 1], hull[:, 0], "b-", lw=0.8)
+                first = j == hold[0]
+                ax.plot(hull[:, 1], hull[:, 0], "b-", lw=0.8, label="hull" if first else None)
             hooks = [hook_positions(t["x_m"][j], t["y_m"][j], t["psi_rad"][j], crit) for j in hold]
             if hooks:
                 a = np.array([h[0] for h in hooks])
@@ -215,7 +257,13 @@ def plot_run(run: Path) -> list[Path]:
         ax.set_xlim(be - 45, be + 45)
         ax.set_ylim(bn - 25, bn + 25)
         map_axes(ax, f"{sc}: hold phase, episode 0")
-    axes[0][0].legend(loc="upper right", fontsize=7)
+    axes[0][0].legend(loc="upper right", fontsize=6)
+    caption(
+        fig,
+        "The hold phase of each scenario's first episode: the hull at four instants and the "
+        "hooks at every check (eq. 20). Success (eq. 21): each hook within the reach of its "
+        "bollard and beyond the safety margin at every check.",
+    )
     written.append(save_figure(fig, run / "fig4_hold.png"))
     return written
 

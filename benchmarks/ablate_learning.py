@@ -3,8 +3,8 @@
     python benchmarks/ablate_learning.py [--steps 1500000] [--seeds 0 1] [--workers 2]
                                          [--out runs/ablation]
 
-Each variant trains PPO with the packaged hyperparameters (``baselines/hyperparams.yml``) and one
-change, for ``--steps`` env steps per seed, through ``baselines.train``; it reports the success
+Each variant trains PPO with the packaged hyperparameters (``baselines/hyperparams/ppo.yml``) and
+one change, for ``--steps`` env steps per seed, through ``baselines.train``; it reports the success
 rate of the last 100 training episodes (from the variant's own start distribution) and the best
 success of the evaluation callback (the protocol start). Prints JSON and writes
 ``ablation.json`` to ``--out``; progress goes to stderr.

@@ -114,6 +114,7 @@ def test_json_is_strict(tmp_path):
     # A random policy never arrives: the arrival time is undefined (NaN in the env).
     evaluate.main(["--policy", "random", "--scenarios", "none", "--episodes", "1", "--no-figures",
                    "--out", str(out)])  # fmt: skip
+
     def refuse(name):
         raise AssertionError(f"non-standard JSON constant {name}")
 

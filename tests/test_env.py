@@ -307,14 +307,6 @@ def test_rgb_array_rendering_and_record_video(tmp_path):
     assert list((tmp_path / "videos").glob("*.mp4"))
 
 
-def test_readme_observation_table_matches_the_code():
-    from pathlib import Path
-
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    for i, (name, unit, meaning) in enumerate(OBSERVATION_FIELDS):
-        assert f"| {i} | `{name}` | {unit} | {meaning} |" in readme
-
-
 def test_human_rendering_opens_a_window_headless(monkeypatch):
     pytest.importorskip("pygame")
     monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")

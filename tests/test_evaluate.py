@@ -174,3 +174,13 @@ def test_parallel_workers_match_serial(tmp_path):
     for sc in ("none", "mild"):
         for key in ("mean_cte_m", "max_cte_m", "mean_he_deg", "max_he_deg", "successes"):
             assert serial["scenarios"][sc][key] == parallel["scenarios"][sc][key]
+
+
+def test_figures_of_a_run_without_a_hold_phase(tmp_path):
+    pytest.importorskip("matplotlib")
+    summary = evaluate(
+        EvalConfig(policy="random", scenarios=("none",), episodes=1), tmp_path, quiet=True
+    )
+    assert summary["scenarios"]["none"]["successes"] == 0
+    for name in ("fig1_route.png", "fig2_time.png", "fig3_mean_he.png", "fig4_hold.png"):
+        assert (tmp_path / name).stat().st_size > 0, name

@@ -1,0 +1,292 @@
+"""The tables of the README and docs/, generated from the result files under ``results/``.
+
+    python -m baselines.results_tables           # rewrite the tables in README.md and docs/
+    python -m baselines.results_tables --check   # exit 1 if any table differs from its files
+
+A table stands between ``<!-- table: NAME -->`` and ``<!-- /table -->``; NAME is a key of
+:data:`TABLES`. A number quoted in the prose is a link to its file, with the JSON path of the
+value as the link's title: ``[528k](results/bench_vector.json "native.3.env_steps_per_s")`` (or a
+training record of a shipped model under ``examples/models/``);
+:func:`quoted_numbers` finds them and the tests check each against its file. So every number of
+the docs comes from a file a user can reload, and a rerun that moves one shows up as a failing
+test until the docs are regenerated.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from baselines.files import write_text
+from baselines.report import PAPER_TABLE3
+
+__all__ = ["TABLES", "lookup", "quoted_numbers", "render", "value_matches"]
+
+ROOT = Path(__file__).resolve().parents[1]
+BLOCK = re.compile(r"(<!-- table: ([\w.-]+) -->\n)(.*?)(<!-- /table -->)", re.S)
+QUOTED = re.compile(
+    r"\[([^\]]+)\]\(((?:\.\./)*(?:results|examples/models)/[^ )]+\.json) \"([^\"]+)\"\)"
+)
+
+
+def _load(name: str) -> Any:
+    return json.loads((ROOT / "results" / name).read_text())
+
+
+def _f(value: float | None, digits: int) -> str:
+    return "–" if value is None else f"{value:.{digits}f}"
+
+
+def _span(values: list[float | None], digits: int) -> str:
+    """min–max of a row's values (one number when they agree at the shown digits)."""
+    known = [v for v in values if v is not None]
+    if not known:
+        return "–"
+    low, high = _f(min(known), digits), _f(max(known), digits)
+    return low if low == high else f"{low}–{high}"
+
+
+def paper_protocol() -> str:
+    """The paper's Tables 3 and 4, ours beside the paper's, and the realistic thrusters."""
+    paper, realistic = _load("nmpc-paper/summary.json"), _load("nmpc-realistic/summary.json")
+    scs = list(paper["scenarios"])
+    rows = ["| KPI (approach) | " + " | ".join(scs) + " |", "|---|" + "---|" * len(scs)]
+    names = (
+        ("max_cte_m", "max CTE [m]", 3),
+        ("mean_cte_m", "mean CTE [m]", 4),
+        ("max_he_deg", "max HE [°]", 3),
+        ("mean_he_deg", "mean HE [°]", 3),
+    )
+    for key, label, digits in names:
+        cells = [
+            f"{_f(paper['scenarios'][sc][key], digits)} / {_f(PAPER_TABLE3[sc][key], digits)}"
+            for sc in scs
+        ]
+        rows.append(f"| {label} | " + " | ".join(cells) + " |")
+    cells = [f"{paper['scenarios'][sc]['successes']} / 30" for sc in scs]
+    rows.append("| mooring success (hold) | " + " | ".join(cells) + " |")
+    cells = []
+    for sc in scs:
+        entry = realistic["scenarios"][sc]
+        other = {k: v for k, v in entry["outcomes"].items() if k != "moored"}
+        detail = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in sorted(other.items()))
+        cells.append(f"{entry['successes']}" + (f" ({detail})" if detail else ""))
+    rows.append("| **realistic thrusters**: success | " + " | ".join(cells) + " |")
+    cells = [str(realistic["scenarios"][sc]["holding_feasible"]) for sc in scs]
+    rows.append("| realistic: holdable at all (static force balance) | " + " | ".join(cells) + " |")
+    t = paper["decision_time_ms"]
+    episodes = sum(paper["scenarios"][sc]["episodes"] for sc in scs)
+    rows += [
+        "",
+        f"Time per control iteration (pooled over the {episodes} episodes): "
+        f"{_f(t['median'], 1)} ms median, {_f(t['p95'], 1)} ms p95, largest single call "
+        f"{_f(t['max'], 0)} ms; the paper reports 690 ms mean (MATLAB). Wall time of the run: "
+        f"{_f(paper['wall_time_s'], 0)} s.",
+    ]
+    return "\n".join(rows) + "\n"
+
+
+def horizon() -> str:
+    """The horizon study: KPIs and solve time against N_p."""
+    rows = [
+        "| N_p | mean CTE [m] | max CTE [m] | mean HE [°] | max HE [°] | solve median / p95 [ms] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for n in (10, 20, 30, 40):
+        e = _load(f"horizon/summary_N{n}.json")["scenarios"]["heavy"]
+        t = e["decision_time_ms"]
+        rows.append(
+            f"| {n} | {_f(e['mean_cte_m'], 4)} | {_f(e['max_cte_m'], 3)} | "
+            f"{_f(e['mean_he_deg'], 3)} | {_f(e['max_he_deg'], 2)} | "
+            f"{_f(t['median'], 1)} / {_f(t['p95'], 1)} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
+def comparison() -> str:
+    """The agents against the NMPC: one row per agent, ranges over the scenarios."""
+    data = _load("compare/comparison.json")["rows"]
+    agents = list(dict.fromkeys(r["agent"] for r in data))
+    rows = [
+        "| agent | MS none / mild / heavy | mean CTE [m] | max CTE [m] | mean HE [°] | "
+        "to berth [s] | impulse to berth [MN·s] | mean Δu | decision [ms] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for agent in agents:
+        rs = [r for r in data if r["agent"] == agent]
+        ms = " / ".join(f"{r['successes']}" for r in rs)
+        arrived = [r for r in rs if r["arrived"]]
+        rows.append(
+            f"| {agent} | {ms} | {_span([r['mean_abs_cte_m'] for r in rs], 3)} | "
+            f"{_span([r['max_abs_cte_m'] for r in rs], 2)} | "
+            f"{_span([r['mean_abs_he_deg'] for r in rs], 2)} | "
+            f"{_span([r['time_to_berth_s'] for r in arrived], 0) if arrived else 'never arrived'}"
+            " | "
+            f"{_span([r['thrust_impulse_to_berth_MNs'] for r in arrived], 1)} | "
+            f"{_span([r['input_change'] for r in rs], 3)} | "
+            f"{_span([r['decision_ms_median'] for r in rs], 2)} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
+def bench_nmpc() -> str:
+    """Solve time per solver configuration."""
+    data = _load("bench_nmpc.json")
+    rows = [
+        "| configuration | median / p95 / max [ms] | iterations median (max) | build [s] |",
+        "|---|---|---|---|",
+    ]
+    for r in data["results"]:
+        t, it = r["solve_ms"], r["iterations"]
+        rows.append(
+            f"| {r['config']} | {_f(t['median'], 1)} / {_f(t['p95'], 1)} / {_f(t['max'], 0)} | "
+            f"{it['median']:g} ({it['max']}) | {_f(r['build_s'], 1)} |"
+        )
+    cart = data.get("cartpole_steps_per_s")
+    if cart is not None:
+        rows += ["", f"CartPole-v1 in the same process: {cart / 1e3:.0f}k steps/s."]
+    return "\n".join(rows) + "\n"
+
+
+def bench_vector() -> str:
+    """Vector throughput per batch size, with the paired ratio to CartPole."""
+    data = _load("bench_vector.json")
+    rows = [
+        "| | env-steps/s (median) | best run | × CartPole (paired, median) |",
+        "|---|---|---|---|",
+    ]
+
+    def row(label: str, r: dict[str, Any]) -> str:
+        best = r.get("best_env_steps_per_s")
+        ratio = r.get("over_cartpole")
+        return (
+            f"| {label} | {r['env_steps_per_s'] / 1e3:.1f}k | "
+            f"{'' if best is None else f'{best / 1e3:.1f}k'} | "
+            f"{'' if ratio is None else f'{ratio:.2f}'} |"
+        )
+
+    rows += [row(f"native N = {r['num_envs']}", r) for r in data["native"]]
+    rows.append(row("native N = 1024, zero thrust", data["native_1024_zero_thrust"]))
+    for key in ("sync_16", "sync_1024", "async_16", "sb3_adapter_256"):
+        name, n = key.rsplit("_", 1)
+        rows.append(row(f"`{name.replace('_', ' ')}` N = {n}", data[key]))
+    return "\n".join(rows) + "\n"
+
+
+def bench_env() -> str:
+    """Single-env throughput against CartPole in the same process."""
+    d = _load("bench_env.json")
+    s, c = d["inline_mooring_steps_per_s"], d["cartpole_steps_per_s"]
+    return (
+        "| | steps/s (median of "
+        f"{d['repeats']}) | min | max |\n|---|---|---|---|\n"
+        f"| InlineMooring-v0 ({d['scenario']}, random actions) | {s['median'] / 1e3:.1f}k | "
+        f"{s['min'] / 1e3:.1f}k | {s['max'] / 1e3:.1f}k |\n"
+        f"| CartPole-v1, same process | {c['median'] / 1e3:.0f}k | {c['min'] / 1e3:.0f}k | "
+        f"{c['max'] / 1e3:.0f}k |\n\nRatio to CartPole: {d['ratio_to_cartpole']:.3f}.\n"
+    )
+
+
+def _ablation(name: str) -> Callable[[], str]:
+    def table() -> str:
+        data = _load(name)
+        rows = [
+            "| variant | training success (seed " + ", ".join(map(str, data["seeds"])) + ") | "
+            "protocol success |",
+            "|---|---|---|",
+        ]
+        for variant, v in data["variants"].items():
+            train = " / ".join(f"{x:.0%}" for x in v["train_success_rate_last_100"])
+            best = " / ".join(f"{x:.0%}" for x in v["best_eval_success_rate"])
+            rows.append(f"| {variant} | {train} | {best} |")
+        return "\n".join(rows) + "\n"
+
+    table.__doc__ = f"The learning-aid ablation of {name}."
+    return table
+
+
+TABLES: dict[str, Callable[[], str]] = {
+    "paper-protocol": paper_protocol,
+    "horizon": horizon,
+    "comparison": comparison,
+    "bench-nmpc": bench_nmpc,
+    "bench-vector": bench_vector,
+    "bench-env": bench_env,
+    "ablation-1.5M": _ablation("ablation_1.5M.json"),
+    "ablation-3M": _ablation("ablation_3M.json"),
+}
+"""Generated tables by block name."""
+
+
+def render(text: str) -> str:
+    """``text`` with every table block regenerated from its files."""
+
+    def fill(match: re.Match[str]) -> str:
+        name = match.group(2)
+        if name not in TABLES:
+            raise ValueError(f"unknown table {name!r}; known: {sorted(TABLES)}")
+        return match.group(1) + TABLES[name]() + match.group(4)
+
+    return BLOCK.sub(fill, text)
+
+
+def lookup(data: Any, path: str) -> Any:
+    """The value at a dotted JSON path (list indices as numbers, ``[key]`` for keys with dots)."""
+    for part in re.findall(r"\[([^\]]+)\]|([^.\[\]]+)", path):
+        key = part[0] or part[1]
+        data = data[int(key)] if isinstance(data, list) else data[key]
+    return data
+
+
+def quoted_numbers(text: str) -> list[tuple[str, str, str]]:
+    """(shown text, results file, JSON path) of every number quoted as a link to its file."""
+    return [(m.group(1), m.group(2), m.group(3)) for m in QUOTED.finditer(text)]
+
+
+_SHOWN = re.compile(r"^[^\d−-]*([−-]?\d[\d,]*(?:\.\d+)?)\s*(k|M|%|×)?")
+
+
+def value_matches(shown: str, value: Any) -> bool:
+    """Whether ``shown`` (e.g. "528k", "3.1", "100 %") is ``value`` rounded as it is shown."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        return False
+    match = _SHOWN.match(shown.replace("\u202f", " "))
+    if not match:
+        return False
+    number, suffix = match.group(1).replace("−", "-").replace(",", ""), match.group(2)
+    scale = {"k": 1e3, "M": 1e6, "%": 0.01}.get(suffix or "", 1.0)
+    decimals = len(number.split(".")[1]) if "." in number else 0
+    return round(value / scale, decimals) == float(number)
+
+
+def documents() -> list[Path]:
+    """The README and the docs/ pages."""
+    return [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Rewrite (or ``--check``) the generated tables of the README and docs/."""
+    parser = argparse.ArgumentParser(prog="python -m baselines.results_tables")
+    parser.add_argument("--check", action="store_true", help="only report stale tables")
+    args = parser.parse_args(argv)
+    stale = []
+    for path in documents():
+        text = path.read_text()
+        new = render(text)
+        if new != text:
+            stale.append(path)
+            if not args.check:
+                write_text(path, new)
+    for path in stale:
+        print(f"{'stale' if args.check else 'rewrote'}: {path.relative_to(ROOT)}")
+    return 1 if args.check and stale else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
