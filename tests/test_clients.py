@@ -197,3 +197,29 @@ def test_rl_zoo_trains_with_the_packaged_hyperparameter_file(tmp_path, algo):
     policy = make_policy(f"{algo}:{run / f'{ENV_ID}.zip'}@{run / ENV_ID / 'vecnormalize.pkl'}", env)
     obs, _ = env.reset(seed=0)
     assert env.action_space.contains(policy.predict(obs)[0])
+
+
+def test_check_env_passes_on_the_base_install_without_pygame():
+    """Gymnasium's checker renders every declared mode; without pygame none is declared."""
+    import subprocess
+    import sys
+
+    code = (
+        "import importlib.util as u; f = u.find_spec\n"
+        "u.find_spec = lambda n, *a: None if n == 'pygame' else f(n, *a)\n"
+        "import sys; sys.modules['pygame'] = None\n"
+        "import gymnasium as gym, mooring_gym\n"
+        "from gymnasium.utils.env_checker import check_env\n"
+        "env = gym.make('InlineMooring-v0')\n"
+        "assert env.metadata['render_modes'] == []\n"
+        "check_env(env.unwrapped)\n"
+        "try:\n"
+        "    gym.make('InlineMooring-v0', render_mode='rgb_array')\n"
+        "except ValueError as exc:\n"
+        "    assert 'mooring-gym[render]' in str(exc)\n"
+        "else:\n"
+        "    raise AssertionError('render_mode accepted without pygame')\n"
+        "print('ok')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr[-2000:]

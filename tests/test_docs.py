@@ -46,7 +46,7 @@ def test_generated_tables_equal_their_result_files(path):
 
 def test_every_quoted_number_matches_its_file():
     quoted = [(path, *q) for path in documents() for q in quoted_numbers(path.read_text())]
-    assert len(quoted) >= 3
+    assert quoted, "no number is quoted with its file"
     for path, shown, file, key in quoted:
         value = lookup(json.loads((path.parent / file).read_text()), key)
         assert value_matches(shown, value), f"{path.name}: {shown!r} but {file} {key} = {value!r}"

@@ -585,13 +585,18 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     ``wind_coefficients`` (WindCoefficients), ``randomize_wind_coefficients`` (bool: draw c_x, c_y,
     c_n uniformly from their ranges per episode), ``criterion`` (MooringCriterion),
     ``surge_profile`` (SurgeProfile), ``reward_weights`` (RewardWeights or a dict of overrides),
-    ``start`` (StartDistribution), ``max_duration`` (s), ``render_mode``.
-    ``reset(options=...)`` accepts ``"disturbance"`` (a Disturbance: this episode's wind and
-    current) and ``"state"`` ([x, y, ψ, u_r, v_r, r]: the start state instead of the random draw;
-    the random numbers are drawn all the same, so the rest of the episode is unchanged).
+    ``start`` (StartDistribution), ``max_duration`` (s), ``render_mode``. Every dataclass option
+    also takes a mapping of its fields (YAML, JSON, rl-zoo, ``EnvSpec.from_json``); numbers must
+    be real, finite and within the physical ranges of ``docs/options.md``, else ``ValueError``
+    naming the option. ``reset(options=...)`` accepts ``"disturbance"`` (a Disturbance or a
+    mapping: this episode's wind and current) and ``"state"`` ([x, y, ψ, u_r, v_r, r]: the start
+    state instead of the random draw; the random numbers are drawn all the same, so the rest of
+    the episode is unchanged).
 
     ## Version History
-    * v0: initial release.
+    * v0: initial release. The episode-end KPIs are under ``info["episode_kpis"]`` (they were
+      under ``info["episode"]``, which Gymnasium's and SB3's episode statistics own), beside
+      ``is_success``.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": RENDER_MODES, "render_fps": 10}

@@ -249,7 +249,10 @@ class InlineMooringVectorEnv(VectorEnv):
         if self._needs_reset:
             raise RuntimeError("InlineMooringVectorEnv: call reset() before step()")
         n, env = self.num_envs, self.env
-        a = np.asarray(actions, dtype=np.float64)
+        raw = np.asarray(actions)
+        if raw.dtype.kind not in "fiu":  # bools, strings, complex numbers, objects
+            raise ValueError(f"actions must be real numbers, got an array of {raw.dtype}")
+        a = raw.astype(np.float64, copy=False)
         if a.shape != (n, 3):
             raise ValueError(
                 f"actions must have shape ({n}, 3) [a_T, a_B, a_alpha] per env, got {a.shape}"
