@@ -92,8 +92,12 @@ def saved_algorithm(path: Path) -> tuple[str, ...]:
     raise ValueError(f"{path}: not a model of {list(SB3_ALGORITHMS)}")
 
 
-def load_sb3(algo: str, path: str, statistics: str | None = None) -> SB3Policy:
-    """Load ``ALGO:PATH[@STATS]`` (see the module docstring); says what it loaded from where."""
+def sb3_files(algo: str, path: str, statistics: str | None) -> tuple[Path, Path | None]:
+    """The model file of ``ALGO:PATH[@STATS]`` and its statistics file, checked (ValueError).
+
+    The model must exist and be saved by ``algo``; the statistics are ``STATS`` if given
+    (``none``: no normalisation), else the JSON beside the model, if any.
+    """
     file = Path(path)
     if not file.is_file():
         raise ValueError(f"--policy {algo}:{path}: no such model file")
@@ -101,11 +105,18 @@ def load_sb3(algo: str, path: str, statistics: str | None = None) -> SB3Policy:
     if algo not in found:
         raise ValueError(f"--policy {algo}:{path}: the file holds a {found[0].upper()} model")
     if statistics is None:
-        stats_path = find_statistics(file)
-    elif statistics.lower() == "none":
-        stats_path = None
-    else:
-        stats_path = Path(statistics)
+        return file, find_statistics(file)
+    if statistics.lower() == "none":
+        return file, None
+    stats = Path(statistics)
+    if not stats.is_file():
+        raise ValueError(f"--policy {algo}:{path}@{statistics}: no such statistics file")
+    return file, stats
+
+
+def load_sb3(algo: str, path: str, statistics: str | None = None) -> SB3Policy:
+    """Load ``ALGO:PATH[@STATS]`` (see the module docstring); says what it loaded from where."""
+    file, stats_path = sb3_files(algo, path, statistics)
     size = len(OBSERVATION_FIELDS)
     normalize = None if stats_path is None else load_statistics(stats_path, size)
     module = importlib.import_module("sb3_contrib" if algo == "tqc" else "stable_baselines3")
@@ -145,22 +156,9 @@ def check_policy_spec(spec: str, nmpc_options: dict[str, Any] | None = None) -> 
             for module in ("stable_baselines3", "torch") + (("sb3_contrib",) * (algo == "tqc")):
                 cli.require_extra(module, f"--policy {algo}:...")
             model, _, statistics = tail.partition("@")
-            file = Path(model)
-            if not file.is_file():
-                raise ValueError(f"--policy {spec}: no such model file {model}")
-            found = saved_algorithm(file)
-            if algo not in found:
-                raise ValueError(f"--policy {spec}: the file holds a {found[0].upper()} model")
-            named = statistics and statistics.lower() != "none"
-            stats_path = Path(statistics) if named else None
-            if not statistics:
-                stats_path = find_statistics(file)
-            if stats_path is not None:
-                if stats_path.suffix == ".pkl":
-                    if not stats_path.is_file():
-                        raise ValueError(f"--policy {spec}: no such statistics file {stats_path}")
-                else:
-                    load_statistics(stats_path, len(OBSERVATION_FIELDS))
+            _, stats_path = sb3_files(algo, model, statistics or None)
+            if stats_path is not None and stats_path.suffix != ".pkl":
+                load_statistics(stats_path, len(OBSERVATION_FIELDS))  # a pickle is not opened
             return
         factory = getattr(importlib.import_module(head), tail, None)
         if not callable(factory):

@@ -88,6 +88,17 @@ def test_sb3_ppo_on_dummy_vec_env_without_monitor():
     assert len(model.ep_success_buffer) >= 2 and not any(model.ep_success_buffer)
 
 
+def _final_infos(venv, steps):
+    """SB3 VecEnv infos of the episodes that ended within ``steps`` zero-thrust steps."""
+    venv.seed(0)
+    venv.reset()
+    finals = []
+    for _ in range(steps):
+        _, _, dones, infos = venv.step(np.zeros((venv.num_envs, 3), dtype=np.float32))
+        finals += [info for info, done in zip(infos, dones, strict=True) if done]
+    return finals
+
+
 def test_sb3_monitor_and_vec_monitor_keep_the_kpis():
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
@@ -96,12 +107,7 @@ def test_sb3_monitor_and_vec_monitor_keep_the_kpis():
         DummyVecEnv([lambda: Monitor(gym.make(ENV_ID, **SHORT))] * 2),
         VecMonitor(DummyVecEnv([lambda: gym.make(ENV_ID, **SHORT)] * 2)),
     ):
-        venv.seed(0)
-        venv.reset()
-        finals = []
-        for _ in range(12):
-            _, _, dones, infos = venv.step(np.zeros((2, 3), dtype=np.float32))
-            finals += [info for info, done in zip(infos, dones, strict=True) if done]
+        finals = _final_infos(venv, 12)
         assert len(finals) == 2
         for info in finals:
             assert info["episode"]["l"] == 10 and set(info["episode"]) >= {"r", "l", "t"}
@@ -116,13 +122,7 @@ def test_sb3_adapter_under_vec_monitor_keeps_the_kpis():
 
     from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
 
-    venv = VecMonitor(InlineMooringSB3VecEnv(num_envs=2, **SHORT))
-    venv.seed(0)
-    venv.reset()
-    finals = []
-    for _ in range(10):
-        _, _, dones, infos = venv.step(np.zeros((2, 3), dtype=np.float32))
-        finals += [info for info, done in zip(infos, dones, strict=True) if done]
+    finals = _final_infos(VecMonitor(InlineMooringSB3VecEnv(num_envs=2, **SHORT)), 10)
     assert len(finals) == 2
     for info in finals:
         assert info["episode"]["l"] == 10
