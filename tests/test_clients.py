@@ -223,3 +223,36 @@ def test_check_env_passes_on_the_base_install_without_pygame():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr[-2000:]
+
+
+def test_cleanrl_style_vector_loop_with_gymnasium_wrappers():
+    """CleanRL's continuous-action PPO wraps each env like this and reads infos["episode"]."""
+
+    def make_env():
+        env = gym.make(ENV_ID, **SHORT)
+        env = gym.wrappers.FlattenObservation(env)
+        env = gym.wrappers.RecordEpisodeStatistics(env)
+        env = gym.wrappers.ClipAction(env)
+        env = gym.wrappers.NormalizeObservation(env)
+        env = gym.wrappers.TransformObservation(
+            env, lambda obs: np.clip(obs, -10, 10), env.observation_space
+        )
+        env = gym.wrappers.NormalizeReward(env, gamma=0.99)
+        return gym.wrappers.TransformReward(env, lambda r: float(np.clip(r, -10, 10)))
+
+    envs = gym.vector.SyncVectorEnv([make_env for _ in range(2)])
+    envs.action_space.seed(1)
+    obs, _ = envs.reset(seed=1)
+    returns, successes = [], []
+    for _ in range(25):
+        action = envs.action_space.sample() * 2.0  # ClipAction brings it back into the box
+        obs, reward, _, _, infos = envs.step(action)
+        assert (
+            np.all(np.isfinite(obs)) and np.all(np.abs(obs) <= 10) and np.all(np.isfinite(reward))
+        )
+        if "episode" in infos:
+            ended = infos["_episode"]
+            returns += list(infos["episode"]["r"][ended])
+            successes += list(infos["is_success"][infos["_is_success"]])
+            assert np.all(infos["episode_kpis"]["steps"][ended] == 10)
+    assert len(returns) >= 4 and len(successes) == len(returns) and not any(successes)
