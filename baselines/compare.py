@@ -27,7 +27,7 @@ import numpy as np
 
 import mooring_gym
 from baselines import cli
-from baselines.evaluate import EvalConfig, evaluate
+from baselines.evaluate import EvalConfig, evaluate, finished_records
 from baselines.files import write_csv, write_json, write_text
 from baselines.plots import load_trajectory
 from baselines.policies import check_policy_spec
@@ -377,13 +377,29 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
 
     def plan() -> str:
         try:
-            plan_comparison(args.agents, args.runs)
+            planned, _ = plan_comparison(args.agents, args.runs)
         except ValueError as exc:
             raise cli.UsageError(str(exc)) from None
         if not args.no_figures:
             cli.require_extra("matplotlib", "the figures (or pass --no-figures)")
         cli.check_workers(args.workers)
-        return cli.prepare_out(args.out, overwrite=args.overwrite, resume=args.resume)
+        mode = cli.prepare_out(args.out, overwrite=args.overwrite, resume=args.resume)
+        for label, policy in planned if mode == "resume" else []:
+            folder = args.out / label
+            config = EvalConfig(
+                policy=policy,
+                scenarios=tuple(args.scenarios),
+                episodes=args.episodes,
+                seed=args.seed,
+                actuators=args.actuators,
+                vessel=args.vessel,
+            )
+            if folder.is_dir():
+                try:
+                    finished_records(folder, config)  # the same settings, or refused now
+                except ValueError as exc:
+                    raise cli.UsageError(f"{label}: {exc}") from None
+        return mode
 
     mode = cli.run(prog, plan)
     if mode == "overwrite":

@@ -199,3 +199,18 @@ def test_missing_extra_names_the_install_command(tmp_path):
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert done.returncode == 2
     assert 'pip install -e ".[plot]"' in done.stderr and "Traceback" not in done.stderr
+
+
+def test_compare_resume_refuses_agents_run_with_other_settings(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    words = ["--agents", "pd", "--scenarios", "none", "--no-figures", "--out", str(out)]
+    compare.main([*words, "--episodes", "1"])
+    first = (out / "pd" / "summary.json").read_text()
+    # The same settings resume (nothing left to run); other settings would mix: refused.
+    compare.main([*words, "--episodes", "1", "--resume"])
+    assert (
+        json.loads((out / "pd" / "summary.json").read_text())["scenarios"]
+        == (json.loads(first)["scenarios"])
+    )
+    _one_line_error(capsys, lambda: compare.main([*words, "--episodes", "2", "--seed", "5",
+                                                  "--resume"]), "pd:", "seed")  # fmt: skip
