@@ -10,7 +10,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from mooring_gym.envs.inline_mooring import OBSERVATION_FIELDS
+from mooring_gym.observation import OBSERVATION_FIELDS
 
 __all__ = ["OBSERVATION_SHAPE", "act_on_each"]
 

@@ -59,7 +59,6 @@ import numpy as np
 
 from baselines.batching import act_on_each
 from mooring_gym.dynamics import ModelCoefficients, rk4_step
-from mooring_gym.envs.inline_mooring import CONTROL_DT
 from mooring_gym.governor import reference_horizon
 from mooring_gym.thrusters import wrap_angle
 from mooring_gym.validation import require_numbers
@@ -256,12 +255,13 @@ class NMPCPolicy:
     def __init__(self, env: Any, config: NMPCConfig | None = None) -> None:
         self.env = env.unwrapped
         self.config = config = NMPCConfig() if config is None else config
-        self.route = self.env.route
-        self.profile = self.env.surge_profile
+        self.task = self.env.task  # route, surge profile, time step: read, never written
+        self.route = self.task.route
+        self.profile = self.task.surge_profile
         self.actuators = self.env.actuators
         vessel = self.env.vessel
         self._n = config.horizon
-        self._dt = CONTROL_DT
+        self._dt = self.task.control_dt
         self._build(vessel)
         self.stats = SolveStats()
         self.last_info: dict[str, Any] = {}

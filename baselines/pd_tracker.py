@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from baselines.batching import act_on_each
-from mooring_gym.envs.inline_mooring import OBSERVATION_FIELDS
+from mooring_gym.observation import OBSERVATION_FIELDS
 from mooring_gym.thrusters import ActuatorLimits, allocate_thrust, wrap_angle
 from mooring_gym.vessel import VesselParams
 from mooring_gym.wind import WindCoefficients, wind_load

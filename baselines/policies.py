@@ -31,7 +31,7 @@ from baselines.normalization import (
 )
 from baselines.pd_tracker import PDPathTracker
 from baselines.random_policy import RandomPolicy
-from mooring_gym.envs.inline_mooring import OBSERVATION_FIELDS
+from mooring_gym.observation import OBSERVATION_FIELDS
 
 __all__ = [
     "BUILTIN_POLICIES",

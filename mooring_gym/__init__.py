@@ -7,15 +7,12 @@ from gymnasium.envs.registration import register, registry
 
 from mooring_gym.berth import DEFAULT_PORT, MooringCriterion, PortLayout
 from mooring_gym.disturbances import SCENARIOS, Disturbance, Scenario
-from mooring_gym.envs.inline_mooring import (
-    CONTROL_DT,
-    OBSERVATION_FIELDS,
-    PLANT_DT,
-    InlineMooringEnv,
-    StartDistribution,
-)
+from mooring_gym.envs.inline_mooring import InlineMooringEnv
 from mooring_gym.governor import SurgeProfile
+from mooring_gym.observation import OBSERVATION_FIELDS
 from mooring_gym.rewards import RewardWeights
+from mooring_gym.start import StartDistribution
+from mooring_gym.task import CONTROL_DT, PLANT_DT, Task
 from mooring_gym.thrusters import PAPER_ACTUATORS, REALISTIC_ACTUATORS, ActuatorLimits
 from mooring_gym.vessel import KEMPENAAR_BALLAST, KEMPENAAR_LOADED, VesselParams
 from mooring_gym.wind import WindCoefficients
@@ -56,6 +53,7 @@ __all__ = [
     "Scenario",
     "StartDistribution",
     "SurgeProfile",
+    "Task",
     "VesselParams",
     "WindCoefficients",
 ]

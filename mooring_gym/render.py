@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -22,9 +23,10 @@ from mooring_gym.berth import (
     route_bounds,
 )
 from mooring_gym.path import Route
+from mooring_gym.thrusters import ActuatorLimits
 from mooring_gym.vessel import VesselParams
 
-__all__ = ["TopDownRenderer"]
+__all__ = ["TopDownRenderer", "frame"]
 
 WATER = (196, 220, 236)
 LAND = (205, 196, 170)
@@ -57,6 +59,39 @@ class _View:
             round(self.cx + (east - self.e_mid) * self.scale),
             round(self.cy - (north - self.n_mid) * self.scale),
         )
+
+
+def frame(
+    *,
+    state: Sequence[float],
+    track: Sequence[tuple[float, float]],
+    azimuth_angle: float,
+    forces: tuple[float, float],
+    reference: tuple[float, float, float],
+    wind: tuple[float, float],
+    current: tuple[float, float],
+    time: float,
+    phase: str,
+    actuators: ActuatorLimits,
+) -> dict[str, Any]:
+    """What :meth:`TopDownRenderer.draw` draws of one vessel: a pure function of its state.
+
+    ``state`` is [x, y, ψ, ...], ``track`` the CoG positions so far, ``reference`` (x_r, y_r,
+    ψ_r), ``forces`` (F_T, F_B) [N]; the single and the batched env both draw through it.
+    """
+    return {
+        "state": tuple(float(v) for v in state),
+        "track": track,
+        "azimuth_angle": float(azimuth_angle),
+        "forces": (float(forces[0]), float(forces[1])),
+        "reference": tuple(float(v) for v in reference),
+        "wind": (float(wind[0]), float(wind[1])),
+        "current": (float(current[0]), float(current[1])),
+        "time": float(time),
+        "phase": phase,
+        "max_azimuth_force": actuators.max_azimuth_force,
+        "max_bow_force": actuators.max_bow_force,
+    }
 
 
 class TopDownRenderer:

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from mooring_gym.ops import SCALAR
 from mooring_gym.validation import require_numbers, require_range, resolve_option
 
-__all__ = ["REWARD_TERMS", "RewardWeights", "resolve_reward_weights"]
+__all__ = ["REWARD_TERMS", "RewardWeights", "dense_reward_terms", "resolve_reward_weights"]
 
 REWARD_TERMS = (
     "progress",
@@ -98,3 +98,32 @@ def resolve_reward_weights(weights: RewardWeights | Mapping[str, Any] | None) ->
 def saturated_square(error: Any, scale: float, ops: Any = SCALAR) -> Any:
     """min((error/scale)², 1)."""
     return ops.minimum((error / scale) ** 2, 1.0)
+
+
+def dense_reward_terms(
+    w: RewardWeights,
+    progress: Any,
+    cte: Any,
+    he: Any,
+    surge_error: Any,
+    cruise_speed: float,
+    action: Sequence[Any],
+    prev_action: Sequence[Any],
+    berth_distance: Any,
+    ops: Any,
+) -> dict[str, Any]:
+    """The per-step reward terms: progress, four mirroring eq. (7)'s cost, the berth beacon.
+
+    Progress is in metres of d gained; ``berth_distance`` [m] is the CoG's distance from the
+    berth point.
+    """
+    a0, a1, a2 = action
+    p0, p1, p2 = prev_action
+    return {
+        "progress": w.progress * progress,
+        "cross_track": -w.cross_track * saturated_square(cte, w.cross_track_scale, ops),
+        "heading": -w.heading * saturated_square(he, w.heading_scale, ops),
+        "surge_tracking": -w.surge_tracking * saturated_square(surge_error, cruise_speed, ops),
+        "input_change": -w.input_change * ((a0 - p0) ** 2 + (a1 - p1) ** 2 + (a2 - p2) ** 2) / 12.0,
+        "berth": w.berth * ops.maximum(1.0 - berth_distance / w.berth_radius, 0.0),
+    }

@@ -319,7 +319,7 @@ def test_human_rendering_opens_a_window_headless(monkeypatch):
 
 def test_batched_disturbance_and_start_numbers_are_numpys_own_uniform_draws():
     from mooring_gym.disturbances import DISTURBANCE_DRAWS, disturbance_numbers
-    from mooring_gym.envs.inline_mooring import START_DRAWS, start_numbers
+    from mooring_gym.start import START_DRAWS, start_numbers
     from mooring_gym.wind import COEFFICIENT_RANGES
 
     ranges = [(0.0, 2 * math.pi)] * 2 + [COEFFICIENT_RANGES[k] for k in ("c_x", "c_y", "c_n")]

@@ -17,11 +17,9 @@ from mooring_gym.berth import (
     DEFAULT_PORT,
     MooringCriterion,
     PortLayout,
-    hook_positions,
     hull_outline,
     mooring_success,
     quay_contact,
-    route_bounds,
 )
 from mooring_gym.disturbances import (
     MAX_CURRENT_SPEED,
@@ -32,29 +30,34 @@ from mooring_gym.disturbances import (
     resolve_scenario,
     sample_disturbance,
 )
-from mooring_gym.dynamics import (
-    ModelCoefficients,
-    require_stable_integration,
-    rk4_step,
-    velocity_over_ground,
-)
+from mooring_gym.dynamics import ModelCoefficients, require_stable_integration, rk4_step
 from mooring_gym.governor import SurgeProfile
-from mooring_gym.metrics import ApproachStats, cross_track_error, heading_error
+from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, OUTCOMES, step_info
+from mooring_gym.metrics import ApproachStats
+from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS, observation_terms
 from mooring_gym.ops import SCALAR
-from mooring_gym.path import Route
 from mooring_gym.rewards import (
     REWARD_TERMS,
     RewardWeights,
+    dense_reward_terms,
     resolve_reward_weights,
-    saturated_square,
 )
+from mooring_gym.start import (
+    START_DRAWS,
+    StartDistribution,
+    start_numbers,
+    start_state,
+    start_state_option,
+)
+from mooring_gym.task import CONTROL_DT, MAX_DURATION, PLANT_DT, Task
 from mooring_gym.thrusters import (
     ActuatorLimits,
     rate_limit_azimuth,
     resolve_actuators,
     wrap_angle,
 )
-from mooring_gym.validation import as_number, require_range, resolve_option
+from mooring_gym.tracking import track_route
+from mooring_gym.validation import as_number, resolve_option
 from mooring_gym.vessel import VesselParams, resolve_vessel
 from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
 
@@ -62,408 +65,12 @@ __all__ = [
     "CONTROL_DT",
     "EPISODE_KPIS_KEY",
     "OBSERVATION_FIELDS",
+    "OUTCOMES",
     "PLANT_DT",
     "InlineMooringEnv",
     "Measurement",
     "StartDistribution",
-    "observation_bounds",
 ]
-
-LOOKAHEAD_DISTANCES = (25.0, 50.0)
-"""Arc lengths ahead of the closest point at which the observation reads the route's turn [m]."""
-
-CONTROL_DT = 0.8
-"""Control interval T_s^MPC: one env step [s] (the paper's setting)."""
-PLANT_DT = 0.4
-"""Plant integration step T_s^dyn [s] (the paper's setting): two RK4 steps per env step."""
-
-OBSERVATION_FIELDS: tuple[tuple[str, str, str], ...] = (
-    ("cross_track_error", "m", "CTE of eq. (18) w.r.t. the closest route point, > 0 to starboard"),
-    ("heading_error", "rad", "HE of eq. (19), wrapped to [-π, π)"),
-    ("remaining_distance", "m", "d = L (1 - s*) of eq. (13)"),
-    ("path_parameter", "-", "s* of eq. (12), in [0, 1]"),
-    ("surge", "m/s", "surge speed over ground u"),
-    ("sway", "m/s", "sway speed over ground v, > 0 to starboard"),
-    ("yaw_rate", "rad/s", "yaw rate r, > 0 turning to starboard"),
-    ("desired_surge", "m/s", "u_d of eq. (14)"),
-    ("path_turn_25m", "rad", "route heading 25 m ahead minus ψ_r, wrapped"),
-    ("path_turn_50m", "rad", "route heading 50 m ahead minus ψ_r, wrapped"),
-    ("berth_forward", "m", "berth point relative to the CoG, body x"),
-    ("berth_starboard", "m", "berth point relative to the CoG, body y"),
-    ("berth_heading_error", "rad", "ψ minus the berth heading, wrapped"),
-    ("relative_wind_surge", "m/s", "air velocity relative to the vessel, body x (eq. 5)"),
-    ("relative_wind_sway", "m/s", "air velocity relative to the vessel, body y (eq. 5)"),
-    ("current_surge", "m/s", "current velocity in the body frame, x"),
-    ("current_sway", "m/s", "current velocity in the body frame, y"),
-    ("previous_azimuth_force", "-", "previous action[0]"),
-    ("previous_bow_force", "-", "previous action[1]"),
-    ("previous_azimuth_command", "-", "previous action[2]"),
-    ("azimuth_cos", "-", "cos of the actual (rate-limited) azimuth angle α"),
-    ("azimuth_sin", "-", "sin of the actual azimuth angle α"),
-    ("bow_hook_to_bollard_forward", "m", "bollard A minus hook A, body x"),
-    ("bow_hook_to_bollard_starboard", "m", "bollard A minus hook A, body y"),
-    ("stern_hook_to_bollard_forward", "m", "bollard B minus hook B, body x"),
-    ("stern_hook_to_bollard_starboard", "m", "bollard B minus hook B, body y"),
-    ("hold_phase", "-", "1 in the hold phase, else 0"),
-    ("hold_progress", "-", "elapsed hold time / hold duration"),
-)
-"""Observation vector: (name, unit, meaning), in order."""
-
-
-def observation_bounds(
-    route_extent: float, route_length: float, corridor: float, cruise_speed: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Finite bounds of the observation [units of OBSERVATION_FIELDS].
-
-    Positions are bounded by the port's size plus a margin beyond the corridor, angles by π,
-    speeds by 100 m/s (the "paper" thrusters' terminal surge speed is ≈ 44 m/s) and relative wind
-    by 200 m/s. Observations are clipped to these bounds (only an unphysical state reaches them).
-    """
-    far = route_extent + corridor + 100.0
-    speed, wind, current = 100.0, 200.0, 20.0
-    bounds = {
-        "cross_track_error": corridor + 100.0,
-        "heading_error": math.pi,
-        "remaining_distance": (0.0, route_length),
-        "path_parameter": (0.0, 1.0),
-        "surge": speed,
-        "sway": speed,
-        "yaw_rate": math.pi,
-        "desired_surge": (0.0, cruise_speed),
-        "path_turn_25m": math.pi,
-        "path_turn_50m": math.pi,
-        "berth_forward": far,
-        "berth_starboard": far,
-        "berth_heading_error": math.pi,
-        "relative_wind_surge": wind,
-        "relative_wind_sway": wind,
-        "current_surge": current,
-        "current_sway": current,
-        "previous_azimuth_force": 1.0,
-        "previous_bow_force": 1.0,
-        "previous_azimuth_command": 1.0,
-        "azimuth_cos": 1.0,
-        "azimuth_sin": 1.0,
-        "bow_hook_to_bollard_forward": far,
-        "bow_hook_to_bollard_starboard": far,
-        "stern_hook_to_bollard_forward": far,
-        "stern_hook_to_bollard_starboard": far,
-        "hold_phase": (0.0, 1.0),
-        "hold_progress": (0.0, 1.0),
-    }
-    low, high = [], []
-    for name, _, _ in OBSERVATION_FIELDS:
-        b = bounds[name]
-        lo, hi = b if isinstance(b, tuple) else (-b, b)
-        low.append(lo)
-        high.append(hi)
-    return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
-
-
-MAX_DURATION = 1.0e5
-"""Longest accepted episode [s] (about 28 h)."""
-
-START_DRAWS = 3
-"""Standard uniform numbers the start state takes from the generator (after the disturbance's)."""
-
-
-def start_numbers(uniform: Any) -> Any:
-    """U(−1, 1) numbers of :func:`start_state` from standard uniforms (NumPy's own formula)."""
-    return -1.0 + 2.0 * uniform
-
-
-START_STATE_RANGES = (
-    ("x", 1.0e4),
-    ("y", 1.0e4),
-    ("psi", 100.0),
-    ("u_r", 20.0),
-    ("v_r", 20.0),
-    ("r", 1.0),
-)
-"""Reset option ``state``: bounds of |x − x_berth|, |y − y_berth| [m], |ψ| [rad], |u_r|, |v_r|
-[m/s] and |r| [rad/s]: within 10 km of the berth and at most 20 m/s through the water or
-1 rad/s of yaw rate (5x and 30x a Kempenaar's top speed and turn rate)."""
-
-
-def start_state_option(value: Any, berth: tuple[float, float]) -> list[float]:
-    """The reset option ``state`` as 6 floats within :data:`START_STATE_RANGES`."""
-    what = "reset option 'state'"
-    if isinstance(value, str | bytes | Mapping) or not isinstance(value, Sequence | np.ndarray):
-        raise ValueError(f"{what} must be 6 numbers [x, y, psi, u_r, v_r, r], got {value!r}")
-    items = list(np.asarray(value, dtype=object).ravel())
-    if len(items) != 6:
-        raise ValueError(f"{what} must be 6 numbers [x, y, psi, u_r, v_r, r], got {len(items)}")
-    state = [
-        as_number(f"{what} {name}", v)
-        for (name, _), v in zip(START_STATE_RANGES, items, strict=True)
-    ]
-    offsets = [state[0] - berth[0], state[1] - berth[1], *state[2:]]
-    for (name, bound), offset in zip(START_STATE_RANGES, offsets, strict=True):
-        if abs(offset) > bound:
-            where = " from the berth" if name in ("x", "y") else ""
-            raise ValueError(f"{what}: |{name}{where}| must be at most {bound:g}, got {offset!r}")
-    return state
-
-
-def start_state(
-    env: InlineMooringEnv, along: Any, side: Any, dpsi: Any, current: Sequence[Any], ops: Any
-) -> tuple[tuple[Any, ...], Any]:
-    """The start state [x, y, ψ, u_r, v_r, r] from three U(−1, 1) numbers (see StartDistribution).
-
-    Along the route from w_0, to the side of it, and heading noise; under way at the given speed
-    *over ground* (at rest over ground by default): ν_r = [surge, 0] − R(ψ)ᵀ v_c, so a current
-    does not sweep the vessel off at t = 0.
-
-    Returns the state and the route parameter it was placed at. The start lies on the route's
-    normal there, so that parameter is where the closest-point search of the first step starts
-    (it is the closest point while the offset is below the route's radius of curvature).
-    """
-    start, route = env.start, env.route
-    arc = 0.5 * (along + 1.0) * start.along_track
-    s0 = route.parameter_at(route.arc_length - arc if start.from_berth else arc)
-    x0, y0, dx, dy, _, _ = route.evaluate(s0) if ops is SCALAR else route.evaluate_batch(s0)
-    psi_path = ops.atan2(dy, dx)
-    offset = side * start.cross_track
-    x0 = x0 - offset * ops.sin(psi_path)
-    y0 = y0 + offset * ops.cos(psi_path)
-    psi0 = wrap_angle(psi_path + dpsi * start.heading)
-    cn, ce = current
-    c0, s0_ = ops.cos(psi0), ops.sin(psi0)
-    state = (x0, y0, psi0, start.surge - (c0 * cn + s0_ * ce), -(-s0_ * cn + c0 * ce), 0.0 * x0)
-    return state, s0
-
-
-def track_route(
-    env: InlineMooringEnv, state: Sequence[Any], current: Sequence[Any], s_prev: Any, ops: Any
-) -> tuple[Any, ...]:
-    """Over-ground speeds, closest point and reference, CTE, HE, d and u_d of a state.
-
-    Returns (u, v, s*, (x_r, y_r, ψ_r), distance from the route, CTE, HE, d, u_d): eqs. (3),
-    (12)–(14), (17)–(19) at the current instant. Floats with ``SCALAR``, arrays with ``ARRAY``.
-    """
-    x, y, psi, u_r, v_r, _ = state
-    route = env.route
-    surge, sway = velocity_over_ground(psi, u_r, v_r, current, ops)
-    # The local search window exceeds what the vessel can sail in one step.
-    window = 5.0 + 2.0 * env.control_dt * ops.hypot(surge, sway)
-    if ops is SCALAR:
-        s = route.closest_point_local(x, y, s_prev, window)
-        xr, yr, dxr, dyr, _, _ = route.evaluate(s)
-    else:
-        s = route.closest_point_local_batch(x, y, s_prev, window)
-        xr, yr, dxr, dyr, _, _ = route.evaluate_batch(s)
-    psi_r = ops.atan2(dyr, dxr)
-    remaining = route.remaining_distance(s)
-    return (
-        surge,
-        sway,
-        s,
-        (xr, yr, psi_r),
-        ops.hypot(x - xr, y - yr),
-        cross_track_error(x, y, xr, yr, psi_r, ops),
-        heading_error(psi, psi_r),
-        remaining,
-        env.surge_profile.desired_surge(remaining, surge, ops),
-    )
-
-
-def observation_terms(
-    env: InlineMooringEnv,
-    state: Sequence[Any],
-    kinematics: Sequence[Any],
-    turn_25m: Any,
-    turn_50m: Any,
-    wind: Sequence[Any],
-    current: Sequence[Any],
-    prev_action: Sequence[Any],
-    azimuth: Any,
-    hold: Any,
-    hold_elapsed: Any,
-    ops: Any,
-) -> list[Any]:
-    """The observation's elements in the order of ``OBSERVATION_FIELDS`` (floats or arrays).
-
-    ``kinematics`` is (CTE, HE, d, s*, u, v, u_d); the env's constants (berth, bollards, hook
-    offsets, hold duration) come from ``env``. Shared by the single and the batched env.
-    """
-    x, y, psi, u_r, v_r, r = state
-    cte, he, remaining, s_star, surge, sway, u_d = kinematics
-    c, s = ops.cos(psi), ops.sin(psi)
-    bx, by = env._berth_x - x, env._berth_y - y
-    cn, ce = current
-    # eq. (5) in the body frame: R(ψ)ᵀ (v_a − v_c) − ν_r.
-    air_n, air_e = wind[0] - cn, wind[1] - ce
-    (ax, ay), (sx, sy) = hook_positions(x, y, psi, env.criterion, ops)
-    pa, pb = env.port.bollard_bow, env.port.bollard_stern
-    dax, day = pa[0] - ax, pa[1] - ay
-    dbx, dby = pb[0] - sx, pb[1] - sy
-    return [
-        cte,
-        he,
-        remaining,
-        s_star,
-        surge,
-        sway,
-        r,
-        u_d,
-        turn_25m,
-        turn_50m,
-        c * bx + s * by,
-        -s * bx + c * by,
-        wrap_angle(psi - env._berth_psi),
-        c * air_n + s * air_e - u_r,
-        -s * air_n + c * air_e - v_r,
-        c * cn + s * ce,
-        -s * cn + c * ce,
-        *prev_action,
-        ops.cos(azimuth),
-        ops.sin(azimuth),
-        c * dax + s * day,
-        -s * dax + c * day,
-        c * dbx + s * dby,
-        -s * dbx + c * dby,
-        ops.where(hold, 1.0, 0.0),
-        ops.minimum(hold_elapsed / env.criterion.hold_duration, 1.0),
-    ]
-
-
-def dense_reward_terms(
-    w: RewardWeights,
-    progress: Any,
-    cte: Any,
-    he: Any,
-    surge_error: Any,
-    cruise_speed: float,
-    action: Sequence[Any],
-    prev_action: Sequence[Any],
-    berth_distance: Any,
-    ops: Any,
-) -> dict[str, Any]:
-    """The per-step reward terms: progress, four mirroring eq. (7)'s cost, the berth beacon.
-
-    Progress is in metres of d gained; ``berth_distance`` [m] is the CoG's distance from the
-    berth point.
-    """
-    a0, a1, a2 = action
-    p0, p1, p2 = prev_action
-    return {
-        "progress": w.progress * progress,
-        "cross_track": -w.cross_track * saturated_square(cte, w.cross_track_scale, ops),
-        "heading": -w.heading * saturated_square(he, w.heading_scale, ops),
-        "surge_tracking": -w.surge_tracking * saturated_square(surge_error, cruise_speed, ops),
-        "input_change": -w.input_change * ((a0 - p0) ** 2 + (a1 - p1) ** 2 + (a2 - p2) ** 2) / 12.0,
-        "berth": w.berth * ops.maximum(1.0 - berth_distance / w.berth_radius, 0.0),
-    }
-
-
-def step_info(
-    *,
-    time: Any,
-    phase: Any,
-    state: Sequence[Any],
-    surge: Any,
-    sway: Any,
-    reference: Sequence[Any],
-    desired_surge: Any,
-    path_parameter: Any,
-    remaining: Any,
-    forces: Sequence[Any],
-    azimuth_angle: Any,
-    azimuth_command: Any,
-    zero: Any,
-    disturbance: dict[str, Any],
-    reward_terms: dict[str, Any],
-    kpis: dict[str, Any],
-) -> dict[str, Any]:
-    """The layout of a step's ``info`` (floats, or arrays of vessels; see the env's docstring).
-
-    ``reference`` is (x_r, y_r, ψ_r) of eq. (17); ``zero`` fills its v and r. Shared by the
-    single and the batched env (which adds Gymnasium's ``_key`` masks).
-    """
-    x, y, psi, u_r, v_r, r = state
-    xr, yr, psi_r = reference
-    return {
-        "time": time,
-        "phase": phase,
-        "state": {
-            "x": x,
-            "y": y,
-            "psi": psi,
-            "u_r": u_r,
-            "v_r": v_r,
-            "r": r,
-            "u": surge,
-            "v": sway,
-            "azimuth_angle": azimuth_angle,
-        },
-        "reference": {
-            "x": xr,
-            "y": yr,
-            "psi": psi_r,
-            "u": desired_surge,
-            "v": zero,
-            "r": zero,
-            "s": path_parameter,
-            "remaining_distance": remaining,
-        },
-        "input": {
-            "azimuth_force": forces[0],
-            "bow_force": forces[1],
-            "azimuth_angle": azimuth_angle,
-            "azimuth_command": azimuth_command,
-        },
-        "disturbance": disturbance,
-        "reward_terms": reward_terms,
-        "kpis": kpis,
-    }
-
-
-@dataclass(frozen=True)
-class StartDistribution:
-    """The seeded random start state, near the first way-point.
-
-    The vessel starts U(0, along_track) metres of arc length along the route from w_0 (or, with
-    ``from_berth``, before the berth), U(−cross_track, cross_track) metres to the side of it, with
-    heading along the route ± U(heading), moving *over ground* at ``surge`` ahead with no sway or
-    yaw rate (so its velocity through the water already compensates the current). All zero: a
-    fixed start at w_0, at rest over ground (the evaluation protocol's start).
-
-    ``from_berth=True`` is the curriculum start for learning: ``along_track`` = 60 starts within
-    the last 60 m, ``along_track`` ≥ the route length anywhere on it. Keep ``cross_track`` below
-    the hull's clearance from the quay there (3.7 m on the default port), or some episodes start
-    in contact with it.
-
-    Attributes:
-        along_track: [m].
-        cross_track: [m].
-        heading: [rad].
-        surge: Initial surge speed over ground [m/s].
-        from_berth: Measure ``along_track`` back from the end of the route instead of from w_0.
-    """
-
-    along_track: float = 10.0
-    cross_track: float = 5.0
-    heading: float = math.radians(5.0)
-    surge: float = 0.0
-    from_berth: bool = False
-
-    def __post_init__(self) -> None:
-        # Beyond these a start is not a start of this task: 100 km along the route (the route
-        # clamps it to its length), 1 km to the side (the corridor is 40 m), a heading error of
-        # at most π, and at most 10 m/s over ground (2.5x a Kempenaar's top speed).
-        require_range(
-            "start",
-            self,
-            {
-                "along_track": (0.0, 1.0e5),
-                "cross_track": (0.0, 1.0e3),
-                "heading": (0.0, math.pi),
-                "surge": (0.0, 10.0),
-            },
-        )
-        if not isinstance(self.from_berth, bool | np.bool_):
-            raise ValueError(f"start.from_berth must be True or False, got {self.from_berth!r}")
-        object.__setattr__(self, "from_berth", bool(self.from_berth))
 
 
 @dataclass(frozen=True)
@@ -513,21 +120,6 @@ def outer_step_limit(env: gym.Env[Any, Any]) -> int | None:
         frame = frame.f_back
         depth += 1
     return limit
-
-
-NO_HOLD_CHECK = -1
-"""``info["kpis"]["hold_check"]``: -1 no check this step (approach or arrival), 0 eq. (21)
-failed, 1 passed. An int in every step, so that vector envs batch it with one dtype."""
-
-EPISODE_KPIS_KEY = "episode_kpis"
-"""The key of the last ``info`` of an episode that holds its KPIs (:meth:`episode_summary`).
-
-Not ``"episode"``: that key belongs to Gymnasium's ``RecordEpisodeStatistics`` and to SB3's
-``Monitor`` / ``VecMonitor``, which write ``{r, l, t}`` there and refuse or overwrite other
-content."""
-
-OUTCOMES = ("moored", "mooring_failed", "quay_contact", "left_area", "time_limit")
-"""The values of ``info["outcome"]`` at the end of an episode (see :class:`InlineMooringEnv`)."""
 
 
 class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -663,23 +255,34 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self.scenario = resolve_scenario(scenario)
         self.vessel = resolve_vessel(vessel)
         self.actuators = resolve_actuators(actuators)
-        self.port = DEFAULT_PORT if port is None else resolve_option("port", port, PortLayout)
-        self.criterion = (
-            MooringCriterion()
-            if criterion is None
-            else resolve_option("criterion", criterion, MooringCriterion)
+        self.task = Task(
+            port=DEFAULT_PORT if port is None else resolve_option("port", port, PortLayout),
+            criterion=(
+                MooringCriterion()
+                if criterion is None
+                else resolve_option("criterion", criterion, MooringCriterion)
+            ),
+            surge_profile=(
+                SurgeProfile()
+                if surge_profile is None
+                else resolve_option("surge_profile", surge_profile, SurgeProfile)
+            ),
+            reward_weights=resolve_reward_weights(reward_weights),
+            start=(
+                StartDistribution()
+                if start is None
+                else resolve_option("start", start, StartDistribution)
+            ),
+            loa=self.vessel.loa,
+            beam=self.vessel.beam,
+            max_duration=duration,
         )
-        self.surge_profile = (
-            SurgeProfile()
-            if surge_profile is None
-            else resolve_option("surge_profile", surge_profile, SurgeProfile)
-        )
-        self.reward_weights = resolve_reward_weights(reward_weights)
-        self.start = (
-            StartDistribution()
-            if start is None
-            else resolve_option("start", start, StartDistribution)
-        )
+        task = self.task
+        # The task's parts, under the names the env has always had.
+        self.port, self.criterion, self.route = task.port, task.criterion, task.route
+        self.surge_profile, self.reward_weights = task.surge_profile, task.reward_weights
+        self.start, self.max_duration = task.start, task.max_duration
+        self.control_dt, self.plant_dt = task.control_dt, task.plant_dt
         self.wind_coefficients = resolve_option(
             "wind_coefficients", wind_coefficients, WindCoefficients
         )
@@ -688,36 +291,14 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self.fixed_current = (
             None if current is None else as_velocity("current", current, MAX_CURRENT_SPEED)
         )
-        self.max_duration = duration
-        # The env's own limit in whole steps (the step whose end reaches max_duration).
-        self._own_step_limit = math.ceil(self.max_duration / CONTROL_DT - 1e-9)
-        self._step_limit = self._own_step_limit
-        require_stable_integration(self.vessel, PLANT_DT)
+        self._step_limit = task.step_limit
+        require_stable_integration(self.vessel, task.plant_dt)
         self.render_mode = render_mode
 
-        try:
-            self.port.validate_berth(self.criterion, self.vessel.loa, self.vessel.beam)
-        except ValueError as exc:
-            raise ValueError(f"port, criterion and vessel do not fit together: {exc}") from None
-        self.route = Route(self.port.waypoints)
-        self.control_dt = CONTROL_DT
-        self.plant_dt = PLANT_DT
-        self._substeps = round(CONTROL_DT / PLANT_DT)
-
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
-        extent = float(np.linalg.norm(np.ptp(route_bounds(self.port, margin=0.0), axis=0)))
-        low, high = observation_bounds(
-            extent,
-            self.route.length,
-            self.port.corridor_half_width,
-            self.surge_profile.cruise_speed,
+        self.observation_space = spaces.Box(
+            task.observation_low, task.observation_high, dtype=np.float32
         )
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
-        self._obs_low, self._obs_high = low, high
-
-        self._berth_x, self._berth_y = self.port.berth
-        self._berth_psi = self.port.berth_heading
-        self._hull_radius = 0.5 * math.hypot(self.vessel.loa, self.vessel.beam)
         self._renderer: Any = None
         self._needs_reset = True
         self._set_disturbance(Disturbance(coefficients=self.wind_coefficients))
@@ -799,7 +380,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 coefficients=drawn.coefficients,
             )
         along, side, dpsi = (float(v) for v in start_numbers(rng.random(START_DRAWS)))
-        drawn_state, s_start = start_state(self, along, side, dpsi, disturbance.current, SCALAR)
+        drawn_state, s_start = start_state(
+            self.task, along, side, dpsi, disturbance.current, SCALAR
+        )
         state = list(drawn_state)
         if "state" in options:
             state = start_state_option(options["state"], self.port.berth)
@@ -813,7 +396,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         outer = outer_step_limit(self)
         self._step_limit = (
-            self._own_step_limit if outer is None else min(self._own_step_limit, outer)
+            self.task.step_limit if outer is None else min(self.task.step_limit, outer)
         )
         disturbance, self._state, s_start = self.draw_episode(self.np_random, options)
         self._set_disturbance(disturbance)
@@ -861,7 +444,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         wind, current, coeffs = self._wind, self._current, self._coeffs
         inputs = (f_t, f_b, alpha)
         state = rk4_step(
-            self._state, inputs, wind, current, coeffs, self.plant_dt, steps=self._substeps
+            self._state, inputs, wind, current, coeffs, self.plant_dt, steps=self.task.substeps
         )
         self._state = list(state)
         if self.render_mode is not None:
@@ -876,7 +459,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
         w = self.reward_weights
         x, y, psi = state[0], state[1], state[2]
-        berth_distance = SCALAR.hypot(x - self._berth_x, y - self._berth_y)
+        berth_x, berth_y = self.task.berth
+        berth_distance = SCALAR.hypot(x - berth_x, y - berth_y)
         speed = SCALAR.hypot(self._surge, self._sway)
         terms = dict.fromkeys(REWARD_TERMS, 0.0)
         terms.update(
@@ -917,7 +501,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             else:
                 outcome = "mooring_failed"
         # The hull lies within its circumscribed circle: test the outline only near the quay.
-        near_quay = self.port.quay.distance(x, y) <= self._hull_radius
+        near_quay = self.port.quay.distance(x, y) <= self.task.hull_radius
         if near_quay and quay_contact(
             self.port, hull_outline(x, y, psi, self.vessel.loa, self.vessel.beam)
         ):
@@ -1023,12 +607,12 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             self._he,
             self._remaining,
             self._u_d,
-        ) = track_route(self, self._state, self._current, self._s, SCALAR)
+        ) = track_route(self.task, self._state, self._current, self._s, SCALAR)
 
     def _observation(self) -> np.ndarray:
         route, psi_r = self.route, self._ref[2]
         terms = observation_terms(
-            self,
+            self.task,
             self._state,
             (self._cte, self._he, self._remaining, self._s, self._surge, self._sway, self._u_d),
             wrap_angle(route.heading_ahead(self._s, LOOKAHEAD_DISTANCES[0]) - psi_r),
@@ -1043,8 +627,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         obs = np.array(terms, dtype=np.float32)
         # Two in-place ufuncs are cheaper than np.clip on a vector this short.
-        np.minimum(obs, self._obs_high, out=obs)
-        return np.maximum(obs, self._obs_low, out=obs)
+        np.minimum(obs, self.task.observation_high, out=obs)
+        return np.maximum(obs, self.task.observation_low, out=obs)
 
     def _info(self) -> dict[str, Any]:
         stats = self._stats
@@ -1079,16 +663,17 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )
 
     def _render_frame(self) -> dict[str, Any]:
-        return {
-            "state": tuple(self._state),
-            "track": self._track,
-            "azimuth_angle": self._alpha,
-            "forces": self._forces,
-            "reference": self._ref,
-            "wind": self._wind,
-            "current": self._current,
-            "time": self._time,
-            "phase": self._phase,
-            "max_azimuth_force": self.actuators.max_azimuth_force,
-            "max_bow_force": self.actuators.max_bow_force,
-        }
+        from mooring_gym.render import frame
+
+        return frame(
+            state=self._state,
+            track=self._track,
+            azimuth_angle=self._alpha,
+            forces=self._forces,
+            reference=self._ref,
+            wind=self._wind,
+            current=self._current,
+            time=self._time,
+            phase=self._phase,
+            actuators=self.actuators,
+        )

@@ -20,8 +20,8 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
-from mooring_gym.envs.inline_mooring import EPISODE_KPIS_KEY
 from mooring_gym.envs.vector import InlineMooringVectorEnv
+from mooring_gym.info import EPISODE_KPIS_KEY
 
 __all__ = ["InlineMooringSB3VecEnv"]
 

@@ -29,23 +29,14 @@ from mooring_gym.disturbances import (
     disturbance_vectors,
 )
 from mooring_gym.dynamics import ModelCoefficients, rk4_step
-from mooring_gym.envs.inline_mooring import (
-    EPISODE_KPIS_KEY,
-    LOOKAHEAD_DISTANCES,
-    NO_HOLD_CHECK,
-    OUTCOMES,
-    START_DRAWS,
-    InlineMooringEnv,
-    dense_reward_terms,
-    observation_terms,
-    start_numbers,
-    start_state,
-    step_info,
-    track_route,
-)
+from mooring_gym.envs.inline_mooring import RENDER_MODES, InlineMooringEnv
+from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, OUTCOMES, step_info
+from mooring_gym.observation import LOOKAHEAD_DISTANCES, observation_terms
 from mooring_gym.ops import ARRAY
-from mooring_gym.rewards import REWARD_TERMS
+from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
+from mooring_gym.start import START_DRAWS, start_numbers, start_state
 from mooring_gym.thrusters import rate_limit_azimuth, wrap_angle
+from mooring_gym.tracking import track_route
 
 __all__ = ["InlineMooringVectorEnv"]
 
@@ -136,6 +127,10 @@ class InlineMooringVectorEnv(VectorEnv):
             )
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
+        if render_mode is not None and not RENDER_MODES:
+            raise ValueError(
+                "render_mode='rgb_array' needs pygame: pip install 'mooring-gym[render]'"
+            )
         if max_episode_steps is not None and (
             not isinstance(max_episode_steps, int) or max_episode_steps < 1
         ):
@@ -143,7 +138,9 @@ class InlineMooringVectorEnv(VectorEnv):
                 f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}"
             )
         # The template single env validates the options and holds every constant of the task.
-        self.env = env = InlineMooringEnv(render_mode=render_mode, **kwargs)
+        self.env = env = InlineMooringEnv(**kwargs)  # validates the options; never stepped
+        self.task = env.task
+        self._renderer: Any = None
         self.num_envs = n = int(num_envs)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "autoreset_mode": mode}
@@ -195,8 +192,8 @@ class InlineMooringVectorEnv(VectorEnv):
             zeros,
         )
         self._lookahead = np.array(LOOKAHEAD_DISTANCES)[:, None]
-        self._obs_low_col = env._obs_low[:, None]
-        self._obs_high_col = env._obs_high[:, None]
+        self._obs_low_col = self.task.observation_low[:, None]
+        self._obs_high_col = self.task.observation_high[:, None]
         # The vessel's coefficients with per-vessel wind constants: rows of _q, which the episode
         # draws update in place, so this one object stays current.
         base = ModelCoefficients.from_params(env.vessel, env.wind_coefficients)
@@ -280,7 +277,7 @@ class InlineMooringVectorEnv(VectorEnv):
                 self._model,
                 env.plant_dt,
                 np,
-                steps=env._substeps,
+                steps=self.task.substeps,
             )
         )
         if self.render_mode is not None:
@@ -296,13 +293,14 @@ class InlineMooringVectorEnv(VectorEnv):
             # start states join everyone's route tracking (the rest of the step is masked out).
             s_prev = s_prev.copy()  # the previous info holds it
             s_prev[restart_idx] = self._draw_episodes(restart_idx)
-        kin = self._kin = track_route(env, self._state, self._current, s_prev, ARRAY)
+        kin = self._kin = track_route(self.task, self._state, self._current, s_prev, ARRAY)
         self._s = kin[2]
         surge, sway, _, _, route_distance, cte, he, remaining, u_d = kin
 
         w, crit = env.reward_weights, env.criterion
         x, y, psi = self._state[0], self._state[1], self._state[2]
-        berth_distance = ARRAY.hypot(x - env._berth_x, y - env._berth_y)
+        berth_x, berth_y = self.task.berth
+        berth_distance = ARRAY.hypot(x - berth_x, y - berth_y)
         speed = ARRAY.hypot(surge, sway)
         terms: dict[str, Any] = dict.fromkeys(REWARD_TERMS)  # the order; every term is set below
         terms.update(
@@ -352,7 +350,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._hold = self._hold | arrive
         # Only a hull near the quay can touch it (its circumscribed circle).
         contact = np.zeros(n, dtype=bool)
-        near = np.flatnonzero(env.port.quay.distance(x, y, ARRAY) <= env._hull_radius)
+        near = np.flatnonzero(env.port.quay.distance(x, y, ARRAY) <= self.task.hull_radius)
         if near.size:
             contact[near] = quay_contact(
                 env.port,
@@ -410,22 +408,33 @@ class InlineMooringVectorEnv(VectorEnv):
         """The first vessel, drawn like the single env's ``rgb_array``."""
         if self.render_mode is None:
             return None
-        env = self.env
-        env._state = list(self._state[:, 0])
-        env._alpha = float(self._alpha[0])
-        env._forces = (float(self._forces[0, 0]), float(self._forces[1, 0]))
+        from mooring_gym.render import TopDownRenderer, frame
+
+        env, task = self.env, self.task
+        if self._renderer is None:
+            self._renderer = TopDownRenderer(
+                task.port, task.route, env.vessel, task.criterion, fps=env.metadata["render_fps"]
+            )
         xr, yr, psi_r = self._kin[3]
-        env._ref = (float(xr[0]), float(yr[0]), float(psi_r[0]))
-        env._wind = tuple(self._wind[:, 0])
-        env._current = tuple(self._current[:, 0])
-        env._time = float(self._steps[0] * env.control_dt)
-        env._phase = "hold" if self._hold[0] else "approach"
-        env._track = self._track0
-        return env.render()
+        drawn = frame(
+            state=self._state[:, 0],
+            track=self._track0,
+            azimuth_angle=self._alpha[0],
+            forces=(self._forces[0, 0], self._forces[1, 0]),
+            reference=(xr[0], yr[0], psi_r[0]),
+            wind=(self._wind[0, 0], self._wind[1, 0]),
+            current=(self._current[0, 0], self._current[1, 0]),
+            time=self._steps[0] * task.control_dt,
+            phase="hold" if self._hold[0] else "approach",
+            actuators=env.actuators,
+        )
+        return self._renderer.draw(drawn)  # type: ignore[no-any-return]
 
     def close_extras(self, **kwargs: Any) -> None:
-        """Close the template env's renderer."""
-        self.env.close()
+        """Close the renderer, if any."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
 
     # ------------------------------------------------------------- internals
     def _reset_envs(self, idx: np.ndarray, options: dict[str, Any]) -> None:
@@ -440,7 +449,7 @@ class InlineMooringVectorEnv(VectorEnv):
         s_start = self._draw_episodes(idx)
         self._clear_episodes(idx)
         # Route tracking of the new start states, searching from their route parameters.
-        sub = track_route(self.env, self._state[:, idx], self._current[:, idx], s_start, ARRAY)
+        sub = track_route(self.task, self._state[:, idx], self._current[:, idx], s_start, ARRAY)
         # In place: the step made these arrays afresh and has not handed them out yet.
         for old, new in zip(self._kin, sub, strict=True):
             for part, value in (
@@ -483,7 +492,7 @@ class InlineMooringVectorEnv(VectorEnv):
         # Copy on write: earlier infos hold rows of the previous array.
         self._disturbance_rows = self._disturbance_rows.copy()
         self._disturbance_rows[:, idx] = [summary[key] for key in _DISTURBANCE_KEYS]
-        state, s_start = start_state(env, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
+        state, s_start = start_state(self.task, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
         self._state[:, idx] = state
         if 0 in idx and self.render_mode is not None:
             self._track0 = [(float(self._state[0, 0]), float(self._state[1, 0]))]
@@ -517,7 +526,7 @@ class InlineMooringVectorEnv(VectorEnv):
         psi_r = ref[2]
         route = env.route
         terms = observation_terms(
-            env,
+            self.task,
             tuple(self._state),
             (cte, he, remaining, s, surge, sway, u_d),
             *wrap_angle(route.heading_ahead_batch(s, self._lookahead) - psi_r),

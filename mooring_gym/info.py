@@ -1,0 +1,84 @@
+"""The layout of a step's ``info``, and the values its keys take at the end of an episode."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+__all__ = ["EPISODE_KPIS_KEY", "NO_HOLD_CHECK", "OUTCOMES", "step_info"]
+
+NO_HOLD_CHECK = -1
+"""``info["kpis"]["hold_check"]``: -1 no check this step (approach or arrival), 0 eq. (21)
+failed, 1 passed. An int in every step, so that vector envs batch it with one dtype."""
+
+EPISODE_KPIS_KEY = "episode_kpis"
+"""The key of the last ``info`` of an episode that holds its KPIs (:meth:`episode_summary`).
+
+Not ``"episode"``: that key belongs to Gymnasium's ``RecordEpisodeStatistics`` and to SB3's
+``Monitor`` / ``VecMonitor``, which write ``{r, l, t}`` there and refuse or overwrite other
+content."""
+
+OUTCOMES = ("moored", "mooring_failed", "quay_contact", "left_area", "time_limit")
+"""The values of ``info["outcome"]`` at the end of an episode (see :class:`InlineMooringEnv`)."""
+
+
+def step_info(
+    *,
+    time: Any,
+    phase: Any,
+    state: Sequence[Any],
+    surge: Any,
+    sway: Any,
+    reference: Sequence[Any],
+    desired_surge: Any,
+    path_parameter: Any,
+    remaining: Any,
+    forces: Sequence[Any],
+    azimuth_angle: Any,
+    azimuth_command: Any,
+    zero: Any,
+    disturbance: dict[str, Any],
+    reward_terms: dict[str, Any],
+    kpis: dict[str, Any],
+) -> dict[str, Any]:
+    """The layout of a step's ``info`` (floats, or arrays of vessels; see the env's docstring).
+
+    ``reference`` is (x_r, y_r, ψ_r) of eq. (17); ``zero`` fills its v and r. Shared by the
+    single and the batched env (which adds Gymnasium's ``_key`` masks).
+    """
+    x, y, psi, u_r, v_r, r = state
+    xr, yr, psi_r = reference
+    return {
+        "time": time,
+        "phase": phase,
+        "state": {
+            "x": x,
+            "y": y,
+            "psi": psi,
+            "u_r": u_r,
+            "v_r": v_r,
+            "r": r,
+            "u": surge,
+            "v": sway,
+            "azimuth_angle": azimuth_angle,
+        },
+        "reference": {
+            "x": xr,
+            "y": yr,
+            "psi": psi_r,
+            "u": desired_surge,
+            "v": zero,
+            "r": zero,
+            "s": path_parameter,
+            "remaining_distance": remaining,
+        },
+        "input": {
+            "azimuth_force": forces[0],
+            "bow_force": forces[1],
+            "azimuth_angle": azimuth_angle,
+            "azimuth_command": azimuth_command,
+        },
+        "disturbance": disturbance,
+        "reward_terms": reward_terms,
+        "kpis": kpis,
+    }

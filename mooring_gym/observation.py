@@ -1,0 +1,166 @@
+"""The observation of InlineMooring-v0: its fields, their finite bounds and its terms.
+
+One definition for floats and arrays (``ops``), so the single and the batched env observe alike.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from mooring_gym.berth import hook_positions
+from mooring_gym.thrusters import wrap_angle
+
+if TYPE_CHECKING:
+    from mooring_gym.task import Task
+
+__all__ = ["LOOKAHEAD_DISTANCES", "OBSERVATION_FIELDS", "observation_bounds", "observation_terms"]
+
+LOOKAHEAD_DISTANCES = (25.0, 50.0)
+"""Arc lengths ahead of the closest point at which the observation reads the route's turn [m]."""
+
+OBSERVATION_FIELDS: tuple[tuple[str, str, str], ...] = (
+    ("cross_track_error", "m", "CTE of eq. (18) w.r.t. the closest route point, > 0 to starboard"),
+    ("heading_error", "rad", "HE of eq. (19), wrapped to [-π, π)"),
+    ("remaining_distance", "m", "d = L (1 - s*) of eq. (13)"),
+    ("path_parameter", "-", "s* of eq. (12), in [0, 1]"),
+    ("surge", "m/s", "surge speed over ground u"),
+    ("sway", "m/s", "sway speed over ground v, > 0 to starboard"),
+    ("yaw_rate", "rad/s", "yaw rate r, > 0 turning to starboard"),
+    ("desired_surge", "m/s", "u_d of eq. (14)"),
+    ("path_turn_25m", "rad", "route heading 25 m ahead minus ψ_r, wrapped"),
+    ("path_turn_50m", "rad", "route heading 50 m ahead minus ψ_r, wrapped"),
+    ("berth_forward", "m", "berth point relative to the CoG, body x"),
+    ("berth_starboard", "m", "berth point relative to the CoG, body y"),
+    ("berth_heading_error", "rad", "ψ minus the berth heading, wrapped"),
+    ("relative_wind_surge", "m/s", "air velocity relative to the vessel, body x (eq. 5)"),
+    ("relative_wind_sway", "m/s", "air velocity relative to the vessel, body y (eq. 5)"),
+    ("current_surge", "m/s", "current velocity in the body frame, x"),
+    ("current_sway", "m/s", "current velocity in the body frame, y"),
+    ("previous_azimuth_force", "-", "previous action[0]"),
+    ("previous_bow_force", "-", "previous action[1]"),
+    ("previous_azimuth_command", "-", "previous action[2]"),
+    ("azimuth_cos", "-", "cos of the actual (rate-limited) azimuth angle α"),
+    ("azimuth_sin", "-", "sin of the actual azimuth angle α"),
+    ("bow_hook_to_bollard_forward", "m", "bollard A minus hook A, body x"),
+    ("bow_hook_to_bollard_starboard", "m", "bollard A minus hook A, body y"),
+    ("stern_hook_to_bollard_forward", "m", "bollard B minus hook B, body x"),
+    ("stern_hook_to_bollard_starboard", "m", "bollard B minus hook B, body y"),
+    ("hold_phase", "-", "1 in the hold phase, else 0"),
+    ("hold_progress", "-", "elapsed hold time / hold duration"),
+)
+"""Observation vector: (name, unit, meaning), in order."""
+
+
+def observation_bounds(
+    route_extent: float, route_length: float, corridor: float, cruise_speed: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Finite bounds of the observation [units of OBSERVATION_FIELDS].
+
+    Positions are bounded by the port's size plus a margin beyond the corridor, angles by π,
+    speeds by 100 m/s (the "paper" thrusters' terminal surge speed is ≈ 44 m/s) and relative wind
+    by 200 m/s. Observations are clipped to these bounds (only an unphysical state reaches them).
+    """
+    far = route_extent + corridor + 100.0
+    speed, wind, current = 100.0, 200.0, 20.0
+    bounds = {
+        "cross_track_error": corridor + 100.0,
+        "heading_error": math.pi,
+        "remaining_distance": (0.0, route_length),
+        "path_parameter": (0.0, 1.0),
+        "surge": speed,
+        "sway": speed,
+        "yaw_rate": math.pi,
+        "desired_surge": (0.0, cruise_speed),
+        "path_turn_25m": math.pi,
+        "path_turn_50m": math.pi,
+        "berth_forward": far,
+        "berth_starboard": far,
+        "berth_heading_error": math.pi,
+        "relative_wind_surge": wind,
+        "relative_wind_sway": wind,
+        "current_surge": current,
+        "current_sway": current,
+        "previous_azimuth_force": 1.0,
+        "previous_bow_force": 1.0,
+        "previous_azimuth_command": 1.0,
+        "azimuth_cos": 1.0,
+        "azimuth_sin": 1.0,
+        "bow_hook_to_bollard_forward": far,
+        "bow_hook_to_bollard_starboard": far,
+        "stern_hook_to_bollard_forward": far,
+        "stern_hook_to_bollard_starboard": far,
+        "hold_phase": (0.0, 1.0),
+        "hold_progress": (0.0, 1.0),
+    }
+    low, high = [], []
+    for name, _, _ in OBSERVATION_FIELDS:
+        b = bounds[name]
+        lo, hi = b if isinstance(b, tuple) else (-b, b)
+        low.append(lo)
+        high.append(hi)
+    return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
+
+
+def observation_terms(
+    task: Task,
+    state: Sequence[Any],
+    kinematics: Sequence[Any],
+    turn_25m: Any,
+    turn_50m: Any,
+    wind: Sequence[Any],
+    current: Sequence[Any],
+    prev_action: Sequence[Any],
+    azimuth: Any,
+    hold: Any,
+    hold_elapsed: Any,
+    ops: Any,
+) -> list[Any]:
+    """The observation's elements in the order of ``OBSERVATION_FIELDS`` (floats or arrays).
+
+    ``kinematics`` is (CTE, HE, d, s*, u, v, u_d); the constants (berth, bollards, hook offsets,
+    hold duration) come from the ``task``. Shared by the single and the batched env.
+    """
+    x, y, psi, u_r, v_r, r = state
+    cte, he, remaining, s_star, surge, sway, u_d = kinematics
+    c, s = ops.cos(psi), ops.sin(psi)
+    berth_x, berth_y = task.berth
+    bx, by = berth_x - x, berth_y - y
+    cn, ce = current
+    # eq. (5) in the body frame: R(ψ)ᵀ (v_a − v_c) − ν_r.
+    air_n, air_e = wind[0] - cn, wind[1] - ce
+    (ax, ay), (sx, sy) = hook_positions(x, y, psi, task.criterion, ops)
+    pa, pb = task.port.bollard_bow, task.port.bollard_stern
+    dax, day = pa[0] - ax, pa[1] - ay
+    dbx, dby = pb[0] - sx, pb[1] - sy
+    return [
+        cte,
+        he,
+        remaining,
+        s_star,
+        surge,
+        sway,
+        r,
+        u_d,
+        turn_25m,
+        turn_50m,
+        c * bx + s * by,
+        -s * bx + c * by,
+        wrap_angle(psi - task.berth_heading),
+        c * air_n + s * air_e - u_r,
+        -s * air_n + c * air_e - v_r,
+        c * cn + s * ce,
+        -s * cn + c * ce,
+        *prev_action,
+        ops.cos(azimuth),
+        ops.sin(azimuth),
+        c * dax + s * day,
+        -s * dax + c * day,
+        c * dbx + s * dby,
+        -s * dbx + c * dby,
+        ops.where(hold, 1.0, 0.0),
+        ops.minimum(hold_elapsed / task.criterion.hold_duration, 1.0),
+    ]

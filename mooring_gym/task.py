@@ -1,0 +1,123 @@
+"""The task of InlineMooring-v0: everything but the physics and the episode's state.
+
+dm_control's split is the model: the physics (``mooring_gym.dynamics`` with the vessel, the
+actuators and the disturbance) says how the vessel moves; the task says where it must go and how
+an episode is judged: the port and its route, the mooring criterion, the surge profile of the
+reference governor, the reward weights, the start distribution, the observation bounds, the berth
+pose, the hull geometry the quay test needs and the time steps. A :class:`Task` is built once from
+the options and read, never written, by the single env, the batched env and the NMPC.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from mooring_gym.berth import MooringCriterion, PortLayout, route_bounds
+from mooring_gym.governor import SurgeProfile
+from mooring_gym.observation import observation_bounds
+from mooring_gym.path import Route
+from mooring_gym.rewards import RewardWeights
+from mooring_gym.start import StartDistribution
+
+__all__ = ["CONTROL_DT", "MAX_DURATION", "PLANT_DT", "Task"]
+
+CONTROL_DT = 0.8
+"""Control interval T_s^MPC: one env step [s] (the paper's setting)."""
+PLANT_DT = 0.4
+"""Plant integration step T_s^dyn [s] (the paper's setting): two RK4 steps per env step."""
+MAX_DURATION = 1.0e5
+"""Longest accepted episode [s] (about 28 h)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Task:
+    """The task's constants, validated together (see the module docstring).
+
+    Attributes:
+        port: The route's way-points, the quay and the bollards.
+        criterion: The arrival and hold criterion of eqs. (20)–(21).
+        surge_profile: The desired surge speed of eq. (14).
+        reward_weights: The reward's terms and weights.
+        start: The start distribution.
+        loa: Length over all of the hull [m] (its outline is tested against the quay).
+        beam: Beam of the hull [m].
+        max_duration: The episode's time limit [s].
+        control_dt: One env step [s].
+        plant_dt: One RK4 plant step [s]; ``control_dt`` is a whole number of them.
+    """
+
+    port: PortLayout
+    criterion: MooringCriterion
+    surge_profile: SurgeProfile
+    reward_weights: RewardWeights
+    start: StartDistribution
+    loa: float
+    beam: float
+    max_duration: float = 800.0
+    control_dt: float = CONTROL_DT
+    plant_dt: float = PLANT_DT
+
+    def __post_init__(self) -> None:
+        if not CONTROL_DT <= self.max_duration <= MAX_DURATION:
+            raise ValueError(
+                f"max_duration must lie in [{CONTROL_DT}, {MAX_DURATION:g}] s, "
+                f"got {self.max_duration!r}"
+            )
+        try:
+            self.port.validate_berth(self.criterion, self.loa, self.beam)
+        except ValueError as exc:
+            raise ValueError(f"port, criterion and vessel do not fit together: {exc}") from None
+
+    @cached_property
+    def route(self) -> Route:
+        """The spline route through the port's way-points (eqs. 8–11)."""
+        return Route(self.port.waypoints)
+
+    @cached_property
+    def substeps(self) -> int:
+        """RK4 plant steps per env step."""
+        return round(self.control_dt / self.plant_dt)
+
+    @cached_property
+    def step_limit(self) -> int:
+        """The step whose end reaches ``max_duration`` (a whole number of steps)."""
+        return math.ceil(self.max_duration / self.control_dt - 1e-9)
+
+    @cached_property
+    def observation_low(self) -> np.ndarray:
+        """Lower bounds of the observation (float32, clipped to)."""
+        return self._bounds[0]
+
+    @cached_property
+    def observation_high(self) -> np.ndarray:
+        """Upper bounds of the observation (float32, clipped to)."""
+        return self._bounds[1]
+
+    @cached_property
+    def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        extent = float(np.linalg.norm(np.ptp(route_bounds(self.port, margin=0.0), axis=0)))
+        return observation_bounds(
+            extent,
+            self.route.length,
+            self.port.corridor_half_width,
+            self.surge_profile.cruise_speed,
+        )
+
+    @cached_property
+    def berth(self) -> tuple[float, float]:
+        """The berth point (the CoG at the berth) [m]."""
+        return self.port.berth
+
+    @cached_property
+    def berth_heading(self) -> float:
+        """The heading at the berth [rad]."""
+        return self.port.berth_heading
+
+    @cached_property
+    def hull_radius(self) -> float:
+        """Radius of the hull's circumscribed circle [m]: the quay test is skipped beyond it."""
+        return 0.5 * math.hypot(self.loa, self.beam)

@@ -1,0 +1,49 @@
+"""Route tracking: where a vessel is on the route and what the reference asks of it (eqs. 12–19)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+from mooring_gym.dynamics import velocity_over_ground
+from mooring_gym.metrics import cross_track_error, heading_error
+from mooring_gym.ops import SCALAR
+
+if TYPE_CHECKING:
+    from mooring_gym.task import Task
+
+__all__ = ["track_route"]
+
+
+def track_route(
+    task: Task, state: Sequence[Any], current: Sequence[Any], s_prev: Any, ops: Any
+) -> tuple[Any, ...]:
+    """Over-ground speeds, closest point and reference, CTE, HE, d and u_d of a state.
+
+    Returns (u, v, s*, (x_r, y_r, ψ_r), distance from the route, CTE, HE, d, u_d): eqs. (3),
+    (12)–(14), (17)–(19) at the current instant. Floats with ``SCALAR``, arrays with ``ARRAY``.
+    """
+    x, y, psi, u_r, v_r, _ = state
+    route = task.route
+    surge, sway = velocity_over_ground(psi, u_r, v_r, current, ops)
+    # The local search window exceeds what the vessel can sail in one step.
+    window = 5.0 + 2.0 * task.control_dt * ops.hypot(surge, sway)
+    if ops is SCALAR:
+        s = route.closest_point_local(x, y, s_prev, window)
+        xr, yr, dxr, dyr, _, _ = route.evaluate(s)
+    else:
+        s = route.closest_point_local_batch(x, y, s_prev, window)
+        xr, yr, dxr, dyr, _, _ = route.evaluate_batch(s)
+    psi_r = ops.atan2(dyr, dxr)
+    remaining = route.remaining_distance(s)
+    return (
+        surge,
+        sway,
+        s,
+        (xr, yr, psi_r),
+        ops.hypot(x - xr, y - yr),
+        cross_track_error(x, y, xr, yr, psi_r, ops),
+        heading_error(psi, psi_r),
+        remaining,
+        task.surge_profile.desired_surge(remaining, surge, ops),
+    )
