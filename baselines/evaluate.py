@@ -33,6 +33,7 @@ from baselines.policies import check_policy_spec, make_policy
 from baselines.report import render_report, summarize
 from mooring_gym import StartDistribution
 from mooring_gym.dynamics import station_keeping_force
+from mooring_gym.envs.inline_mooring import InlineMooringEnv
 from mooring_gym.thrusters import allocate_thrust
 
 __all__ = ["TRAJECTORY_COLUMNS", "EvalConfig", "evaluate", "main", "run_episode"]
@@ -177,7 +178,7 @@ def run_episode(env: gym.Env, policy: Any, seed: int) -> tuple[dict[str, Any], l
         )
         if terminated or truncated:
             break
-    base = env.unwrapped
+    base: InlineMooringEnv = env.unwrapped  # type: ignore[assignment]
     dist = base.disturbance
     tau = station_keeping_force(
         base.port.berth_heading, dist.wind, dist.current, base.model, base.vessel.mass_matrix

@@ -188,7 +188,8 @@ def compiled_library(solver: casadi.Function, name: str) -> Path:
     directory.mkdir(parents=True, exist_ok=True, mode=0o700)
     directory.chmod(0o700)
     code = _generated_code(solver)
-    key = hashlib.sha256(code.encode() + casadi.__version__.encode()).hexdigest()[:16]
+    version = str(getattr(casadi, "__version__", ""))  # the library is for this CasADi
+    key = hashlib.sha256(code.encode() + version.encode()).hexdigest()[:16]
     library = directory / f"{name}_{key}.so"
     record = library.with_suffix(".sha256")
     problem = _trusted(library, record)
@@ -269,6 +270,7 @@ class NMPCPolicy:
         self._warm: dict[str, np.ndarray] | None = None
         self._last_time = -math.inf
         self.last_applied: np.ndarray | None = None
+        self._last_alpha = 0.0  # the continuous azimuth angle of the last applied input [rad]
 
     # ------------------------------------------------------------------ build
     def _build(self, vessel: Any) -> None:
@@ -282,6 +284,7 @@ class NMPCPolicy:
         env_p = casadi.SX.sym("env", 7)  # wind (2), current (2), q_x, q_y, q_n
         base = ModelCoefficients.from_params(vessel, self.env.disturbance.coefficients)
         # The wind constants are parameters, so episodes with other coefficients reuse the NLP.
+        # The wind constants q_x, q_y, q_n are CasADi symbols here.
         coeffs = ModelCoefficients(
             base.minv11,
             base.minv22,
@@ -295,9 +298,9 @@ class NMPCPolicy:
             base.d33,
             base.l_azimuth,
             base.l_bow,
-            env_p[4],
-            env_p[5],
-            env_p[6],
+            env_p[4],  # type: ignore[arg-type]
+            env_p[5],  # type: ignore[arg-type]
+            env_p[6],  # type: ignore[arg-type]
         )
         x = [z[i] for i in range(6)]
         inputs = [u[0] * fu, u[1] * fu, u[2]]
@@ -318,7 +321,7 @@ class NMPCPolicy:
         zs = [casadi.SX.sym(f"z{k}", nz) for k in range(n + 1)]
         us = [casadi.SX.sym(f"u{k}", nu) for k in range(n)]
         w, g, lbg, ubg, lbw, ubw, equality = [], [], [], [], [], [], []
-        cost = 0
+        cost: Any = 0
         max_turn = lim.max_azimuth_rate * self._dt
         for k in range(n):
             w += [zs[k], us[k]]
@@ -349,7 +352,7 @@ class NMPCPolicy:
         w.append(zs[n])
         lbw += [-np.inf] * nz
         ubw += [np.inf] * nz
-        nlp = {
+        nlp: dict[str, Any] = {
             "x": casadi.vertcat(*w),
             "p": casadi.vertcat(p_z0, casadi.vec(p_ref), env_p),
             "f": cost,
@@ -490,8 +493,8 @@ class NMPCPolicy:
         if ok:
             w = np.array(sol["x"]).ravel()
             self._store(w, np.array(sol["lam_x"]).ravel(), np.array(sol["lam_g"]).ravel())
-            plan_first = self._plan[0]
-            applied = plan_first.copy()
+            assert self._plan is not None  # _store has just set it
+            applied = self._plan[0].copy()
         else:
             self.stats.failures += 1
             applied = self._fallback(u_last)

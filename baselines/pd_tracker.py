@@ -117,7 +117,10 @@ class PDPathTracker:
         wind = wind_load(o[i["relative_wind_surge"]], o[i["relative_wind_sway"]], *self._q)
         tau = self._m @ np.array([a_x, a_y, a_r]) + self._d @ np.array([u_r, v_r, r])
         tau -= np.array(wind)
-        f_t, f_b, alpha = allocate_thrust(*tau, self.vessel.l_azimuth, self.vessel.l_bow)
+        tau_u, tau_v, tau_r = tau
+        f_t, f_b, alpha = allocate_thrust(
+            tau_u, tau_v, tau_r, self.vessel.l_azimuth, self.vessel.l_bow
+        )
         # Reverse the thrust rather than swing the azimuth through more than 90°.
         current_alpha = math.atan2(o[i["azimuth_sin"]], o[i["azimuth_cos"]])
         if abs(wrap_angle(alpha - current_alpha)) > 0.5 * math.pi:

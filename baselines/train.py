@@ -88,12 +88,12 @@ def _algorithm_class(algo: str) -> type:
         return TQC
     import stable_baselines3
 
-    return getattr(stable_baselines3, algo.upper())  # type: ignore[no-any-return]
+    return getattr(stable_baselines3, algo.upper())
 
 
 def hyperparams_path(algo: str) -> Path:
     """The packaged hyperparameter file of ``algo`` (rl-zoo layout)."""
-    return Path(str(resources.files("baselines").joinpath("hyperparams", f"{algo}.yml")))
+    return Path(str(resources.files("baselines").joinpath("hyperparams").joinpath(f"{algo}.yml")))
 
 
 def load_hyperparams(
@@ -582,7 +582,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         f"({result['steps_per_s']:.0f} steps/s); best evaluation success rate "
         f"{result['best_eval_success_rate']}; wrote {out}/: {_written(out)}"
     )
-    return result  # type: ignore[no-any-return]
+    return result
 
 
 if __name__ == "__main__":

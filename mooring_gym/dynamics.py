@@ -102,10 +102,10 @@ class ModelCoefficients:
 
 
 def state_derivative(
-    state: Sequence[Any],
-    inputs: Sequence[Any],
-    wind: Sequence[Any],
-    current: Sequence[Any],
+    state: Any,
+    inputs: Any,
+    wind: Any,
+    current: Any,
     coeffs: ModelCoefficients,
     ops: ModuleType = math,
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
@@ -125,10 +125,10 @@ def state_derivative(
 
 
 def _derivative(
-    state: Sequence[Any],
-    tau: Sequence[Any],
-    air: Sequence[Any],
-    current: Sequence[Any],
+    state: Any,
+    tau: Any,
+    air: Any,
+    current: Any,
     coeffs: ModelCoefficients,
     ops: ModuleType,
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
@@ -163,10 +163,10 @@ def _derivative(
 
 
 def rk4_step(
-    state: Sequence[Any],
-    inputs: Sequence[Any],
-    wind: Sequence[Any],
-    current: Sequence[Any],
+    state: Any,
+    inputs: Any,
+    wind: Any,
+    current: Any,
     coeffs: ModelCoefficients,
     dt: float,
     ops: ModuleType = math,
@@ -181,7 +181,7 @@ def rk4_step(
     air = (wind[0] - current[0], wind[1] - current[1])
     for _ in range(steps):
         state = _rk4(state, tau, air, current, coeffs, dt, ops)
-    return tuple(state)  # type: ignore[return-value]
+    return tuple(state)
 
 
 def require_stable_integration(vessel: VesselParams, dt: float) -> None:
@@ -202,10 +202,10 @@ def require_stable_integration(vessel: VesselParams, dt: float) -> None:
 
 
 def _rk4(
-    state: Sequence[Any],
-    tau: Sequence[Any],
-    air: Sequence[Any],
-    current: Sequence[Any],
+    state: Any,
+    tau: Any,
+    air: Any,
+    current: Any,
     coeffs: ModelCoefficients,
     dt: float,
     ops: ModuleType,
@@ -251,7 +251,7 @@ def _rk4(
 
 
 def velocity_over_ground(
-    psi: Any, u_r: Any, v_r: Any, current: Sequence[Any], ops: ModuleType = math
+    psi: Any, u_r: Any, v_r: Any, current: Any, ops: ModuleType = math
 ) -> tuple[Any, Any]:
     """Body-frame velocity over ground (u, v) = ν_r + R(ψ)ᵀ v_c (eq. 3) [m/s]."""
     c = ops.cos(psi)
@@ -277,4 +277,4 @@ def station_keeping_force(
     d = state_derivative((0.0, 0.0, heading, u_r, v_r, 0.0), (0.0, 0.0, 0.0), wind, current, coeffs)
     m = vessel_mass_matrix
     acc = (d[3], d[4], d[5])
-    return tuple(-sum(m[i][j] * acc[j] for j in range(3)) for i in range(3))  # type: ignore[return-value]
+    return tuple(-sum(m[i][j] * acc[j] for j in range(3)) for i in range(3))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import Any
 
 __all__ = ["EPISODE_KPIS_KEY", "NO_HOLD_CHECK", "OUTCOMES", "step_info"]
@@ -26,14 +25,14 @@ def step_info(
     *,
     time: Any,
     phase: Any,
-    state: Sequence[Any],
+    state: Any,
     surge: Any,
     sway: Any,
-    reference: Sequence[Any],
+    reference: Any,
     desired_surge: Any,
     path_parameter: Any,
     remaining: Any,
-    forces: Sequence[Any],
+    forces: Any,
     azimuth_angle: Any,
     azimuth_command: Any,
     zero: Any,

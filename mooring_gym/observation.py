@@ -6,7 +6,6 @@ One definition for floats and arrays (``ops``), so the single and the batched en
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -66,7 +65,7 @@ def observation_bounds(
     """
     far = route_extent + corridor + 100.0
     speed, wind, current = 100.0, 200.0, 20.0
-    bounds = {
+    bounds: dict[str, float | tuple[float, float]] = {
         "cross_track_error": corridor + 100.0,
         "heading_error": math.pi,
         "remaining_distance": (0.0, route_length),
@@ -107,13 +106,13 @@ def observation_bounds(
 
 def observation_terms(
     task: Task,
-    state: Sequence[Any],
-    kinematics: Sequence[Any],
+    state: Any,
+    kinematics: Any,
     turn_25m: Any,
     turn_50m: Any,
-    wind: Sequence[Any],
-    current: Sequence[Any],
-    prev_action: Sequence[Any],
+    wind: Any,
+    current: Any,
+    prev_action: Any,
     azimuth: Any,
     hold: Any,
     hold_elapsed: Any,

@@ -152,15 +152,16 @@ class Route:
         i = 0 if i < 0 else (self._last_piece if i > self._last_piece else i)
         coef_x, coef_y = self._coef[i]
         h = s - self._breaks[i]
-        x, dx, ddx = _polynomial(*coef_x, h)
-        y, dy, ddy = _polynomial(*coef_y, h)
+        x, dx, ddx = _polynomial(*coef_x, h)  # type: ignore[call-arg]
+        y, dy, ddy = _polynomial(*coef_y, h)  # type: ignore[call-arg]
         return x, y, dx, dy, ddx, ddy
 
     def evaluate_batch(self, s: np.ndarray) -> tuple[np.ndarray, ...]:
         """:meth:`evaluate` for an array of parameters."""
         # Searching the interior breaks gives the piece index, already clamped to the end pieces.
         i = np.searchsorted(self._interior_breaks, s, side="right")
-        p, dp, ddp = _polynomial(*np.take(self._coef_arr, i, axis=2), s - self._breaks_arr[i])
+        coefficients = np.take(self._coef_arr, i, axis=2)  # the 7 coefficient rows of each s
+        p, dp, ddp = _polynomial(*coefficients, s - self._breaks_arr[i])  # type: ignore[call-arg]
         return p[0], p[1], dp[0], dp[1], ddp[0], ddp[1]
 
     def point(self, s: float) -> tuple[float, float]:

@@ -63,7 +63,7 @@ class _View:
 
 def frame(
     *,
-    state: Sequence[float],
+    state: Any,
     track: Sequence[tuple[float, float]],
     azimuth_angle: float,
     forces: tuple[float, float],

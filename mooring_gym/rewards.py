@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -107,8 +107,8 @@ def dense_reward_terms(
     he: Any,
     surge_error: Any,
     cruise_speed: float,
-    action: Sequence[Any],
-    prev_action: Sequence[Any],
+    action: Any,
+    prev_action: Any,
     berth_distance: Any,
     ops: Any,
 ) -> dict[str, Any]:

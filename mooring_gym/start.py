@@ -117,7 +117,7 @@ def start_state_option(value: Any, berth: tuple[float, float]) -> list[float]:
 
 
 def start_state(
-    task: Task, along: Any, side: Any, dpsi: Any, current: Sequence[Any], ops: Any
+    task: Task, along: Any, side: Any, dpsi: Any, current: Any, ops: Any
 ) -> tuple[tuple[Any, ...], Any]:
     """The start state [x, y, ψ, u_r, v_r, r] from three U(−1, 1) numbers (see StartDistribution).
 

@@ -62,7 +62,7 @@ class ActuatorLimits:
             },
         )
 
-    def replace(self, **changes: float | str) -> ActuatorLimits:
+    def replace(self, **changes: Any) -> ActuatorLimits:
         """Return a copy with some fields overridden (validated like the original)."""
         return dataclasses.replace(self, **changes)
 

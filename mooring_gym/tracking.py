@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from mooring_gym.dynamics import velocity_over_ground
@@ -15,9 +14,7 @@ if TYPE_CHECKING:
 __all__ = ["track_route"]
 
 
-def track_route(
-    task: Task, state: Sequence[Any], current: Sequence[Any], s_prev: Any, ops: Any
-) -> tuple[Any, ...]:
+def track_route(task: Task, state: Any, current: Any, s_prev: Any, ops: Any) -> tuple[Any, ...]:
     """Over-ground speeds, closest point and reference, CTE, HE, d and u_d of a state.
 
     Returns (u, v, s*, (x_r, y_r, ψ_r), distance from the route, CTE, HE, d, u_d): eqs. (3),
@@ -28,12 +25,15 @@ def track_route(
     surge, sway = velocity_over_ground(psi, u_r, v_r, current, ops)
     # The local search window exceeds what the vessel can sail in one step.
     window = 5.0 + 2.0 * task.control_dt * ops.hypot(surge, sway)
+    s: Any
+    point: tuple[Any, ...]
     if ops is SCALAR:
         s = route.closest_point_local(x, y, s_prev, window)
-        xr, yr, dxr, dyr, _, _ = route.evaluate(s)
+        point = route.evaluate(s)
     else:
         s = route.closest_point_local_batch(x, y, s_prev, window)
-        xr, yr, dxr, dyr, _, _ = route.evaluate_batch(s)
+        point = route.evaluate_batch(s)
+    xr, yr, dxr, dyr, _, _ = point
     psi_r = ops.atan2(dyr, dxr)
     remaining = route.remaining_distance(s)
     return (

@@ -105,7 +105,7 @@ def resolve_preset(parameter: str, value: str | T, presets: Mapping[str, T], cls
 
 
 def _field_names(cls: type) -> list[str]:
-    return [f.name for f in dataclasses.fields(cls) if f.init]  # type: ignore[arg-type]
+    return [f.name for f in dataclasses.fields(cls) if f.init]
 
 
 def _from_mapping(parameter: str, mapping: Mapping[Any, Any], cls: type[T]) -> T:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 
@@ -148,7 +149,7 @@ class VesselParams:
             [[self.d11, 0.0, 0.0], [0.0, self.d22, self.d23], [0.0, self.d32, self.d33]]
         )
 
-    def replace(self, **changes: float | str) -> VesselParams:
+    def replace(self, **changes: Any) -> VesselParams:
         """Return a copy with some fields overridden (validated like the original)."""
         return dataclasses.replace(self, **changes)
 

@@ -191,7 +191,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
       ``is_success``.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": RENDER_MODES, "render_fps": 10}
+    metadata = {"render_modes": RENDER_MODES, "render_fps": 10}  # noqa: RUF012 (Gymnasium's)
 
     ACCEPTED_KWARGS: ClassVar[tuple[str, ...]] = (
         "scenario",

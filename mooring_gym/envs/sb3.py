@@ -63,6 +63,8 @@ class InlineMooringSB3VecEnv(VecEnv):
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         """Step all vessels; finished ones are reset and their last observation kept in infos."""
+        if self._actions is None:
+            raise RuntimeError("InlineMooringSB3VecEnv: step_async() must come before step_wait()")
         obs, reward, terminated, truncated, info = self.venv.step(self._actions)
         dones = terminated | truncated
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]

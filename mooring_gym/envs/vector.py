@@ -118,8 +118,8 @@ class InlineMooringVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         supported = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
         names = {m.name.lower(): m for m in supported} | {m.value.lower(): m for m in supported}
-        mode = names.get(
-            autoreset_mode.lower() if isinstance(autoreset_mode, str) else None, autoreset_mode
+        mode = (
+            names.get(autoreset_mode.lower()) if isinstance(autoreset_mode, str) else autoreset_mode
         )
         if mode not in supported:
             raise ValueError(
@@ -374,7 +374,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._terms = terms
         ended = terminated | truncated
 
-        if restart_idx is not None and restart_idx.size:
+        if restart is not None and restart_idx is not None and restart_idx.size:
             ended &= ~restart
             terminated &= ~restart
             truncated &= ~restart
@@ -404,7 +404,7 @@ class InlineMooringVectorEnv(VectorEnv):
         )
         return obs, reward, terminated, truncated, info
 
-    def render(self) -> np.ndarray | None:
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
         """The first vessel, drawn like the single env's ``rgb_array``."""
         if self.render_mode is None:
             return None
@@ -428,7 +428,7 @@ class InlineMooringVectorEnv(VectorEnv):
             phase="hold" if self._hold[0] else "approach",
             actuators=env.actuators,
         )
-        return self._renderer.draw(drawn)  # type: ignore[no-any-return]
+        return self._renderer.draw(drawn)
 
     def close_extras(self, **kwargs: Any) -> None:
         """Close the renderer, if any."""
@@ -512,8 +512,8 @@ class InlineMooringVectorEnv(VectorEnv):
             arr[idx] = 0.0
         self._forces[:, idx] = 0.0
         self._prev_action[:, idx] = 0.0
-        for arr in (self._steps, self._hold_checks, self._approach_steps, self._quay_contacts):
-            arr[idx] = 0
+        for counter in (self._steps, self._hold_checks, self._approach_steps, self._quay_contacts):
+            counter[idx] = 0
         self._hold[idx] = False
         self._arrival_time[idx] = math.nan
         self._hold_check[idx] = NO_HOLD_CHECK
@@ -525,11 +525,13 @@ class InlineMooringVectorEnv(VectorEnv):
         surge, sway, s, ref, _, cte, he, remaining, u_d = self._kin
         psi_r = ref[2]
         route = env.route
+        turn_25m, turn_50m = wrap_angle(route.heading_ahead_batch(s, self._lookahead) - psi_r)
         terms = observation_terms(
             self.task,
             tuple(self._state),
             (cte, he, remaining, s, surge, sway, u_d),
-            *wrap_angle(route.heading_ahead_batch(s, self._lookahead) - psi_r),
+            turn_25m,
+            turn_50m,
             tuple(self._wind),
             tuple(self._current),
             tuple(self._prev_action),
@@ -653,7 +655,7 @@ def _with_masks(values: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
 def _blank(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """Values where ``mask``, the zero of the dtype (None for objects) elsewhere, as Gymnasium."""
     values = np.asarray(values)
-    blank = None if values.dtype == object else values.dtype.type(0)
+    blank: Any = None if values.dtype == object else values.dtype.type(0)
     return np.where(mask, values, blank)
 
 
