@@ -72,7 +72,8 @@ SCENARIOS: dict[str, Scenario] = {
 def as_velocity(name: str, value: Any, limit: float) -> tuple[float, float]:
     """A (north, east) velocity [m/s] of at most ``limit`` m/s; else ValueError naming it."""
     north, east = as_pair(name, value, "m/s")
-    if math.hypot(north, east) > limit:
+    # The relative slack admits a vector drawn at exactly the limit speed, whose norm rounds up.
+    if math.hypot(north, east) > limit * (1.0 + 1e-12):
         raise ValueError(f"{name}: speed {math.hypot(north, east):g} m/s exceeds {limit:g} m/s")
     return north, east
 

@@ -165,6 +165,7 @@ def test_package_registers_once():
     assert mooring_gym.ENV_ID in gym.registry
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algo", ["ppo", "td3"])
 def test_rl_zoo_trains_with_the_packaged_hyperparameter_file(tmp_path, algo):
     """rl-baselines3-zoo's own trainer reads our file unchanged (a few hundred steps)."""

@@ -19,6 +19,7 @@ def run(tmp_path_factory):
     return out, summary
 
 
+@pytest.mark.slow
 def test_run_writes_every_file(run):
     out, _ = run
     for name in (
@@ -36,6 +37,7 @@ def test_run_writes_every_file(run):
             assert tuple(next(csv.reader(fh))) == TRAJECTORY_COLUMNS
 
 
+@pytest.mark.slow
 def test_summary_schema(run):
     out, summary = run
     on_disk = json.loads((out / "summary.json").read_text())
@@ -56,6 +58,7 @@ def test_summary_schema(run):
     assert on_disk["scenarios"] == json.loads(json.dumps(summary["scenarios"]))
 
 
+@pytest.mark.slow
 def test_report_numbers_equal_a_recomputation_from_the_trajectories(run):
     out, summary = run
     report = (out / "report.md").read_text()

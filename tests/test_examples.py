@@ -40,6 +40,7 @@ def test_env_benchmark_prints_json(capsys):
     assert result == printed
 
 
+@pytest.mark.slow
 def test_vector_benchmark_prints_and_saves_its_json(tmp_path, capsys):
     bench_vector = _benchmark("bench_vector")
     out = tmp_path / "bench.json"
@@ -79,6 +80,7 @@ def test_ppo_on_the_batched_env_example_saves_a_loadable_model(tmp_path, monkeyp
     np.testing.assert_array_equal(named.normalize.mean, policy.normalize.mean)
 
 
+@pytest.mark.slow
 def test_learning_ablation_script_writes_its_json(tmp_path, capsys):
     ablate_learning = _benchmark("ablate_learning")
     out = tmp_path / "ablation"

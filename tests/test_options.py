@@ -214,3 +214,11 @@ def test_any_input_is_refused_by_name_or_runs_30_finite_steps(kwargs, reset_opti
         if terminated or truncated:
             obs, _ = env.reset()
     event("ran 30 steps")
+
+
+def test_a_scenario_at_the_speed_limits_draws_valid_episodes():
+    # Found by the property test: a drawn 50 m/s wind could round to just above 50 m/s.
+    env = InlineMooringEnv(scenario={"name": "limit", "wind_speed": 50.0, "current_speed": 5.0})
+    for seed in range(200):
+        env.reset(seed=seed)
+        assert env.disturbance.wind_speed == pytest.approx(50.0)
