@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from mooring_gym.dynamics import velocity_over_ground
 from mooring_gym.metrics import cross_track_error, heading_error
@@ -11,14 +11,40 @@ from mooring_gym.ops import SCALAR
 if TYPE_CHECKING:
     from mooring_gym.task import Task
 
-__all__ = ["track_route"]
+__all__ = ["Kinematics", "track_route"]
 
 
-def track_route(task: Task, state: Any, current: Any, s_prev: Any, ops: Any) -> tuple[Any, ...]:
+class Kinematics(NamedTuple):
+    """What route tracking knows of a vessel at one instant (floats, or arrays of vessels).
+
+    Attributes:
+        surge: Surge speed over ground u [m/s] (eq. 3).
+        sway: Sway speed over ground v [m/s].
+        path_parameter: s*, the closest point of eq. (12) [-].
+        reference: (x_r, y_r, ψ_r) of eq. (17) at the current instant [m, m, rad].
+        route_distance: Distance of the CoG from the route [m].
+        cte: Cross-track error of eq. (18) [m].
+        he: Heading error of eq. (19) [rad].
+        remaining: Remaining distance d of eq. (13) [m].
+        desired_surge: u_d of eq. (14) [m/s].
+    """
+
+    surge: Any
+    sway: Any
+    path_parameter: Any
+    reference: tuple[Any, Any, Any]
+    route_distance: Any
+    cte: Any
+    he: Any
+    remaining: Any
+    desired_surge: Any
+
+
+def track_route(task: Task, state: Any, current: Any, s_prev: Any, ops: Any) -> Kinematics:
     """Over-ground speeds, closest point and reference, CTE, HE, d and u_d of a state.
 
-    Returns (u, v, s*, (x_r, y_r, ψ_r), distance from the route, CTE, HE, d, u_d): eqs. (3),
-    (12)–(14), (17)–(19) at the current instant. Floats with ``SCALAR``, arrays with ``ARRAY``.
+    Eqs. (3), (12)–(14), (17)–(19) at the current instant; floats with ``SCALAR``, arrays with
+    ``ARRAY``.
     """
     x, y, psi, u_r, v_r, _ = state
     route = task.route
@@ -36,7 +62,7 @@ def track_route(task: Task, state: Any, current: Any, s_prev: Any, ops: Any) -> 
     xr, yr, dxr, dyr, _, _ = point
     psi_r = ops.atan2(dyr, dxr)
     remaining = route.remaining_distance(s)
-    return (
+    return Kinematics(
         surge,
         sway,
         s,

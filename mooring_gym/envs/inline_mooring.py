@@ -597,17 +597,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _update_kinematics(self) -> None:
         """Closest point, reference, errors and over-ground speeds of the current state."""
-        (
-            self._surge,
-            self._sway,
-            self._s,
-            self._ref,
-            self._route_distance,
-            self._cte,
-            self._he,
-            self._remaining,
-            self._u_d,
-        ) = track_route(self.task, self._state, self._current, self._s, SCALAR)
+        k = track_route(self.task, self._state, self._current, self._s, SCALAR)
+        self._surge, self._sway, self._s, self._ref = k.surge, k.sway, k.path_parameter, k.reference
+        self._route_distance, self._cte, self._he = k.route_distance, k.cte, k.he
+        self._remaining, self._u_d = k.remaining, k.desired_surge
 
     def _observation(self) -> np.ndarray:
         route, psi_r = self.route, self._ref[2]

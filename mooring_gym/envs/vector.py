@@ -36,7 +36,7 @@ from mooring_gym.ops import ARRAY
 from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
 from mooring_gym.start import START_DRAWS, start_numbers, start_state
 from mooring_gym.thrusters import rate_limit_azimuth, wrap_angle
-from mooring_gym.tracking import track_route
+from mooring_gym.tracking import Kinematics, track_route
 
 __all__ = ["InlineMooringVectorEnv"]
 
@@ -179,8 +179,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._track0: list[tuple[float, float]] = []
         self._needs_reset = True
         zeros = np.zeros(n)
-        # track_route's outputs: u, v, s*, (x_r, y_r, ψ_r), route distance, CTE, HE, d, u_d.
-        self._kin: tuple[Any, ...] = (
+        self._kin = Kinematics(
             zeros,
             zeros,
             zeros,
@@ -224,10 +223,10 @@ class InlineMooringVectorEnv(VectorEnv):
         idx = np.flatnonzero(mask)
         # Earlier infos hold the per-vessel arrays (a step makes them afresh; _reset_envs then
         # writes into them before they are handed out): reset into copies.
-        self._kin = tuple(
-            tuple(p.copy() for p in v) if isinstance(v, tuple) else v.copy() for v in self._kin
+        self._kin = Kinematics(
+            *(tuple(p.copy() for p in v) if isinstance(v, tuple) else v.copy() for v in self._kin)
         )
-        self._s = self._kin[2]
+        self._s = self._kin.path_parameter
         for name in _PER_STEP_ARRAYS:
             setattr(self, name, getattr(self, name).copy())
         self._terms = {k: v.copy() for k, v in self._terms.items()}
@@ -285,7 +284,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._alpha, self._alpha_cmd = alpha, alpha_cmd
         self._forces = np.stack([f_t, f_b])
         self._steps = self._steps + 1
-        d_prev = self._kin[7]
+        d_prev = self._kin.remaining
         s_prev = self._s
         restart_idx = np.flatnonzero(restart) if restart is not None else None
         if restart_idx is not None and restart_idx.size:
@@ -294,8 +293,9 @@ class InlineMooringVectorEnv(VectorEnv):
             s_prev = s_prev.copy()  # the previous info holds it
             s_prev[restart_idx] = self._draw_episodes(restart_idx)
         kin = self._kin = track_route(self.task, self._state, self._current, s_prev, ARRAY)
-        self._s = kin[2]
-        surge, sway, _, _, route_distance, cte, he, remaining, u_d = kin
+        self._s = kin.path_parameter
+        surge, sway, cte, he = kin.surge, kin.sway, kin.cte, kin.he
+        route_distance, remaining, u_d = kin.route_distance, kin.remaining, kin.desired_surge
 
         w, crit = env.reward_weights, env.criterion
         x, y, psi = self._state[0], self._state[1], self._state[2]
@@ -415,7 +415,7 @@ class InlineMooringVectorEnv(VectorEnv):
             self._renderer = TopDownRenderer(
                 task.port, task.route, env.vessel, task.criterion, fps=env.metadata["render_fps"]
             )
-        xr, yr, psi_r = self._kin[3]
+        xr, yr, psi_r = self._kin.reference
         drawn = frame(
             state=self._state[:, 0],
             track=self._track0,
@@ -521,15 +521,14 @@ class InlineMooringVectorEnv(VectorEnv):
             v[idx] = 0.0
 
     def _observation(self) -> np.ndarray:
-        env = self.env
-        surge, sway, s, ref, _, cte, he, remaining, u_d = self._kin
-        psi_r = ref[2]
+        env, k = self.env, self._kin
+        s, psi_r = k.path_parameter, k.reference[2]
         route = env.route
         turn_25m, turn_50m = wrap_angle(route.heading_ahead_batch(s, self._lookahead) - psi_r)
         terms = observation_terms(
             self.task,
             tuple(self._state),
-            (cte, he, remaining, s, surge, sway, u_d),
+            (k.cte, k.he, k.remaining, s, k.surge, k.sway, k.desired_surge),
             turn_25m,
             turn_50m,
             tuple(self._wind),
@@ -550,20 +549,19 @@ class InlineMooringVectorEnv(VectorEnv):
         return np.ascontiguousarray(rows.T)
 
     def _info(self) -> dict[str, Any]:
-        n, env = self.num_envs, self.env
-        surge, sway, s, ref, _, cte, he, remaining, u_d = self._kin
+        n, env, k = self.num_envs, self.env, self._kin
         steps = self._approach_steps
         safe = np.maximum(steps, 1)
         info = step_info(
             time=self._steps * env.control_dt,
             phase=_PHASES[self._hold.astype(np.intp)],
             state=tuple(self._state),
-            surge=surge,
-            sway=sway,
-            reference=ref,
-            desired_surge=u_d,
-            path_parameter=s,
-            remaining=remaining,
+            surge=k.surge,
+            sway=k.sway,
+            reference=k.reference,
+            desired_surge=k.desired_surge,
+            path_parameter=k.path_parameter,
+            remaining=k.remaining,
             forces=self._forces,
             azimuth_angle=self._alpha,
             azimuth_command=self._alpha_cmd,
@@ -571,8 +569,8 @@ class InlineMooringVectorEnv(VectorEnv):
             disturbance=dict(zip(_DISTURBANCE_KEYS, self._disturbance_rows, strict=True)),
             reward_terms=dict(self._terms),
             kpis={
-                "cte_m": cte,
-                "he_deg": np.degrees(he),
+                "cte_m": k.cte,
+                "he_deg": np.degrees(k.he),
                 "mean_cte_m": np.where(steps > 0, self._sum_cte / safe, 0.0),
                 "max_cte_m": self._max_cte,
                 "mean_he_deg": np.degrees(np.where(steps > 0, self._sum_he / safe, 0.0)),
