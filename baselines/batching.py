@@ -7,14 +7,34 @@ of actions out.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from mooring_gym.observation import OBSERVATION_FIELDS
 
-__all__ = ["OBSERVATION_SHAPE", "act_on_each"]
+__all__ = ["OBSERVATION_SHAPE", "Policy", "act_on_each"]
 
 OBSERVATION_SHAPE = (len(OBSERVATION_FIELDS),)
+
+
+@runtime_checkable
+class Policy(Protocol):
+    """What the evaluation, the comparison and SB3's ``evaluate_policy`` call: SB3's ``predict``.
+
+    Every policy of ``baselines`` (the NMPC, the PD tracker, random actions, a loaded SB3 model)
+    and any object with this method can be evaluated.
+    """
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        """Actions for observations (batched as SB3: (28,) → (3,), (n, 28) → (n, 3))."""
+        ...
 
 
 def act_on_each(

@@ -28,6 +28,7 @@ import numpy as np
 
 import mooring_gym
 from baselines import cli
+from baselines.batching import Policy
 from baselines.files import plain, write_csv, write_json, write_text
 from baselines.policies import check_policy_spec, make_policy
 from baselines.report import render_report, summarize
@@ -114,7 +115,7 @@ class EvalConfig:
         return kwargs
 
 
-def run_episode(env: gym.Env, policy: Any, seed: int) -> tuple[dict[str, Any], list[list[Any]]]:
+def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any], list[list[Any]]]:
     """Run one episode; returns the episode record and its trajectory rows."""
     obs, info = env.reset(seed=seed)
     if hasattr(policy, "reset"):

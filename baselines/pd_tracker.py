@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from baselines.batching import act_on_each
+from mooring_gym.dynamics import ModelCoefficients
 from mooring_gym.observation import OBSERVATION_FIELDS
 from mooring_gym.thrusters import ActuatorLimits, allocate_thrust, wrap_angle
 from mooring_gym.vessel import VesselParams
@@ -65,12 +66,8 @@ class PDPathTracker:
     ) -> None:
         self.vessel, self.actuators = vessel, actuators
         self.gains = PDGains() if gains is None else gains
-        half_rho = 0.5 * vessel.rho_air
-        self._q = (
-            half_rho * wind_coefficients.c_x * vessel.area_frontal,
-            half_rho * wind_coefficients.c_y * vessel.area_lateral,
-            half_rho * wind_coefficients.c_n * vessel.area_lateral * vessel.loa,
-        )
+        c = wind_coefficients
+        self._q = ModelCoefficients.wind_constants(vessel, c.c_x, c.c_y, c.c_n)
         self._m = vessel.mass_matrix
         self._d = vessel.damping_matrix
 

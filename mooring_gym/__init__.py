@@ -12,7 +12,7 @@ from mooring_gym.governor import SurgeProfile
 from mooring_gym.observation import OBSERVATION_FIELDS
 from mooring_gym.rewards import RewardWeights
 from mooring_gym.start import StartDistribution
-from mooring_gym.task import CONTROL_DT, PLANT_DT, Task
+from mooring_gym.task import CONTROL_DT, DEFAULT_MAX_DURATION, MAX_EPISODE_STEPS, PLANT_DT, Task
 from mooring_gym.thrusters import PAPER_ACTUATORS, REALISTIC_ACTUATORS, ActuatorLimits
 from mooring_gym.vessel import KEMPENAAR_BALLAST, KEMPENAAR_LOADED, VesselParams
 from mooring_gym.wind import WindCoefficients
@@ -20,8 +20,6 @@ from mooring_gym.wind import WindCoefficients
 __version__ = "0.1.0"
 
 ENV_ID = "InlineMooring-v0"
-MAX_EPISODE_STEPS = 1000
-"""800 s at 0.8 s per step: the default route takes the NMPC about 500 s including the hold."""
 
 if ENV_ID not in registry:
     register(
@@ -29,7 +27,7 @@ if ENV_ID not in registry:
         entry_point="mooring_gym.envs.inline_mooring:InlineMooringEnv",
         vector_entry_point="mooring_gym.envs.vector:InlineMooringVectorEnv",
         max_episode_steps=MAX_EPISODE_STEPS,
-        kwargs={"max_duration": MAX_EPISODE_STEPS * CONTROL_DT},
+        kwargs={"max_duration": DEFAULT_MAX_DURATION},
     )
 
 __all__ = [

@@ -23,7 +23,14 @@ from mooring_gym.path import Route
 from mooring_gym.rewards import RewardWeights
 from mooring_gym.start import StartDistribution
 
-__all__ = ["CONTROL_DT", "MAX_DURATION", "PLANT_DT", "Task"]
+__all__ = [
+    "CONTROL_DT",
+    "DEFAULT_MAX_DURATION",
+    "MAX_DURATION",
+    "MAX_EPISODE_STEPS",
+    "PLANT_DT",
+    "Task",
+]
 
 CONTROL_DT = 0.8
 """Control interval T_s^MPC: one env step [s] (the paper's setting)."""
@@ -31,6 +38,11 @@ PLANT_DT = 0.4
 """Plant integration step T_s^dyn [s] (the paper's setting): two RK4 steps per env step."""
 MAX_DURATION = 1.0e5
 """Longest accepted episode [s] (about 28 h)."""
+MAX_EPISODE_STEPS = 1000
+"""The registration's episode limit: 800 s at 0.8 s per step (the default route takes the NMPC
+about 500 s including the hold)."""
+DEFAULT_MAX_DURATION = MAX_EPISODE_STEPS * CONTROL_DT
+"""The env's own time limit by default [s]: the same episode end as the registration's."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,7 +69,7 @@ class Task:
     start: StartDistribution
     loa: float
     beam: float
-    max_duration: float = 800.0
+    max_duration: float = DEFAULT_MAX_DURATION
     control_dt: float = CONTROL_DT
     plant_dt: float = PLANT_DT
 

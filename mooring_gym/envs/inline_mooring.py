@@ -49,7 +49,7 @@ from mooring_gym.start import (
     start_state,
     start_state_option,
 )
-from mooring_gym.task import CONTROL_DT, MAX_DURATION, PLANT_DT, Task
+from mooring_gym.task import CONTROL_DT, DEFAULT_MAX_DURATION, MAX_DURATION, PLANT_DT, Task
 from mooring_gym.thrusters import (
     ActuatorLimits,
     rate_limit_azimuth,
@@ -225,7 +225,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         surge_profile: SurgeProfile | None = None,
         reward_weights: RewardWeights | Mapping[str, float] | None = None,
         start: StartDistribution | None = None,
-        max_duration: float = 800.0,
+        max_duration: float = DEFAULT_MAX_DURATION,
         render_mode: str | None = None,
         **unknown: Any,
     ) -> None:

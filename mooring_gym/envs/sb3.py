@@ -22,6 +22,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from mooring_gym.envs.vector import InlineMooringVectorEnv
 from mooring_gym.info import EPISODE_KPIS_KEY
+from mooring_gym.task import MAX_EPISODE_STEPS
 
 __all__ = ["InlineMooringSB3VecEnv"]
 
@@ -36,7 +37,7 @@ class InlineMooringSB3VecEnv(VecEnv):
     """
 
     def __init__(
-        self, num_envs: int = 1, max_episode_steps: int | None = 1000, **kwargs: Any
+        self, num_envs: int = 1, max_episode_steps: int | None = MAX_EPISODE_STEPS, **kwargs: Any
     ) -> None:
         self.venv = InlineMooringVectorEnv(
             num_envs=num_envs,
