@@ -355,3 +355,38 @@ def test_a_drawn_start_is_placed_at_its_global_closest_point(start):
         assert math.hypot(*(np.array(env.route.point(s_start)) - state[:2])) <= d[k] + 1e-9
     _, _, s_given = env.draw_episode(np.random.default_rng(0), {"state": BERTH_STATE})
     assert s_given is None  # a given state is located by the global search at reset
+
+
+def test_each_reward_term_equals_a_hand_computation_at_a_hand_placed_state():
+    from mooring_gym import DEFAULT_PORT, RewardWeights
+
+    w = RewardWeights()
+    env = gym.make("InlineMooring-v0", scenario="none")
+    (bn, be), psi_b = DEFAULT_PORT.berth, DEFAULT_PORT.berth_heading
+    # 40 m before the berth on the final leg, 3 m to port of it, 10° off, at 1.5 m/s.
+    x0 = bn - 40 * math.cos(psi_b) + 3 * math.sin(psi_b)
+    y0 = be - 40 * math.sin(psi_b) - 3 * math.cos(psi_b)
+    _, info0 = env.reset(seed=0, options={"state": [x0, y0, psi_b + math.radians(10), 1.5, 0, 0]})
+    action = np.array([0.2, -0.4, 0.1], dtype=np.float32)
+    _, reward, _, _, info = env.step(action)
+    s, ref = info["state"], info["reference"]
+    # Eq. (18) and (19), written out here rather than through the package's functions.
+    cte = -(s["x"] - ref["x"]) * math.sin(ref["psi"]) + (s["y"] - ref["y"]) * math.cos(ref["psi"])
+    he = (s["psi"] - ref["psi"] + math.pi) % (2 * math.pi) - math.pi
+    rho = math.hypot(s["x"] - bn, s["y"] - be)
+    a = action.astype(float)
+    expected = {
+        "progress": w.progress
+        * (info0["reference"]["remaining_distance"] - ref["remaining_distance"]),
+        "cross_track": -w.cross_track * min((cte / 10.0) ** 2, 1.0),
+        "heading": -w.heading * min((he / math.radians(30)) ** 2, 1.0),
+        "surge_tracking": -w.surge_tracking * min(((s["u"] - ref["u"]) / 2.0) ** 2, 1.0),
+        "input_change": -w.input_change * float(np.sum(a**2)) / 12.0,
+        "berth": w.berth * max(1.0 - rho / 100.0, 0.0),
+    }
+    terms = info["reward_terms"]
+    for name, value in expected.items():
+        assert terms[name] == pytest.approx(value, rel=1e-6, abs=1e-12), name
+    assert expected["berth"] > 0 and expected["cross_track"] < 0 and expected["progress"] > 0
+    assert all(terms[k] == 0.0 for k in set(terms) - set(expected))  # no event this step
+    assert reward == pytest.approx(sum(expected.values()), rel=1e-6)

@@ -209,3 +209,28 @@ def test_nmpc_predict_follows_sb3_batching_and_refuses_another_env():
         policy.predict(other_obs)
     with pytest.raises(ValueError, match="one vessel"):
         policy.predict(np.stack([obs, obs]))
+
+
+def test_fatrop_reaches_the_plan_of_ipopt():
+    env = make_env("heavy")
+    env.reset(seed=3)
+    ipopt = NMPCPolicy(env, NMPCConfig(horizon=10))
+    fatrop = NMPCPolicy(env, NMPCConfig(horizon=10, solver="fatrop"))
+    for _ in range(4):
+        action, _ = ipopt.predict(env.unwrapped.observe())
+        applied = fatrop.solve()  # the same measurement and warm-start history
+        assert fatrop.last_info["solver_success"]
+        np.testing.assert_allclose(applied, ipopt.last_applied, rtol=1e-4, atol=5.0)
+        env.step(action)
+
+
+def test_hiding_the_disturbance_from_the_predictor_changes_the_plan_only_with_wind_and_current():
+    for scenario, same in (("none", True), ("heavy", False)):
+        env = make_env(scenario)
+        env.reset(seed=4)
+        knows = NMPCPolicy(env, NMPCConfig(horizon=10))
+        blind = NMPCPolicy(env, NMPCConfig(horizon=10, know_disturbance=False))
+        a = knows.solve()
+        b = blind.solve()
+        # Still air and water are what the blind predictor assumes: the same optimum there.
+        assert np.allclose(a, b, rtol=1e-6, atol=1e-3) == same, (scenario, a, b)

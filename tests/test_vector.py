@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 
-import mooring_gym  # noqa: F401
+import mooring_gym
 from baselines import PDPathTracker
 from mooring_gym import StartDistribution
 from mooring_gym.envs.vector import InlineMooringVectorEnv
@@ -203,3 +203,39 @@ def test_earlier_infos_are_not_changed_by_later_steps_or_resets():
     vec.step(np.zeros((6, 3)))
     for info, snapshot in zip(kept, snapshots, strict=True):
         assert_same(info, snapshot)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"wind": (8.0, -5.0), "current": (-0.5, 1.0)},
+        {"scenario": "heavy", "randomize_wind_coefficients": True},
+        {"scenario": "mild", "vessel": "ballast", "actuators": "realistic"},
+    ],
+    ids=["fixed-wind-and-current", "random-wind-coefficients", "ballast-realistic"],
+)
+def test_native_vector_env_equals_single_envs_with_other_options(options):
+    native, sync = make_pair(3, AutoresetMode.NEXT_STEP, max_duration=24.0, **options)
+    rng = np.random.default_rng(2)
+    outcomes = run_pair(native, sync, lambda o, k: rng.uniform(-1.0, 1.0, (3, 3)), 70, seed=7)
+    assert len(outcomes) >= 6
+    # The options reached the vessels: the disturbance each one drew is the single env's.
+    info = native.step(rng.uniform(-1, 1, (3, 3)))[4]
+    if "wind" in options:
+        assert np.all(info["disturbance"]["wind_north"] == 8.0)
+        assert np.all(info["disturbance"]["current_east"] == 1.0)
+    if options.get("randomize_wind_coefficients"):
+        assert len(set(np.round(info["disturbance"]["c_x"], 12))) == 3
+
+
+def test_sb3_adapter_attributes_and_methods_are_those_of_the_shared_configuration():
+    from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
+
+    venv = InlineMooringSB3VecEnv(num_envs=3, scenario="mild", vessel="ballast")
+    assert venv.get_attr("scenario") == [mooring_gym.SCENARIOS["mild"]] * 3
+    assert [v.name for v in venv.get_attr("vessel", indices=[0, 2])] == ["ballast", "ballast"]
+    scaled = venv.env_method("scale_action", np.array([1.0, -1.0, 0.5]), indices=1)
+    assert scaled == [(7.0e5, -1.5e5, math.pi / 2)]
+    assert venv.env_is_wrapped(gym.Wrapper) == [False, False, False]
+    with pytest.raises(AttributeError, match="share one configuration"):
+        venv.set_attr("scenario", "heavy")
