@@ -100,6 +100,11 @@ class Task:
         return math.ceil(self.max_duration / self.control_dt - 1e-9)
 
     @cached_property
+    def hold_checks_needed(self) -> int:
+        """Passed eq. (21) checks that make a mooring: the hold duration in whole steps."""
+        return math.ceil(self.criterion.hold_duration / self.control_dt - 1e-9)
+
+    @cached_property
     def observation_low(self) -> np.ndarray:
         """Lower bounds of the observation (float32, clipped to)."""
         return self._bounds[0]

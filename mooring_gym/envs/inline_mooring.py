@@ -495,7 +495,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 self._hold_checks += 1
                 self._hold_elapsed += self.control_dt
                 terms["hold"] = w.hold
-                if self._hold_elapsed >= self.criterion.hold_duration - 1e-9:
+                if self._hold_checks >= self.task.hold_checks_needed:
                     outcome = "moored"
                     terms["success"] = w.success
             else:

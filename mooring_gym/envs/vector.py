@@ -343,7 +343,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._hold_checks = self._hold_checks + check
         self._hold_elapsed = self._hold_elapsed + np.where(check, env.control_dt, 0.0)
         terms["hold"] = np.where(check, w.hold, 0.0)
-        moored = check & (self._hold_elapsed >= crit.hold_duration - 1e-9)
+        moored = check & (self._hold_checks >= self.task.hold_checks_needed)
         terms["success"] = np.where(moored, w.success, 0.0)
         failed = self._hold & ~ok
         self._arrival_time = np.where(arrive, time, self._arrival_time)
@@ -361,7 +361,7 @@ class InlineMooringVectorEnv(VectorEnv):
         left = ~contact & (route_distance > env.port.corridor_half_width)
         terms["left_area"] = np.where(left, -w.left_area, 0.0)
         terminated = moored | failed | contact | left
-        timed_out = ~terminated & (time >= env.max_duration - 1e-9)
+        timed_out = ~terminated & (self._steps >= self.task.step_limit)
         # Outcomes as indices into _OUTCOMES, in the order of OUTCOMES (later ones take
         # precedence, as in the single env); strings are only formed for the vessels that ended.
         outcome = np.zeros(n, dtype=np.intp)
