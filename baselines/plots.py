@@ -25,7 +25,7 @@ from baselines.files import write_bytes
 from baselines.report import PAPER_TABLE3
 from mooring_gym.berth import DEFAULT_PORT, MooringCriterion, hook_positions, hull_outline
 from mooring_gym.path import Route
-from mooring_gym.vessel import KEMPENAAR_LOADED
+from mooring_gym.vessel import resolve_vessel
 
 __all__ = ["draw_quay", "load_trajectory", "map_axes", "plot_run", "save_figure"]
 
@@ -112,7 +112,9 @@ def plot_run(run: Path) -> list[Path]:
 
     summary = json.loads((run / "summary.json").read_text())
     scenarios = list(summary["scenarios"])
-    port, crit, vessel = DEFAULT_PORT, MooringCriterion(), KEMPENAAR_LOADED
+    # The run's own vessel (the evaluation runs the default port and criterion).
+    vessel = resolve_vessel(summary.get("config", {}).get("vessel", "loaded"))
+    port, crit = DEFAULT_PORT, MooringCriterion()
     route = Route(port.waypoints).sample(800)
     trajs = {sc: _trajectories(run, sc) for sc in scenarios}
     written = []

@@ -26,6 +26,7 @@ __all__ = [
     "allocate_thrust",
     "rate_limit_azimuth",
     "resolve_actuators",
+    "scale_action",
     "thrust_forces",
     "wrap_angle",
 ]
@@ -92,6 +93,15 @@ ACTUATOR_PRESETS: dict[str, ActuatorLimits] = {
     "paper": PAPER_ACTUATORS,
     "realistic": REALISTIC_ACTUATORS,
 }
+
+
+def scale_action(a_t: Any, a_b: Any, a_alpha: Any, limits: ActuatorLimits) -> tuple[Any, Any, Any]:
+    """Physical (F_T [N], F_B [N], α_cmd [rad]) of a normalised action (floats or arrays).
+
+    The env's action space is normalised (SB3's convention): F_T = a_T F_T,max, F_B = a_B F_B,max,
+    α_cmd = a_α π.
+    """
+    return a_t * limits.max_azimuth_force, a_b * limits.max_bow_force, a_alpha * math.pi
 
 
 def resolve_actuators(actuators: str | ActuatorLimits) -> ActuatorLimits:

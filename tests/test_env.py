@@ -86,13 +86,6 @@ def test_no_constant_observation_element_over_an_episode():
     assert not constant
 
 
-def test_reward_terms_sum_to_reward():
-    env = gym.make("InlineMooring-v0", scenario="heavy")
-    for _, reward, _, _, info in rollout(env, seed=2)[1:]:
-        assert set(info["reward_terms"]) == set(REWARD_TERMS)
-        assert sum(info["reward_terms"].values()) == pytest.approx(reward, abs=1e-12)
-
-
 def test_pd_tracker_moors_and_episode_kpis_equal_recomputation():
     env = gym.make("InlineMooring-v0", scenario="mild")
     traj = rollout(env, seed=4)
@@ -313,7 +306,17 @@ def test_human_rendering_opens_a_window_headless(monkeypatch):
     env = gym.make("InlineMooring-v0", render_mode="human")
     env.reset(seed=0)  # human mode renders on reset and step
     env.step(np.zeros(3, dtype=np.float32))
-    assert env.render() is None
+    assert env.render() is None  # human mode draws into its window, not into an array
+    window = env.unwrapped._renderer.window
+    assert window is not None and window.get_size() == (1000, 600)
+    # The window shows the frame an rgb_array env draws of the same state.
+    twin = gym.make("InlineMooring-v0", render_mode="rgb_array")
+    twin.reset(seed=0)
+    twin.step(np.zeros(3, dtype=np.float32))
+    import pygame
+
+    shown = np.transpose(pygame.surfarray.array3d(window), (1, 0, 2))
+    np.testing.assert_array_equal(shown, twin.render())
     env.close()
 
 
@@ -385,6 +388,7 @@ def test_each_reward_term_equals_a_hand_computation_at_a_hand_placed_state():
         "berth": w.berth * max(1.0 - rho / 100.0, 0.0),
     }
     terms = info["reward_terms"]
+    assert set(terms) == set(REWARD_TERMS)
     for name, value in expected.items():
         assert terms[name] == pytest.approx(value, rel=1e-6, abs=1e-12), name
     assert expected["berth"] > 0 and expected["cross_track"] < 0 and expected["progress"] > 0

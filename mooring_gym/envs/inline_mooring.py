@@ -54,6 +54,7 @@ from mooring_gym.thrusters import (
     ActuatorLimits,
     rate_limit_azimuth,
     resolve_actuators,
+    scale_action,
     wrap_angle,
 )
 from mooring_gym.tracking import track_route
@@ -341,12 +342,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def scale_action(self, action: np.ndarray) -> tuple[float, float, float]:
         """Physical (F_T [N], F_B [N], α_cmd [rad]) of a normalised action (clipped to [-1, 1])."""
-        a0, a1, a2 = self._check_action(action)
-        return (
-            a0 * self.actuators.max_azimuth_force,
-            a1 * self.actuators.max_bow_force,
-            a2 * math.pi,
-        )
+        return scale_action(*self._check_action(action), self.actuators)
 
     # ------------------------------------------------------------- gym API
     def draw_episode(
@@ -435,9 +431,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             raise RuntimeError("InlineMooring-v0: call reset() before step() after an episode ends")
         a0, a1, a2 = self._check_action(action)
         lim = self.actuators
-        f_t = a0 * lim.max_azimuth_force
-        f_b = a1 * lim.max_bow_force
-        alpha_cmd = a2 * math.pi
+        f_t, f_b, alpha_cmd = scale_action(a0, a1, a2, lim)
         # The azimuth angle is held over the control interval, like the NMPC's inputs, and moves
         # between intervals by at most rate x interval (the paper's |Δα| ≤ 15 °/s · T_s).
         alpha = rate_limit_azimuth(self._alpha, alpha_cmd, lim.max_azimuth_rate * self.control_dt)

@@ -35,7 +35,7 @@ from mooring_gym.observation import LOOKAHEAD_DISTANCES, observation_terms
 from mooring_gym.ops import ARRAY
 from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
 from mooring_gym.start import START_DRAWS, start_numbers, start_state
-from mooring_gym.thrusters import rate_limit_azimuth, wrap_angle
+from mooring_gym.thrusters import rate_limit_azimuth, scale_action, wrap_angle
 from mooring_gym.tracking import Kinematics, track_route
 
 __all__ = ["InlineMooringVectorEnv"]
@@ -261,9 +261,7 @@ class InlineMooringVectorEnv(VectorEnv):
         a = ARRAY.clip(a, -1.0, 1.0)
         restart = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
         lim = env.actuators
-        f_t = a[:, 0] * lim.max_azimuth_force
-        f_b = a[:, 1] * lim.max_bow_force
-        alpha_cmd = a[:, 2] * math.pi
+        f_t, f_b, alpha_cmd = scale_action(a[:, 0], a[:, 1], a[:, 2], lim)
         alpha = rate_limit_azimuth(
             self._alpha, alpha_cmd, lim.max_azimuth_rate * env.control_dt, ARRAY
         )
