@@ -9,6 +9,7 @@ take the plain ``math`` / ``numpy`` / ``casadi`` modules, which provide ``sin``,
 from __future__ import annotations
 
 import math
+import operator
 from types import SimpleNamespace
 from typing import Any
 
@@ -57,6 +58,8 @@ SCALAR = SimpleNamespace(
     where=_where,
     clip=_clip,
     abs=abs,
+    logical_not=operator.not_,
+    degrees=math.degrees,
 )
 """Python floats: ``where`` and ``clip`` as conditionals; ``index`` truncates a number ≥ 0."""
 
@@ -72,5 +75,7 @@ ARRAY = SimpleNamespace(
     where=np.where,
     clip=_clip_array,
     abs=np.abs,
+    logical_not=np.logical_not,
+    degrees=np.degrees,
 )
 """NumPy arrays, element-wise."""

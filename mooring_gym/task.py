@@ -105,6 +105,30 @@ class Task:
         return math.ceil(self.criterion.hold_duration / self.control_dt - 1e-9)
 
     @cached_property
+    def episode_constants(
+        self,
+    ) -> tuple[float, float, int, float, float, float, float, float, float, float]:
+        """The constants ``episode.advance`` reads every step, gathered once.
+
+        Arrival distance [m] and speed [m/s], hold checks needed, corridor half-width [m], the
+        step [s], the arrival, hold and success rewards and the contact and left-area penalties
+        (negative).
+        """
+        c, w = self.criterion, self.reward_weights
+        return (
+            c.arrival_distance,
+            c.arrival_speed,
+            self.hold_checks_needed,
+            self.port.corridor_half_width,
+            self.control_dt,
+            w.arrival,
+            w.hold,
+            w.success,
+            -w.quay_contact,
+            -w.left_area,
+        )
+
+    @cached_property
     def observation_low(self) -> np.ndarray:
         """Lower bounds of the observation (float32, clipped to)."""
         return self._bounds[0]

@@ -31,9 +31,9 @@ from mooring_gym.disturbances import (
     sample_disturbance,
 )
 from mooring_gym.dynamics import ModelCoefficients, require_stable_integration, rk4_step
+from mooring_gym.episode import OUTCOME_CODES, advance, approach_kpis, new_record
 from mooring_gym.governor import SurgeProfile
 from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, OUTCOMES, step_info
-from mooring_gym.metrics import ApproachStats
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS, observation_terms
 from mooring_gym.ops import SCALAR
 from mooring_gym.rewards import (
@@ -336,6 +336,11 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             time=self._time,
         )
 
+    @property
+    def phase(self) -> str:
+        """``"approach"`` until arrival, then ``"hold"``."""
+        return "hold" if self._record.hold else "approach"
+
     def observe(self) -> np.ndarray:
         """The observation of the current state (what the last ``reset`` or ``step`` returned)."""
         return self._observation()
@@ -409,12 +414,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         self._time = 0.0
         self._steps = 0
-        self._phase = "approach"
-        self._hold_elapsed = 0.0
-        self._hold_checks = 0
-        self._stats = ApproachStats()
-        self._arrival_time = math.nan
-        self._quay_contacts = 0
+        self._record = new_record()
         self._hold_check = NO_HOLD_CHECK
         self._track = [(self._state[0], self._state[1])]
         self._needs_reset = False
@@ -473,42 +473,33 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         self._prev_action = (a0, a1, a2)
 
-        outcome = None
-        self._hold_check = NO_HOLD_CHECK
-        if self._phase == "approach":
-            self._stats.add(self._cte, self._he)
-            crit = self.criterion
-            if berth_distance <= crit.arrival_distance and speed <= crit.arrival_speed:
-                self._phase = "hold"
-                self._arrival_time = self._time
-                terms["arrival"] = w.arrival
-        else:
-            ok, _ = mooring_success(self.port, self.criterion, x, y, psi)
-            self._hold_check = int(ok)
-            if ok:
-                self._hold_checks += 1
-                self._hold_elapsed += self.control_dt
-                terms["hold"] = w.hold
-                if self._hold_checks >= self.task.hold_checks_needed:
-                    outcome = "moored"
-                    terms["success"] = w.success
-            else:
-                outcome = "mooring_failed"
-        # The hull lies within its circumscribed circle: test the outline only near the quay.
-        near_quay = self.port.quay.distance(x, y) <= self.task.hull_radius
-        if near_quay and quay_contact(
+        # The expensive tests only where they can matter: eq. (21) in the hold phase, the hull
+        # outline near the quay (the hull lies within its circumscribed circle).
+        holding = self._record.hold
+        moorable = holding and mooring_success(self.port, self.criterion, x, y, psi)[0]
+        contact = self.port.quay.distance(x, y) <= self.task.hull_radius and quay_contact(
             self.port, hull_outline(x, y, psi, self.vessel.loa, self.vessel.beam)
-        ):
-            self._quay_contacts += 1
-            outcome = "quay_contact"
-            terms["quay_contact"] = -w.quay_contact
-        elif self._route_distance > self.port.corridor_half_width:
-            outcome = "left_area"
-            terms["left_area"] = -w.left_area
-        terminated = outcome is not None
-        truncated = not terminated and self._steps >= self._step_limit
-        if truncated:
-            outcome = "time_limit"
+        )
+        end = advance(
+            self.task,
+            self._record,
+            steps=self._steps,
+            time=self._time,
+            cte=self._cte,
+            he=self._he,
+            berth_distance=berth_distance,
+            speed=speed,
+            route_distance=self._route_distance,
+            moorable=bool(moorable),
+            contact=bool(contact),
+            step_limit=self._step_limit,
+            ops=SCALAR,
+        )
+        self._record, self._hold_check = end.record, end.hold_check
+        terms.update(end.terms)
+        outcome = OUTCOME_CODES[end.outcome] or None
+        truncated = outcome == "time_limit"
+        terminated = outcome is not None and not truncated
         self._last_terms = terms
         reward = sum(terms.values())
         info = self._info()
@@ -523,15 +514,16 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def episode_summary(self, outcome: str | None = None) -> dict[str, Any]:
         """The KPIs of the paper's §5 so far: mean/max |CTE| and |HE| over the approach, MS."""
-        summary: dict[str, Any] = dict(self._stats.summary())
+        rec = self._record
+        summary: dict[str, Any] = approach_kpis(rec, math.nan, SCALAR)
         summary.update(
             outcome=outcome,
             mooring_success=outcome == "moored",
-            approach_steps=self._stats.steps,
-            arrival_time_s=self._arrival_time,
-            hold_checks_passed=self._hold_checks,
-            hold_elapsed_s=self._hold_elapsed,
-            quay_contacts=self._quay_contacts,
+            approach_steps=rec.approach_steps,
+            arrival_time_s=rec.arrival_time,
+            hold_checks_passed=rec.hold_checks,
+            hold_elapsed_s=rec.hold_elapsed,
+            quay_contacts=rec.quay_contacts,
             duration_s=self._time,
             steps=self._steps,
         )
@@ -608,8 +600,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             self._current,
             self._prev_action,
             self._alpha,
-            self._phase == "hold",
-            self._hold_elapsed,
+            self._record.hold,
+            self._record.hold_elapsed,
             SCALAR,
         )
         obs = np.array(terms, dtype=np.float32)
@@ -618,11 +610,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         return np.maximum(obs, self.task.observation_low, out=obs)
 
     def _info(self) -> dict[str, Any]:
-        stats = self._stats
-        n = stats.steps
+        rec = self._record
         return step_info(
             time=self._time,
-            phase=self._phase,
+            phase=self.phase,
             state=self._state,
             surge=self._surge,
             sway=self._sway,
@@ -639,12 +630,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             kpis={
                 "cte_m": self._cte,
                 "he_deg": math.degrees(self._he),
-                "mean_cte_m": stats.sum_abs_cte / n if n else 0.0,
-                "max_cte_m": stats.max_abs_cte,
-                "mean_he_deg": math.degrees(stats.sum_abs_he / n) if n else 0.0,
-                "max_he_deg": math.degrees(stats.max_abs_he),
-                "hold_checks_passed": self._hold_checks,
-                "hold_elapsed_s": self._hold_elapsed,
+                **approach_kpis(rec, 0.0, SCALAR),
+                "hold_checks_passed": rec.hold_checks,
+                "hold_elapsed_s": rec.hold_elapsed,
                 "hold_check": self._hold_check,
             },
         )
@@ -661,6 +649,6 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             wind=self._wind,
             current=self._current,
             time=self._time,
-            phase=self._phase,
+            phase=self.phase,
             actuators=self.actuators,
         )

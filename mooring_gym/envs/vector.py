@@ -30,6 +30,7 @@ from mooring_gym.disturbances import (
 )
 from mooring_gym.dynamics import ModelCoefficients, rk4_step
 from mooring_gym.envs.inline_mooring import RENDER_MODES, InlineMooringEnv
+from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, advance, approach_kpis
 from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, OUTCOMES, step_info
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, observation_terms
 from mooring_gym.ops import ARRAY
@@ -58,6 +59,19 @@ _DISTURBANCE_KEYS = (
 _PHASES = np.array(["approach", "hold"], dtype=object)
 # The info's outcome of an ended episode, by the index the step computes (0: still running).
 _OUTCOMES = np.array([None, *OUTCOMES], dtype=object)
+# The episode counters of EpisodeRecord, as this env keeps them (one array per field).
+_RECORD_FIELDS = (
+    "_hold",
+    "_approach_steps",
+    "_sum_cte",
+    "_max_cte",
+    "_sum_he",
+    "_max_he",
+    "_hold_checks",
+    "_hold_elapsed",
+    "_arrival_time",
+    "_quay_contacts",
+)
 # Per-vessel arrays that each step makes afresh (and so may hand out in its info uncopied).
 _PER_STEP_ARRAYS = (
     "_state",
@@ -317,36 +331,14 @@ class InlineMooringVectorEnv(VectorEnv):
         )
         self._prev_action = a.T.copy()
 
-        # Phases, as the single env's step: approach statistics and arrival, or a hold check.
-        time = self._steps * env.control_dt
-        approach = ~self._hold
-        abs_cte, abs_he = np.abs(cte), np.abs(he)
-        self._approach_steps = self._approach_steps + approach
-        self._sum_cte = self._sum_cte + np.where(approach, abs_cte, 0.0)
-        self._sum_he = self._sum_he + np.where(approach, abs_he, 0.0)
-        self._max_cte = np.where(approach, np.maximum(self._max_cte, abs_cte), self._max_cte)
-        self._max_he = np.where(approach, np.maximum(self._max_he, abs_he), self._max_he)
-        near = berth_distance <= crit.arrival_distance
-        arrive = approach & near & (speed <= crit.arrival_speed)
-        terms["arrival"] = np.where(arrive, w.arrival, 0.0)
-        # Eq. (21) is checked in the hold phase only: evaluate it for those vessels.
-        ok = np.zeros(n, dtype=bool)
+        # The expensive tests only for the vessels they can matter for: eq. (21) for those in
+        # the hold phase, the hull outline for those near the quay (its circumscribed circle).
+        moorable = np.zeros(n, dtype=bool)
         holding = np.flatnonzero(self._hold)
         if holding.size:
-            ok[holding] = mooring_success(
+            moorable[holding] = mooring_success(
                 env.port, crit, x[holding], y[holding], psi[holding], ARRAY
             )[0]
-        check = self._hold & ok
-        self._hold_check = np.where(self._hold, ok.astype(np.int64), NO_HOLD_CHECK)
-        self._hold_checks = self._hold_checks + check
-        self._hold_elapsed = self._hold_elapsed + np.where(check, env.control_dt, 0.0)
-        terms["hold"] = np.where(check, w.hold, 0.0)
-        moored = check & (self._hold_checks >= self.task.hold_checks_needed)
-        terms["success"] = np.where(moored, w.success, 0.0)
-        failed = self._hold & ~ok
-        self._arrival_time = np.where(arrive, time, self._arrival_time)
-        self._hold = self._hold | arrive
-        # Only a hull near the quay can touch it (its circumscribed circle).
         contact = np.zeros(n, dtype=bool)
         near = np.flatnonzero(env.port.quay.distance(x, y, ARRAY) <= self.task.hull_radius)
         if near.size:
@@ -354,17 +346,31 @@ class InlineMooringVectorEnv(VectorEnv):
                 env.port,
                 hull_outline(x[near], y[near], psi[near], env.vessel.loa, env.vessel.beam, np),
             )
-        self._quay_contacts = self._quay_contacts + contact
-        terms["quay_contact"] = np.where(contact, -w.quay_contact, 0.0)
-        left = ~contact & (route_distance > env.port.corridor_half_width)
-        terms["left_area"] = np.where(left, -w.left_area, 0.0)
-        terminated = moored | failed | contact | left
-        timed_out = ~terminated & (self._steps >= self.task.step_limit)
-        # Outcomes as indices into _OUTCOMES, in the order of OUTCOMES (later ones take
-        # precedence, as in the single env); strings are only formed for the vessels that ended.
-        outcome = np.zeros(n, dtype=np.intp)
-        for code, mask in enumerate((moored, failed, contact, left, timed_out), start=1):
-            outcome[mask] = code
+        end = advance(
+            self.task,
+            self._episode_record(),
+            steps=self._steps,
+            time=self._steps * env.control_dt,
+            cte=cte,
+            he=he,
+            berth_distance=berth_distance,
+            speed=speed,
+            route_distance=route_distance,
+            moorable=moorable,
+            contact=contact,
+            step_limit=self.task.step_limit,
+            ops=ARRAY,
+        )
+        for name, value in zip(_RECORD_FIELDS, end.record, strict=True):
+            setattr(self, name, value)
+        self._hold_check = end.hold_check
+        terms.update(end.terms)
+        # Outcomes as indices into _OUTCOMES (OUTCOME_CODES); strings are only formed for the
+        # vessels that ended.
+        outcome = end.outcome
+        terminated = (outcome > 0) & (outcome < OUTCOME_CODES.index("time_limit"))
+        timed_out = outcome == OUTCOME_CODES.index("time_limit")
+        moored = outcome == OUTCOME_CODES.index("moored")
         truncated = timed_out.copy()
         if self.max_episode_steps is not None:
             truncated |= ~terminated & (self._steps >= self.max_episode_steps)
@@ -548,8 +554,6 @@ class InlineMooringVectorEnv(VectorEnv):
 
     def _info(self) -> dict[str, Any]:
         n, env, k = self.num_envs, self.env, self._kin
-        steps = self._approach_steps
-        safe = np.maximum(steps, 1)
         info = step_info(
             time=self._steps * env.control_dt,
             phase=_PHASES[self._hold.astype(np.intp)],
@@ -569,10 +573,7 @@ class InlineMooringVectorEnv(VectorEnv):
             kpis={
                 "cte_m": k.cte,
                 "he_deg": np.degrees(k.he),
-                "mean_cte_m": np.where(steps > 0, self._sum_cte / safe, 0.0),
-                "max_cte_m": self._max_cte,
-                "mean_he_deg": np.degrees(np.where(steps > 0, self._sum_he / safe, 0.0)),
-                "max_he_deg": np.degrees(self._max_he),
+                **approach_kpis(self._episode_record(), 0.0, ARRAY),
                 "hold_checks_passed": self._hold_checks,
                 "hold_elapsed_s": self._hold_elapsed,
                 "hold_check": self._hold_check,
@@ -580,6 +581,10 @@ class InlineMooringVectorEnv(VectorEnv):
         )
         # Every vessel has every key.
         return _with_masks(info, np.ones(n, dtype=bool))
+
+    def _episode_record(self) -> EpisodeRecord:
+        """The episode counters of every vessel (views of this env's arrays)."""
+        return EpisodeRecord(*(getattr(self, name) for name in _RECORD_FIELDS))
 
     def _add_episode(
         self, info: dict[str, Any], ended: np.ndarray, outcome: np.ndarray, moored: np.ndarray
@@ -591,17 +596,16 @@ class InlineMooringVectorEnv(VectorEnv):
         """
         env = self.env
         steps = self._approach_steps
-        has = steps > 0
-        safe = np.maximum(steps, 1)
+        kpis = approach_kpis(self._episode_record(), math.nan, ARRAY)
         # Gymnasium's zero (None for the outcome) for the vessels that did not end: the float
         # and the integer KPIs are blanked as one array each.
         (mean_cte, max_cte, mean_he, max_he, arrival, hold_elapsed, duration) = np.where(
             ended,
             [
-                np.where(has, self._sum_cte / safe, math.nan),
-                np.where(has, self._max_cte, math.nan),
-                np.where(has, np.degrees(self._sum_he / safe), math.nan),
-                np.where(has, np.degrees(self._max_he), math.nan),
+                kpis["mean_cte_m"],
+                kpis["max_cte_m"],
+                kpis["mean_he_deg"],
+                kpis["max_he_deg"],
                 self._arrival_time,
                 self._hold_elapsed,
                 self._steps * env.control_dt,
