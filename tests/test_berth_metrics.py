@@ -12,8 +12,11 @@ from mooring_gym.berth import (
     mooring_success,
     quay_contact,
 )
+from mooring_gym.envs.inline_mooring import InlineMooringEnv
+from mooring_gym.episode import advance, approach_kpis, new_record
 from mooring_gym.governor import SurgeProfile
-from mooring_gym.metrics import ApproachStats, cross_track_error, heading_error
+from mooring_gym.metrics import cross_track_error, heading_error
+from mooring_gym.ops import SCALAR
 
 CRIT = MooringCriterion()
 BERTH = DEFAULT_PORT.berth
@@ -84,12 +87,19 @@ def test_cross_track_and_heading_error_on_known_geometry():
 def test_approach_stats_on_a_hand_made_trajectory():
     cte = np.array([1.0, -3.0, 2.0, 0.0])
     he = np.radians([0.5, -1.0, 0.0, 0.25])
-    s = ApproachStats.from_arrays(cte, he).summary()
+    # The episode bookkeeping over four approach steps, far from the berth and the quay.
+    task = InlineMooringEnv().task
+    record = new_record()
+    for k, (c, h) in enumerate(zip(cte, he, strict=True), start=1):
+        record = advance(task, record, steps=k, time=0.8 * k, cte=float(c), he=float(h),
+                         berth_distance=300.0, speed=2.0, route_distance=0.0, moorable=False,
+                         contact=False, step_limit=1000, ops=SCALAR).record  # fmt: skip
+    s = approach_kpis(record, math.nan, SCALAR)
     assert s["mean_cte_m"] == pytest.approx(1.5)
     assert s["max_cte_m"] == pytest.approx(3.0)
     assert s["mean_he_deg"] == pytest.approx(0.4375)
     assert s["max_he_deg"] == pytest.approx(1.0)
-    assert math.isnan(ApproachStats().summary()["mean_cte_m"])
+    assert math.isnan(approach_kpis(new_record(), math.nan, SCALAR)["mean_cte_m"])
 
 
 @pytest.mark.parametrize(

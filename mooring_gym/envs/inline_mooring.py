@@ -49,7 +49,7 @@ from mooring_gym.start import (
     start_state,
     start_state_option,
 )
-from mooring_gym.task import CONTROL_DT, DEFAULT_MAX_DURATION, MAX_DURATION, PLANT_DT, Task
+from mooring_gym.task import CONTROL_DT, DEFAULT_MAX_DURATION, PLANT_DT, Task
 from mooring_gym.thrusters import (
     ActuatorLimits,
     rate_limit_azimuth,
@@ -243,11 +243,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(
                 f"render_mode={render_mode!r} needs pygame: pip install 'mooring-gym[render]'"
             )
-        duration = as_number("max_duration", max_duration)
-        if not CONTROL_DT <= duration <= MAX_DURATION:
-            raise ValueError(
-                f"max_duration must lie in [{CONTROL_DT}, {MAX_DURATION:g}] s, got {max_duration!r}"
-            )
+        duration = as_number("max_duration", max_duration)  # its range: the Task checks it
         if not isinstance(randomize_wind_coefficients, bool | np.bool_):
             raise ValueError(
                 "randomize_wind_coefficients must be True or False, got "

@@ -31,7 +31,7 @@ from mooring_gym.disturbances import (
 from mooring_gym.dynamics import ModelCoefficients, rk4_step
 from mooring_gym.envs.inline_mooring import RENDER_MODES, InlineMooringEnv
 from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, advance, approach_kpis
-from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, OUTCOMES, step_info
+from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, step_info
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, observation_terms
 from mooring_gym.ops import ARRAY
 from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
@@ -58,7 +58,8 @@ _DISTURBANCE_KEYS = (
 
 _PHASES = np.array(["approach", "hold"], dtype=object)
 # The info's outcome of an ended episode, by the index the step computes (0: still running).
-_OUTCOMES = np.array([None, *OUTCOMES], dtype=object)
+# Outcome codes as strings, None for a vessel still under way (Gymnasium's blank).
+_OUTCOMES = np.array([None, *OUTCOME_CODES[1:]], dtype=object)
 # The episode counters of EpisodeRecord, as this env keeps them (one array per field).
 _RECORD_FIELDS = (
     "_hold",
