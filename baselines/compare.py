@@ -31,8 +31,9 @@ from baselines.evaluate import EvalConfig, evaluate, finished_records
 from baselines.files import write_csv, write_json, write_text
 from baselines.plots import load_trajectory
 from baselines.policies import check_policy_spec
+from mooring_gym.ops import wrap_angle
 from mooring_gym.task import CONTROL_DT
-from mooring_gym.thrusters import ACTUATOR_PRESETS, wrap_angle
+from mooring_gym.thrusters import ACTUATOR_PRESETS
 
 __all__ = ["METRICS", "compare", "episode_metrics", "main"]
 

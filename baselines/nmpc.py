@@ -60,7 +60,7 @@ import numpy as np
 from baselines.batching import act_on_each
 from mooring_gym.dynamics import ModelCoefficients, rk4_step
 from mooring_gym.governor import reference_horizon
-from mooring_gym.thrusters import wrap_angle
+from mooring_gym.ops import wrap_angle
 from mooring_gym.validation import require_numbers
 
 __all__ = ["NMPCConfig", "NMPCPolicy", "cache_dir", "compiled_library"]

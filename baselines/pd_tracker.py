@@ -19,7 +19,8 @@ import numpy as np
 from baselines.batching import act_on_each
 from mooring_gym.dynamics import ModelCoefficients
 from mooring_gym.observation import OBSERVATION_FIELDS
-from mooring_gym.thrusters import ActuatorLimits, allocate_thrust, wrap_angle
+from mooring_gym.ops import to_body, to_earth, wrap_angle
+from mooring_gym.thrusters import ActuatorLimits, allocate_thrust
 from mooring_gym.vessel import VesselParams
 from mooring_gym.wind import WindCoefficients, wind_load
 
@@ -97,11 +98,12 @@ class PDPathTracker:
         kpsi = g.heading_wn**2
         kr = 2.0 * g.damping_ratio * g.heading_wn
         if o[i["remaining_distance"]] > g.berth_distance:
+            # The path frame is the body frame turned by −HE.
             c, s = math.cos(he), math.sin(he)
-            v_t, v_n = u * c - v * s, u * s + v * c
+            v_t, v_n = to_earth(c, s, u, v)
             a_t = g.surge * (o[i["desired_surge"]] - v_t)
             a_n = -kp * cte - kd * v_n
-            a_x, a_y = a_t * c + a_n * s, -a_t * s + a_n * c
+            a_x, a_y = to_body(c, s, a_t, a_n)
             # Yaw-rate feed-forward from the route's curvature 25 m ahead.
             r_ff = v_t * o[i["path_turn_25m"]] / 25.0
             a_r = -kpsi * he - kr * (r - r_ff)

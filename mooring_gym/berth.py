@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from mooring_gym.ops import SCALAR
+from mooring_gym.ops import SCALAR, to_earth
 from mooring_gym.validation import as_pair, require_numbers, require_range, require_text
 
 __all__ = [
@@ -246,7 +246,8 @@ def hull_outline(
 ) -> list[tuple[Any, Any]]:
     """The hull outline's vertices in the earth frame [m] (convex, for the quay-contact test)."""
     c, s = ops.cos(psi), ops.sin(psi)
-    return [(x + c * bx - s * by, y + s * bx + c * by) for bx, by in _hull_body(loa, beam)]
+    offsets = (to_earth(c, s, bx, by) for bx, by in _hull_body(loa, beam))
+    return [(x + dx, y + dy) for dx, dy in offsets]
 
 
 def polygon_contains(polygon: Sequence[tuple[Any, Any]], x: float, y: float) -> Any:

@@ -22,22 +22,44 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from types import ModuleType
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from mooring_gym.ops import to_body, to_earth
 from mooring_gym.thrusters import thrust_forces
 from mooring_gym.vessel import VesselParams
 from mooring_gym.wind import WindCoefficients, wind_load
 
 __all__ = [
     "ModelCoefficients",
+    "VesselState",
     "require_stable_integration",
     "rk4_step",
     "state_derivative",
     "station_keeping_force",
     "velocity_over_ground",
 ]
+
+
+class VesselState(NamedTuple):
+    """The plant state x of eqs. (1)–(3), one field order for every module (floats or arrays).
+
+    Attributes:
+        x: CoG position north [m].
+        y: CoG position east [m].
+        psi: Heading ψ [rad], unwrapped.
+        u_r: Surge velocity relative to the water [m/s].
+        v_r: Sway velocity relative to the water [m/s].
+        r: Yaw rate [rad/s].
+    """
+
+    x: Any
+    y: Any
+    psi: Any
+    u_r: Any
+    v_r: Any
+    r: Any
 
 
 @dataclass(frozen=True, slots=True)
@@ -141,20 +163,19 @@ def _derivative(
     c = ops.cos(psi)
     s = ops.sin(psi)
     # eq. (1) with eq. (3): η̇ = R(ψ) ν_r + v_c.
-    x_dot = c * u_r - s * v_r + current[0]
-    y_dot = s * u_r + c * v_r + current[1]
+    x_dot, y_dot = to_earth(c, s, u_r, v_r)
     # eq. (5): relative wind R(ψ)ᵀ (v_a − v_n) with v_n = R(ψ) ν_r + v_c.
-    air_n, air_e = air
-    w_x = c * air_n + s * air_e - u_r
-    w_y = c * air_e - s * air_n - v_r
+    air_x, air_y = to_body(c, s, air[0], air[1])
+    w_x = air_x - u_r
+    w_y = air_y - v_r
     x_wind, y_wind, n_wind = wind_load(w_x, w_y, coeffs.q_x, coeffs.q_y, coeffs.q_n, ops)
     # eq. (2): ν̇_r = M⁻¹ (τ + τ_wind − D_L ν_r), surge decoupled from sway-yaw.
     f_u = tau[0] + x_wind - coeffs.d11 * u_r
     f_v = tau[1] + y_wind - coeffs.d22 * v_r - coeffs.d23 * r
     f_r = tau[2] + n_wind - coeffs.d32 * v_r - coeffs.d33 * r
     return (
-        x_dot,
-        y_dot,
+        x_dot + current[0],
+        y_dot + current[1],
         r,
         coeffs.minv11 * f_u,
         coeffs.minv22 * f_v + coeffs.minv23 * f_r,
@@ -171,7 +192,7 @@ def rk4_step(
     dt: float,
     ops: ModuleType = math,
     steps: int = 1,
-) -> tuple[Any, Any, Any, Any, Any, Any]:
+) -> VesselState:
     """``steps`` classical Runge–Kutta steps of ``dt`` [s] of :func:`state_derivative`.
 
     The inputs and the disturbance are held over all of them, so the thrust and v_a − v_c are
@@ -181,7 +202,7 @@ def rk4_step(
     air = (wind[0] - current[0], wind[1] - current[1])
     for _ in range(steps):
         state = _rk4(state, tau, air, current, coeffs, dt, ops)
-    return tuple(state)
+    return VesselState(*state)
 
 
 def require_stable_integration(vessel: VesselParams, dt: float) -> None:
@@ -253,7 +274,11 @@ def _rk4(
 def velocity_over_ground(
     psi: Any, u_r: Any, v_r: Any, current: Any, ops: ModuleType = math
 ) -> tuple[Any, Any]:
-    """Body-frame velocity over ground (u, v) = ν_r + R(ψ)ᵀ v_c (eq. 3) [m/s]."""
+    """Body-frame velocity over ground (u, v) = ν_r + R(ψ)ᵀ v_c (eq. 3) [m/s].
+
+    Summed left to right (u_r + c v_cN + s v_cE), not as u_r + :func:`~mooring_gym.ops.to_body`:
+    the other rounding would move the published results in their last digits.
+    """
     c = ops.cos(psi)
     s = ops.sin(psi)
     return u_r + c * current[0] + s * current[1], v_r - s * current[0] + c * current[1]
@@ -271,10 +296,9 @@ def station_keeping_force(
     At rest over ground ν_r = −R(ψ)ᵀ v_c; the force is the one that makes ν̇_r = 0 in eq. (2),
     τ = −M ν̇_r(τ = 0), evaluated with :func:`state_derivative` (no second copy of the model).
     """
-    c, s = math.cos(heading), math.sin(heading)
-    u_r = -(c * current[0] + s * current[1])
-    v_r = -(-s * current[0] + c * current[1])
-    d = state_derivative((0.0, 0.0, heading, u_r, v_r, 0.0), (0.0, 0.0, 0.0), wind, current, coeffs)
+    current_x, current_y = to_body(math.cos(heading), math.sin(heading), current[0], current[1])
+    at_rest = VesselState(0.0, 0.0, heading, -current_x, -current_y, 0.0)
+    d = state_derivative(at_rest, (0.0, 0.0, 0.0), wind, current, coeffs)
     m = vessel_mass_matrix
     acc = (d[3], d[4], d[5])
     return tuple(-sum(m[i][j] * acc[j] for j in range(3)) for i in range(3))

@@ -11,9 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from mooring_gym.ops import SCALAR
+from mooring_gym.ops import SCALAR, wrap_angle
 from mooring_gym.path import Route
-from mooring_gym.thrusters import wrap_angle
 from mooring_gym.validation import require_numbers, require_range
 
 __all__ = ["SurgeProfile", "reference_horizon"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from mooring_gym.thrusters import wrap_angle
+from mooring_gym.ops import wrap_angle
 
 __all__ = ["cross_track_error", "heading_error"]
 

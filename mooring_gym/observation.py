@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from mooring_gym.berth import hook_positions
-from mooring_gym.thrusters import wrap_angle
+from mooring_gym.ops import to_body, wrap_angle
 
 if TYPE_CHECKING:
     from mooring_gym.task import Task
@@ -130,11 +130,9 @@ def observation_terms(
     bx, by = berth_x - x, berth_y - y
     cn, ce = current
     # eq. (5) in the body frame: R(ψ)ᵀ (v_a − v_c) − ν_r.
-    air_n, air_e = wind[0] - cn, wind[1] - ce
+    air_x, air_y = to_body(c, s, wind[0] - cn, wind[1] - ce)
     (ax, ay), (sx, sy) = hook_positions(x, y, psi, task.criterion, ops)
     pa, pb = task.port.bollard_bow, task.port.bollard_stern
-    dax, day = pa[0] - ax, pa[1] - ay
-    dbx, dby = pb[0] - sx, pb[1] - sy
     return [
         cte,
         he,
@@ -146,20 +144,16 @@ def observation_terms(
         u_d,
         turn_25m,
         turn_50m,
-        c * bx + s * by,
-        -s * bx + c * by,
+        *to_body(c, s, bx, by),
         wrap_angle(psi - task.berth_heading),
-        c * air_n + s * air_e - u_r,
-        -s * air_n + c * air_e - v_r,
-        c * cn + s * ce,
-        -s * cn + c * ce,
+        air_x - u_r,
+        air_y - v_r,
+        *to_body(c, s, cn, ce),
         *prev_action,
         ops.cos(azimuth),
         ops.sin(azimuth),
-        c * dax + s * day,
-        -s * dax + c * day,
-        c * dbx + s * dby,
-        -s * dbx + c * dby,
+        *to_body(c, s, pa[0] - ax, pa[1] - ay),
+        *to_body(c, s, pb[0] - sx, pb[1] - sy),
         ops.where(hold, 1.0, 0.0),
         ops.minimum(hold_elapsed / task.criterion.hold_duration, 1.0),
     ]

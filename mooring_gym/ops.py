@@ -4,6 +4,9 @@ The task's formulas (``berth``, ``governor``, ``metrics``, ``rewards``, the env'
 an ``ops`` argument: :data:`SCALAR` evaluates them on Python floats (the single env, where NumPy's
 per-call overhead would dominate), :data:`ARRAY` on NumPy arrays (the batched env). The dynamics
 take the plain ``math`` / ``numpy`` / ``casadi`` modules, which provide ``sin``, ``cos``, ``sqrt``.
+
+The frame helpers (:func:`to_body`, :func:`to_earth`, :func:`wrap_angle`) are plain arithmetic and
+serve all of these alike.
 """
 
 from __future__ import annotations
@@ -15,7 +18,33 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ARRAY", "SCALAR"]
+__all__ = ["ARRAY", "SCALAR", "to_body", "to_earth", "wrap_angle"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+def to_body(c: Any, s: Any, north: Any, east: Any) -> tuple[Any, Any]:
+    """R(ψ)ᵀ [north, east]: an earth-frame vector in the body frame [forward, starboard].
+
+    ``c, s`` are cos ψ and sin ψ, formed once by the caller for all its rotations.
+    """
+    return c * north + s * east, -s * north + c * east
+
+
+def to_earth(c: Any, s: Any, forward: Any, starboard: Any) -> tuple[Any, Any]:
+    """R(ψ) [forward, starboard]: a body-frame vector in the earth frame [north, east]."""
+    return c * forward - s * starboard, s * forward + c * starboard
+
+
+def wrap_angle(angle: Any) -> Any:
+    """Wrap an angle (float or array) to [-π, π) [rad], up to rounding at the two ends.
+
+    Whole turns are subtracted (floor) rather than taken with ``%``: NumPy's floored modulo is
+    four times slower, and floats and arrays take the same operations, so they round alike.
+    """
+    turns = (angle + math.pi) / _TWO_PI
+    whole = math.floor(turns) if isinstance(turns, float) else np.floor(turns)
+    return angle - _TWO_PI * whole
 
 
 def _where(condition: Any, a: Any, b: Any) -> Any:
@@ -60,6 +89,7 @@ SCALAR = SimpleNamespace(
     abs=abs,
     logical_not=operator.not_,
     degrees=math.degrees,
+    wrap_angle=wrap_angle,
 )
 """Python floats: ``where`` and ``clip`` as conditionals; ``index`` truncates a number ≥ 0."""
 
@@ -77,5 +107,6 @@ ARRAY = SimpleNamespace(
     abs=np.abs,
     logical_not=np.logical_not,
     degrees=np.degrees,
+    wrap_angle=wrap_angle,
 )
 """NumPy arrays, element-wise."""

@@ -9,8 +9,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from mooring_gym.ops import SCALAR
-from mooring_gym.thrusters import wrap_angle
+from mooring_gym.dynamics import VesselState
+from mooring_gym.ops import SCALAR, to_body, wrap_angle
 from mooring_gym.validation import as_number, require_range
 
 if TYPE_CHECKING:
@@ -96,7 +96,7 @@ START_STATE_RANGES = (
 1 rad/s of yaw rate (5x and 30x a Kempenaar's top speed and turn rate)."""
 
 
-def start_state_option(value: Any, berth: tuple[float, float]) -> list[float]:
+def start_state_option(value: Any, berth: tuple[float, float]) -> VesselState:
     """The reset option ``state`` as 6 floats within :data:`START_STATE_RANGES`."""
     what = "reset option 'state'"
     if isinstance(value, str | bytes | Mapping) or not isinstance(value, Sequence | np.ndarray):
@@ -113,12 +113,12 @@ def start_state_option(value: Any, berth: tuple[float, float]) -> list[float]:
         if abs(offset) > bound:
             where = " from the berth" if name in ("x", "y") else ""
             raise ValueError(f"{what}: |{name}{where}| must be at most {bound:g}, got {offset!r}")
-    return state
+    return VesselState(*state)
 
 
 def start_state(
     task: Task, along: Any, side: Any, dpsi: Any, current: Any, ops: Any
-) -> tuple[tuple[Any, ...], Any]:
+) -> tuple[VesselState, Any]:
     """The start state [x, y, ψ, u_r, v_r, r] from three U(−1, 1) numbers (see StartDistribution).
 
     Along the route from w_0, to the side of it, and heading noise; under way at the given speed
@@ -139,6 +139,7 @@ def start_state(
     y0 = y0 + offset * ops.cos(psi_path)
     psi0 = wrap_angle(psi_path + dpsi * start.heading)
     cn, ce = current
-    c0, s0_ = ops.cos(psi0), ops.sin(psi0)
-    state = (x0, y0, psi0, start.surge - (c0 * cn + s0_ * ce), -(-s0_ * cn + c0 * ce), 0.0 * x0)
+    # ν_r = ν − R(ψ)ᵀ v_c (eq. 3) for a start at surge speed over ground, no sway, no yaw.
+    current_x, current_y = to_body(ops.cos(psi0), ops.sin(psi0), cn, ce)
+    state = VesselState(x0, y0, psi0, start.surge - current_x, -current_y, 0.0 * x0)
     return state, s0

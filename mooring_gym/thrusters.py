@@ -13,9 +13,7 @@ from dataclasses import dataclass
 from types import ModuleType
 from typing import Any
 
-import numpy as np
-
-from mooring_gym.ops import SCALAR
+from mooring_gym.ops import SCALAR, wrap_angle
 from mooring_gym.validation import require_numbers, require_range, require_text, resolve_preset
 
 __all__ = [
@@ -28,7 +26,6 @@ __all__ = [
     "resolve_actuators",
     "scale_action",
     "thrust_forces",
-    "wrap_angle",
 ]
 
 
@@ -137,20 +134,6 @@ def allocate_thrust(
     athwart = (tau_r - l_bow * tau_v) / (l_azimuth - l_bow)
     bow_force = tau_v - athwart
     return math.hypot(tau_u, athwart), bow_force, math.atan2(athwart, tau_u)
-
-
-_TWO_PI = 2.0 * math.pi
-
-
-def wrap_angle(angle: Any) -> Any:
-    """Wrap an angle (float or array) to [-π, π) [rad], up to rounding at the two ends.
-
-    Whole turns are subtracted (floor) rather than taken with ``%``: NumPy's floored modulo is
-    four times slower, and floats and arrays take the same operations, so they round alike.
-    """
-    turns = (angle + math.pi) / _TWO_PI
-    whole = math.floor(turns) if isinstance(turns, float) else np.floor(turns)
-    return angle - _TWO_PI * whole
 
 
 def rate_limit_azimuth(current: Any, commanded: Any, max_step: float, ops: Any = SCALAR) -> Any:

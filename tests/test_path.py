@@ -139,7 +139,7 @@ def test_batched_route_functions_equal_the_scalar_ones_bit_for_bit():
 
 
 def test_wrap_angle_floats_and_arrays_agree_and_stay_in_range():
-    from mooring_gym.thrusters import wrap_angle
+    from mooring_gym.ops import wrap_angle
 
     angles = np.concatenate(
         [np.random.default_rng(0).uniform(-50.0, 50.0, 2000), np.arange(-5, 6) * math.pi]

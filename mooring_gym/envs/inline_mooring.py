@@ -30,12 +30,17 @@ from mooring_gym.disturbances import (
     resolve_scenario,
     sample_disturbance,
 )
-from mooring_gym.dynamics import ModelCoefficients, require_stable_integration, rk4_step
+from mooring_gym.dynamics import (
+    ModelCoefficients,
+    VesselState,
+    require_stable_integration,
+    rk4_step,
+)
 from mooring_gym.episode import OUTCOME_CODES, advance, approach_kpis, new_record
 from mooring_gym.governor import SurgeProfile
 from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, OUTCOMES, step_info
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS, observation_terms
-from mooring_gym.ops import SCALAR
+from mooring_gym.ops import SCALAR, wrap_angle
 from mooring_gym.rewards import (
     REWARD_TERMS,
     RewardWeights,
@@ -55,7 +60,6 @@ from mooring_gym.thrusters import (
     rate_limit_azimuth,
     resolve_actuators,
     scale_action,
-    wrap_angle,
 )
 from mooring_gym.tracking import track_route
 from mooring_gym.validation import as_number, resolve_option
@@ -88,7 +92,7 @@ class Measurement:
         time: Time since the episode's start [s].
     """
 
-    state: tuple[float, float, float, float, float, float]
+    state: VesselState
     applied_input: tuple[float, float, float]
     path_parameter: float
     surge: float
@@ -312,9 +316,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._coeffs
 
     @property
-    def physical_state(self) -> tuple[float, ...]:
+    def physical_state(self) -> VesselState:
         """[x, y, ψ, u_r, v_r, r] with water-relative velocities (see ``mooring_gym.dynamics``)."""
-        return tuple(self._state)
+        return self._state
 
     @property
     def azimuth_angle(self) -> float:
@@ -324,7 +328,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     def measurement(self) -> Measurement:
         """The full physical state and disturbance, as the paper's NMPC measures them."""
         return Measurement(
-            state=tuple(self._state),  # type: ignore[arg-type]
+            state=self._state,
             applied_input=(self._forces[0], self._forces[1], self._alpha),
             path_parameter=self._s,
             surge=self._surge,
@@ -348,7 +352,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     # ------------------------------------------------------------- gym API
     def draw_episode(
         self, rng: np.random.Generator, options: Mapping[str, Any] | None = None
-    ) -> tuple[Disturbance, list[float], float | None]:
+    ) -> tuple[Disturbance, VesselState, float | None]:
         """One episode's disturbance, start state [x, y, ψ, u_r, v_r, r] and start parameter.
 
         The draws from ``rng`` come in a fixed order whatever the options (wind and current
@@ -377,10 +381,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 coefficients=drawn.coefficients,
             )
         along, side, dpsi = (float(v) for v in start_numbers(rng.random(START_DRAWS)))
-        drawn_state, s_start = start_state(
-            self.task, along, side, dpsi, disturbance.current, SCALAR
-        )
-        state = list(drawn_state)
+        state, s_start = start_state(self.task, along, side, dpsi, disturbance.current, SCALAR)
         if "state" in options:
             state = start_state_option(options["state"], self.port.berth)
             s_start = None
@@ -404,7 +405,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         # A given state is located on the route by the global search; a drawn one knows its
         # route parameter, and the first tracking searches locally from there.
         self._s = (
-            self.route.closest_point_global(self._state[0], self._state[1])
+            self.route.closest_point_global(self._state.x, self._state.y)
             if s_start is None
             else s_start
         )
@@ -412,7 +413,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._steps = 0
         self._record = new_record()
         self._hold_check = NO_HOLD_CHECK
-        self._track = [(self._state[0], self._state[1])]
+        self._track = [(self._state.x, self._state.y)]
         self._needs_reset = False
         self._update_kinematics()
         self._last_terms = dict.fromkeys(REWARD_TERMS, 0.0)
@@ -436,9 +437,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         state = rk4_step(
             self._state, inputs, wind, current, coeffs, self.plant_dt, steps=self.task.substeps
         )
-        self._state = list(state)
+        self._state = state
         if self.render_mode is not None:
-            self._track.append((state[0], state[1]))
+            self._track.append((state.x, state.y))
         self._alpha = alpha
         self._alpha_cmd = alpha_cmd
         self._forces = (f_t, f_b)
@@ -448,7 +449,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._update_kinematics()
 
         w = self.reward_weights
-        x, y, psi = state[0], state[1], state[2]
+        x, y, psi = state.x, state.y, state.psi
         berth_x, berth_y = self.task.berth
         berth_distance = SCALAR.hypot(x - berth_x, y - berth_y)
         speed = SCALAR.hypot(self._surge, self._sway)

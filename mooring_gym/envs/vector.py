@@ -28,15 +28,15 @@ from mooring_gym.disturbances import (
     disturbance_summary,
     disturbance_vectors,
 )
-from mooring_gym.dynamics import ModelCoefficients, rk4_step
+from mooring_gym.dynamics import ModelCoefficients, VesselState, rk4_step
 from mooring_gym.envs.inline_mooring import RENDER_MODES, InlineMooringEnv
 from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, advance, approach_kpis
 from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, step_info
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, observation_terms
-from mooring_gym.ops import ARRAY
+from mooring_gym.ops import ARRAY, wrap_angle
 from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
 from mooring_gym.start import START_DRAWS, start_numbers, start_state
-from mooring_gym.thrusters import rate_limit_azimuth, scale_action, wrap_angle
+from mooring_gym.thrusters import rate_limit_azimuth, scale_action
 from mooring_gym.tracking import Kinematics, track_route
 
 __all__ = ["InlineMooringVectorEnv"]
@@ -166,7 +166,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self.observation_space = batch_space(env.observation_space, n)
         self.action_space = batch_space(env.action_space, n)
         self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
-        self._state = np.zeros((6, n))
+        self._state = np.zeros((6, n))  # the rows of VesselState, one column per vessel
         self._wind = np.zeros((2, n))
         self._current = np.zeros((2, n))
         self._q = np.zeros((3, n))
@@ -282,7 +282,7 @@ class InlineMooringVectorEnv(VectorEnv):
         )
         self._state = np.array(
             rk4_step(
-                tuple(self._state),
+                VesselState(*self._state),
                 (f_t, f_b, alpha),
                 self._wind,
                 self._current,
@@ -311,7 +311,8 @@ class InlineMooringVectorEnv(VectorEnv):
         route_distance, remaining, u_d = kin.route_distance, kin.remaining, kin.desired_surge
 
         w, crit = env.reward_weights, env.criterion
-        x, y, psi = self._state[0], self._state[1], self._state[2]
+        vessels = VesselState(*self._state)
+        x, y, psi = vessels.x, vessels.y, vessels.psi
         berth_x, berth_y = self.task.berth
         berth_distance = ARRAY.hypot(x - berth_x, y - berth_y)
         speed = ARRAY.hypot(surge, sway)
@@ -422,7 +423,7 @@ class InlineMooringVectorEnv(VectorEnv):
             )
         xr, yr, psi_r = self._kin.reference
         drawn = frame(
-            state=self._state[:, 0],
+            state=VesselState(*self._state[:, 0]),
             track=self._track0,
             azimuth_angle=self._alpha[0],
             forces=(self._forces[0, 0], self._forces[1, 0]),
@@ -454,7 +455,8 @@ class InlineMooringVectorEnv(VectorEnv):
         s_start = self._draw_episodes(idx)
         self._clear_episodes(idx)
         # Route tracking of the new start states, searching from their route parameters.
-        sub = track_route(self.task, self._state[:, idx], self._current[:, idx], s_start, ARRAY)
+        starts = VesselState(*self._state[:, idx])
+        sub = track_route(self.task, starts, self._current[:, idx], s_start, ARRAY)
         # In place: the step made these arrays afresh and has not handed them out yet.
         for old, new in zip(self._kin, sub, strict=True):
             for part, value in (
@@ -532,7 +534,7 @@ class InlineMooringVectorEnv(VectorEnv):
         turn_25m, turn_50m = wrap_angle(route.heading_ahead_batch(s, self._lookahead) - psi_r)
         terms = observation_terms(
             self.task,
-            tuple(self._state),
+            VesselState(*self._state),
             (k.cte, k.he, k.remaining, s, k.surge, k.sway, k.desired_surge),
             turn_25m,
             turn_50m,
@@ -558,7 +560,7 @@ class InlineMooringVectorEnv(VectorEnv):
         info = step_info(
             time=self._steps * env.control_dt,
             phase=_PHASES[self._hold.astype(np.intp)],
-            state=tuple(self._state),
+            state=VesselState(*self._state),
             surge=k.surge,
             sway=k.sway,
             reference=k.reference,
