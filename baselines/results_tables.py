@@ -173,6 +173,8 @@ def bench_vector() -> str:
 
     rows += [row(f"native N = {r['num_envs']}", r) for r in data["native"]]
     rows.append(row("native N = 1024, zero thrust", data["native_1024_zero_thrust"]))
+    if "native_1024_lean_info" in data:
+        rows.append(row('native N = 1024, `info="lean"`', data["native_1024_lean_info"]))
     for key in ("sync_16", "sync_1024", "async_16", "sb3_adapter_256"):
         name, n = key.rsplit("_", 1)
         rows.append(row(f"`{name.replace('_', ' ')}` N = {n}", data[key]))
@@ -182,15 +184,26 @@ def bench_vector() -> str:
 def bench_env() -> str:
     """Single-env throughput against CartPole in the same process."""
     d = _load("bench_env.json")
-    s, c = d["inline_mooring_steps_per_s"], d["cartpole_steps_per_s"]
-    return (
-        "| | steps/s (median of "
-        f"{d['repeats']}) | min | max |\n|---|---|---|---|\n"
-        f"| InlineMooring-v0 ({d['scenario']}, random actions) | {s['median'] / 1e3:.1f}k | "
-        f"{s['min'] / 1e3:.1f}k | {s['max'] / 1e3:.1f}k |\n"
+    c = d["cartpole_steps_per_s"]
+    rows = [
+        f"| | steps/s (median of {d['repeats']}) | min | max | × CartPole (median) |",
+        "|---|---|---|---|---|",
+    ]
+    for label, key, ratio in (
+        ("full `info`", "inline_mooring_steps_per_s", "ratio_to_cartpole"),
+        ('`info="lean"`', "inline_mooring_lean_info_steps_per_s", "lean_info_ratio_to_cartpole"),
+    ):
+        s = d[key]
+        rows.append(
+            f"| InlineMooring-v0 ({d['scenario']}, random actions), {label} | "
+            f"{s['median'] / 1e3:.1f}k | {s['min'] / 1e3:.1f}k | {s['max'] / 1e3:.1f}k | "
+            f"{d[ratio]:.3f} |"
+        )
+    rows.append(
         f"| CartPole-v1, same process | {c['median'] / 1e3:.0f}k | {c['min'] / 1e3:.0f}k | "
-        f"{c['max'] / 1e3:.0f}k |\n\nRatio to CartPole: {d['ratio_to_cartpole']:.3f}.\n"
+        f"{c['max'] / 1e3:.0f}k | 1 |"
     )
+    return "\n".join(rows) + f"\n\nTarget: {d['target_ratio_to_cartpole']} × CartPole.\n"
 
 
 def _ablation(name: str) -> Callable[[], str]:

@@ -2,7 +2,9 @@
 
 Both are made with ``gymnasium.make`` (default wrappers: TimeLimit, OrderEnforcing,
 PassiveEnvChecker), stepped with pre-drawn random actions and reset on episode end, in the same
-process, alternating repeats so that machine noise hits both alike. Reports the median over repeats.
+process, alternating repeats so that machine noise hits both alike. InlineMooring-v0 runs with the
+full step ``info`` (the default) and with ``info="lean"`` (for training). Reports the medians over
+repeats and the median of the per-repeat ratios to CartPole.
 
     python benchmarks/bench_env.py [--steps 20000] [--repeats 5] [--out results.json]
 """
@@ -25,22 +27,32 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     parser.add_argument("--out", help="also write the JSON to this file")
     args = parser.parse_args(argv)
 
-    mooring, cartpole = [], []
+    full, lean, cartpole = [], [], []
     for r in range(args.repeats):
-        mooring.append(steps_per_second("InlineMooring-v0", args.steps, r, scenario=args.scenario))
+        full.append(steps_per_second("InlineMooring-v0", args.steps, r, scenario=args.scenario))
         cartpole.append(steps_per_second("CartPole-v1", args.steps, r))
-    med_m, med_c = statistics.median(mooring), statistics.median(cartpole)
+        lean.append(
+            steps_per_second("InlineMooring-v0", args.steps, r, scenario=args.scenario, info="lean")
+        )
+
+    def figures(runs: list[float]) -> dict[str, float]:
+        return {"median": statistics.median(runs), "min": min(runs), "max": max(runs)}
+
+    def ratio(runs: list[float]) -> float:
+        return statistics.median(m / c for m, c in zip(runs, cartpole, strict=True))
+
     result = {
         "benchmark": "single_env_random_actions",
         "env": "InlineMooring-v0",
         "scenario": args.scenario,
         "steps_per_repeat": args.steps,
         "repeats": args.repeats,
-        "inline_mooring_steps_per_s": {"median": med_m, "min": min(mooring), "max": max(mooring)},
-        "cartpole_steps_per_s": {"median": med_c, "min": min(cartpole), "max": max(cartpole)},
-        "ratio_to_cartpole": med_m / med_c,
-        "target_steps_per_s": 20000,
-        "goal_steps_per_s": 50000,
+        "inline_mooring_steps_per_s": figures(full),
+        "inline_mooring_lean_info_steps_per_s": figures(lean),
+        "cartpole_steps_per_s": figures(cartpole),
+        "ratio_to_cartpole": ratio(full),
+        "lean_info_ratio_to_cartpole": ratio(lean),
+        "target_ratio_to_cartpole": 0.25,
     }
     return emit(result, args.out)
 

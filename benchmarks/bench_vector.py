@@ -1,11 +1,12 @@
 """Throughput of the batched InlineMooring-v0 against Gymnasium's sync/async vectorisation, as JSON.
 
-Env-steps per second (vessels × steps / s) with random actions for the native vector env at
-several N: the median of ``--repeats`` runs, each after a CartPole-v1 run, with the median ratio
-of the pairs (it follows the machine's speed from run to run); also with zero thrust at
-N = 1024, where episodes and so resets are rarer. Then ``"sync"`` and ``"async"`` at N = 16,
-``"sync"`` at N = 1024, the stable-baselines3 adapter at N = 256, and the Python memory per
-vessel of the native env. Run it pinned to one core for the single-process figures:
+Env-steps per second (vessels × steps / s) with random actions for the native vector env at several
+N: the median of ``--repeats`` runs, each after a CartPole-v1 run, with the median ratio of the
+pairs (it follows the machine's speed from run to run); also with zero thrust at N = 1024, where
+episodes and so resets are rarer, and with ``info="lean"`` at N = 1024. Then ``"sync"`` and
+``"async"`` at N = 16, ``"sync"`` at N = 1024, the stable-baselines3 adapter at N = 256, and the
+Python memory per vessel of the native env. Run it pinned to one core for the single-process
+figures:
 
     taskset -c 1 python benchmarks/bench_vector.py [--seconds 2] [--repeats 7] [--out results.json]
 """
@@ -40,10 +41,18 @@ def rate(step, n: int, seconds: float) -> float:
 
 
 def vector(
-    mode: str, n: int, seconds: float, scenario: str, repeats: int = 1, zero: bool = False
+    mode: str,
+    n: int,
+    seconds: float,
+    scenario: str,
+    repeats: int = 1,
+    zero: bool = False,
+    info: str = "full",
 ) -> dict[str, object]:
     """Median env-steps/s over ``repeats`` runs (random actions, or zero thrust)."""
-    env = gym.make_vec(mooring_gym.ENV_ID, num_envs=n, vectorization_mode=mode, scenario=scenario)
+    env = gym.make_vec(
+        mooring_gym.ENV_ID, num_envs=n, vectorization_mode=mode, scenario=scenario, info=info
+    )
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     actions = [rng.uniform(-1, 1, (n, 3)).astype(np.float32) for _ in range(16)]
@@ -113,6 +122,10 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     # (a drifting vessel) episodes last hundreds of steps, closer to a trained agent's.
     print("native N=1024, zero thrust ...", file=sys.stderr, flush=True)
     zero_1024 = vector("vector_entry_point", 1024, args.seconds, args.scenario, args.repeats, True)
+    print('native N=1024, info="lean" ...', file=sys.stderr, flush=True)
+    lean_1024 = vector(
+        "vector_entry_point", 1024, args.seconds, args.scenario, args.repeats, info="lean"
+    )
     print("sync / async N=16, SB3 adapter N=256 ...", file=sys.stderr, flush=True)
     sync = vector("sync", 16, args.seconds, args.scenario)
     async_ = vector("async", 16, args.seconds, args.scenario)
@@ -126,6 +139,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "actions": "uniform random",
         "native": native,
         "native_1024_zero_thrust": zero_1024,
+        "native_1024_lean_info": lean_1024,
         "sync_16": sync,
         "async_16": async_,
         "sb3_adapter_256": sb3_adapter(256, args.seconds, args.scenario),
@@ -139,11 +153,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "python_bytes_per_env": memory_per_env(),
         "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         "cartpole_steps_per_s": cartpole_steps_per_second(),
-        "targets": {
-            "native_1024_env_steps_per_s": 500_000,
-            "goal": 1_000_000,
-            "native_over_sync": 30,
-        },
+        "targets": {"native_1024_over_cartpole": 5.0, "native_over_sync": 30},
     }
     return emit(out, args.out)
 

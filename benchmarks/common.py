@@ -54,6 +54,9 @@ def emit(result: dict[str, Any], out: str | None) -> dict[str, Any]:
     text = json.dumps(result, indent=2)
     print(text)
     if out:
-        with open(out, "w") as fh:
+        # Atomically: an interrupted run leaves the previous file whole.
+        tmp = f"{out}.tmp"
+        with open(tmp, "w") as fh:
             fh.write(text + "\n")
+        os.replace(tmp, out)
     return result

@@ -26,7 +26,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from mooring_gym.ops import to_body, to_earth
+from mooring_gym.ops import to_body
 from mooring_gym.thrusters import thrust_forces
 from mooring_gym.vessel import VesselParams
 from mooring_gym.wind import WindCoefficients, wind_load
@@ -162,12 +162,15 @@ def _derivative(
     _, _, psi, u_r, v_r, r = state
     c = ops.cos(psi)
     s = ops.sin(psi)
+    # The two rotations are ops.to_earth and ops.to_body written out: this function runs eight
+    # times a step, and the two calls would cost the single env 6 % of its step.
     # eq. (1) with eq. (3): η̇ = R(ψ) ν_r + v_c.
-    x_dot, y_dot = to_earth(c, s, u_r, v_r)
+    x_dot = c * u_r - s * v_r
+    y_dot = s * u_r + c * v_r
     # eq. (5): relative wind R(ψ)ᵀ (v_a − v_n) with v_n = R(ψ) ν_r + v_c.
-    air_x, air_y = to_body(c, s, air[0], air[1])
-    w_x = air_x - u_r
-    w_y = air_y - v_r
+    air_n, air_e = air
+    w_x = c * air_n + s * air_e - u_r
+    w_y = -s * air_n + c * air_e - v_r
     x_wind, y_wind, n_wind = wind_load(w_x, w_y, coeffs.q_x, coeffs.q_y, coeffs.q_n, ops)
     # eq. (2): ν̇_r = M⁻¹ (τ + τ_wind − D_L ν_r), surge decoupled from sway-yaw.
     f_u = tau[0] + x_wind - coeffs.d11 * u_r

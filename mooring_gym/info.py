@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["EPISODE_KPIS_KEY", "NO_HOLD_CHECK", "OUTCOMES", "step_info"]
+__all__ = ["EPISODE_KPIS_KEY", "INFO_LEVELS", "NO_HOLD_CHECK", "OUTCOMES", "step_info"]
 
 NO_HOLD_CHECK = -1
 """``info["kpis"]["hold_check"]``: -1 no check this step (approach or arrival), 0 eq. (21)
@@ -16,6 +16,11 @@ EPISODE_KPIS_KEY = "episode_kpis"
 Not ``"episode"``: that key belongs to Gymnasium's ``RecordEpisodeStatistics`` and to SB3's
 ``Monitor`` / ``VecMonitor``, which write ``{r, l, t}`` there and refuse or overwrite other
 content."""
+
+INFO_LEVELS = ("full", "lean")
+"""The env option ``info``: ``"full"`` is the layout of :func:`step_info` in every step;
+``"lean"`` (for training, where no one reads it) is an empty dict except at the end of an
+episode, whose ``outcome``, ``episode_kpis`` and ``is_success`` it keeps."""
 
 OUTCOMES = ("moored", "mooring_failed", "quay_contact", "left_area", "time_limit")
 """The values of ``info["outcome"]`` at the end of an episode (see :class:`InlineMooringEnv`)."""

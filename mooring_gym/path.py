@@ -48,21 +48,27 @@ def _piece_coefficients(c: np.ndarray) -> np.ndarray:
     return np.concatenate([c, [3.0 * c[0], 2.0 * c[1], 6.0 * c[0]]])
 
 
-def _heading_ahead(s: Any, distance: Any, tables: tuple[Any, ...], ops: Any) -> Any:
-    """The unwrapped route heading ``distance`` metres of arc beyond s [rad] (floats or arrays).
+def _headings_ahead(
+    s: Any, distances: Sequence[Any], tables: tuple[Any, ...], ops: Any
+) -> list[Any]:
+    """The unwrapped route headings ``distances`` metres of arc beyond s [rad] (floats or arrays).
 
-    Two linear interpolations in uniform tables: the arc length at s, then the heading at that
-    arc length plus ``distance`` (the end heading beyond the end of the route). ``tables`` is
-    (arc length on the s grid, heading on the arc grid, s spacing, arc spacing, last interval).
+    Linear interpolations in uniform tables: the arc length at s (once), then the heading at
+    that arc length plus each distance (the end heading beyond the end of the route). ``tables``
+    is (arc length on the s grid, heading on the arc grid, s spacing, arc spacing, last interval).
     """
     arc, heading, ds, da, last = tables
     q = s / ds
     i = ops.minimum(ops.index(q), last)
-    target = arc[i] + (arc[i + 1] - arc[i]) * (q - i) + distance
-    q = target / da
-    j = ops.minimum(ops.index(q), last)
-    ahead = heading[j] + (heading[j + 1] - heading[j]) * (q - j)
-    return ops.where(target >= arc[-1], heading[-1], ahead)
+    here = arc[i] + (arc[i + 1] - arc[i]) * (q - i)
+    out = []
+    for distance in distances:
+        target = here + distance
+        q = target / da
+        j = ops.minimum(ops.index(q), last)
+        ahead = heading[j] + (heading[j + 1] - heading[j]) * (q - j)
+        out.append(ops.where(target >= arc[-1], heading[-1], ahead))
+    return out
 
 
 class Route:
@@ -194,9 +200,13 @@ class Route:
     def heading_ahead(self, s: float, distance: float) -> float:
         """Route heading ``distance`` ≥ 0 metres of arc length beyond s (clamped at the end) [rad].
 
-        Unwrapped, so it is continuous in s; see :func:`_heading_ahead`.
+        Unwrapped, so it is continuous in s; see :func:`_headings_ahead`.
         """
-        return _heading_ahead(s, distance, self._ahead_tables, SCALAR)
+        return _headings_ahead(s, (distance,), self._ahead_tables, SCALAR)[0]
+
+    def headings_ahead(self, s: float, distances: Sequence[float]) -> list[float]:
+        """:meth:`heading_ahead` for several distances, with one arc-length lookup of s."""
+        return _headings_ahead(s, distances, self._ahead_tables, SCALAR)
 
     def heading_ahead_batch(self, s: np.ndarray, distance: float | np.ndarray) -> np.ndarray:
         """:meth:`heading_ahead` for an array of parameters.
@@ -204,7 +214,7 @@ class Route:
         ``distance`` broadcasts against ``s``: a (k, 1) column gives k look-aheads of every s in
         one pass, shape (k, len(s)).
         """
-        return _heading_ahead(s, distance, self._ahead_arrays, ARRAY)
+        return _headings_ahead(s, (distance,), self._ahead_arrays, ARRAY)[0]
 
     def closest_point_local_batch(
         self, x: np.ndarray, y: np.ndarray, s_prev: np.ndarray, window: np.ndarray

@@ -38,7 +38,7 @@ from mooring_gym.dynamics import (
 )
 from mooring_gym.episode import OUTCOME_CODES, advance, approach_kpis, new_record
 from mooring_gym.governor import SurgeProfile
-from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, OUTCOMES, step_info
+from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, OUTCOMES, step_info
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS, observation_terms
 from mooring_gym.ops import SCALAR, wrap_angle
 from mooring_gym.rewards import (
@@ -182,13 +182,14 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     ``wind_coefficients`` (WindCoefficients), ``randomize_wind_coefficients`` (bool: draw c_x, c_y,
     c_n uniformly from their ranges per episode), ``criterion`` (MooringCriterion),
     ``surge_profile`` (SurgeProfile), ``reward_weights`` (RewardWeights or a dict of overrides),
-    ``start`` (StartDistribution), ``max_duration`` (s), ``render_mode``. Every dataclass option
-    also takes a mapping of its fields (YAML, JSON, rl-zoo, ``EnvSpec.from_json``); numbers must
-    be real, finite and within the physical ranges of ``docs/options.md``, else ``ValueError``
-    naming the option. ``reset(options=...)`` accepts ``"disturbance"`` (a Disturbance or a
-    mapping: this episode's wind and current) and ``"state"`` ([x, y, ψ, u_r, v_r, r]: the start
-    state instead of the random draw; the random numbers are drawn all the same, so the rest of
-    the episode is unchanged).
+    ``start`` (StartDistribution), ``max_duration`` (s), ``info`` ("full" | "lean": the step
+    ``info`` below, or only its episode-end keys, for training), ``render_mode``. Every dataclass
+    option also takes a mapping of its fields (YAML, JSON, rl-zoo, ``EnvSpec.from_json``); numbers
+    must be real, finite and within the physical ranges of ``docs/options.md``, else ``ValueError``
+    naming the option. ``reset(options=...)`` accepts ``"disturbance"`` (a Disturbance or a mapping:
+    this episode's wind and current) and ``"state"`` ([x, y, ψ, u_r, v_r, r]: the start state
+    instead of the random draw; the random numbers are drawn all the same, so the rest of the
+    episode is unchanged).
 
     ## Version History
     * v0: initial release. The episode-end KPIs are under ``info["episode_kpis"]`` (they were
@@ -212,6 +213,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         "reward_weights",
         "start",
         "max_duration",
+        "info",
         "render_mode",
     )
     RESET_OPTIONS: ClassVar[tuple[str, ...]] = ("disturbance", "state")
@@ -231,6 +233,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         reward_weights: RewardWeights | Mapping[str, float] | None = None,
         start: StartDistribution | None = None,
         max_duration: float = DEFAULT_MAX_DURATION,
+        info: str = "full",
         render_mode: str | None = None,
         **unknown: Any,
     ) -> None:
@@ -247,6 +250,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(
                 f"render_mode={render_mode!r} needs pygame: pip install 'mooring-gym[render]'"
             )
+        if not isinstance(info, str) or info not in INFO_LEVELS:
+            raise ValueError(f"info must be one of {list(INFO_LEVELS)}, got {info!r}")
         duration = as_number("max_duration", max_duration)  # its range: the Task checks it
         if not isinstance(randomize_wind_coefficients, bool | np.bool_):
             raise ValueError(
@@ -292,6 +297,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self.fixed_current = (
             None if current is None else as_velocity("current", current, MAX_CURRENT_SPEED)
         )
+        self.info_level = info
+        self._full_info = info == "full"
         self._step_limit = task.step_limit
         require_stable_integration(self.vessel, task.plant_dt)
         self.render_mode = render_mode
@@ -417,7 +424,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._needs_reset = False
         self._update_kinematics()
         self._last_terms = dict.fromkeys(REWARD_TERMS, 0.0)
-        info = self._info()
+        info = self._info() if self._full_info else {}
         if self.render_mode == "human":
             self.render()
         return self._observation(), info
@@ -453,20 +460,17 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         berth_x, berth_y = self.task.berth
         berth_distance = SCALAR.hypot(x - berth_x, y - berth_y)
         speed = SCALAR.hypot(self._surge, self._sway)
-        terms = dict.fromkeys(REWARD_TERMS, 0.0)
-        terms.update(
-            dense_reward_terms(
-                w,
-                d_prev - self._remaining,
-                self._cte,
-                self._he,
-                self._surge - self._u_d,
-                self.surge_profile.cruise_speed,
-                (a0, a1, a2),
-                self._prev_action,
-                berth_distance,
-                SCALAR,
-            )
+        dense = dense_reward_terms(
+            w,
+            d_prev - self._remaining,
+            self._cte,
+            self._he,
+            self._surge - self._u_d,
+            self.surge_profile.cruise_speed,
+            (a0, a1, a2),
+            self._prev_action,
+            berth_distance,
+            SCALAR,
         )
         self._prev_action = (a0, a1, a2)
 
@@ -493,13 +497,13 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             ops=SCALAR,
         )
         self._record, self._hold_check = end.record, end.hold_check
-        terms.update(end.terms)
+        terms = {**dense, **end.terms}  # in the order of REWARD_TERMS, which the sum follows
         outcome = OUTCOME_CODES[end.outcome] or None
         truncated = outcome == "time_limit"
         terminated = outcome is not None and not truncated
         self._last_terms = terms
         reward = sum(terms.values())
-        info = self._info()
+        info = self._info() if self._full_info else {}
         if outcome is not None:
             info["outcome"] = outcome
             info[EPISODE_KPIS_KEY] = self.episode_summary(outcome)
@@ -565,6 +569,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._disturbance_info = disturbance.as_dict()
 
     def _check_action(self, action: Any) -> tuple[float, float, float]:
+        if type(action) is np.ndarray and action.shape == (3,) and action.dtype.kind == "f":
+            a0, a1, a2 = action.tolist()  # what the policies give: the common case, first
+            if a0 - a0 == 0.0 and a1 - a1 == 0.0 and a2 - a2 == 0.0:  # finite: inf - inf is NaN
+                return (min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0), min(max(a2, -1.0), 1.0))
         arr = np.asarray(action)
         if arr.dtype.kind not in "fiu":  # not real numbers: bools, strings, complex, objects
             if arr.dtype != object or arr.shape != (3,):
@@ -586,13 +594,14 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._remaining, self._u_d = k.remaining, k.desired_surge
 
     def _observation(self) -> np.ndarray:
-        route, psi_r = self.route, self._ref[2]
+        psi_r = self._ref[2]
+        ahead_25m, ahead_50m = self.route.headings_ahead(self._s, LOOKAHEAD_DISTANCES)
         terms = observation_terms(
             self.task,
             self._state,
             (self._cte, self._he, self._remaining, self._s, self._surge, self._sway, self._u_d),
-            wrap_angle(route.heading_ahead(self._s, LOOKAHEAD_DISTANCES[0]) - psi_r),
-            wrap_angle(route.heading_ahead(self._s, LOOKAHEAD_DISTANCES[1]) - psi_r),
+            wrap_angle(ahead_25m - psi_r),
+            wrap_angle(ahead_50m - psi_r),
             self._wind,
             self._current,
             self._prev_action,

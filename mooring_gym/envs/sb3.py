@@ -34,6 +34,8 @@ class InlineMooringSB3VecEnv(VecEnv):
         num_envs: Number of vessels.
         max_episode_steps: Truncation after this many steps (default: the registration's 1000).
         **kwargs: The single env's options (scenario, vessel, actuators, ...), and render_mode.
+            ``info`` defaults to ``"lean"`` here: SB3's ``infos`` are built from the episode-end
+            keys only, so the batched env need not form the full layout every step.
     """
 
     def __init__(
@@ -43,7 +45,7 @@ class InlineMooringSB3VecEnv(VecEnv):
             num_envs=num_envs,
             max_episode_steps=max_episode_steps,
             autoreset_mode=AutoresetMode.SAME_STEP,
-            **kwargs,
+            **{"info": "lean", **kwargs},
         )
         self._actions: np.ndarray | None = None
         super().__init__(

@@ -556,6 +556,8 @@ class InlineMooringVectorEnv(VectorEnv):
         return np.ascontiguousarray(rows.T)
 
     def _info(self) -> dict[str, Any]:
+        if self.env.info_level == "lean":
+            return {}
         n, env, k = self.num_envs, self.env, self._kin
         info = step_info(
             time=self._steps * env.control_dt,
