@@ -35,45 +35,15 @@ from baselines.report import render_report, summarize
 from mooring_gym import StartDistribution
 from mooring_gym.dynamics import station_keeping_force
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
+from mooring_gym.info import TRAJECTORY_COLUMNS as STEP_COLUMNS
+from mooring_gym.info import trajectory_row
 from mooring_gym.thrusters import allocate_thrust
 
 __all__ = ["TRAJECTORY_COLUMNS", "EvalConfig", "evaluate", "main", "run_episode"]
 
-TRAJECTORY_COLUMNS = (
-    "time_s",
-    "phase",
-    "x_m",
-    "y_m",
-    "psi_rad",
-    "u_r_mps",
-    "v_r_mps",
-    "r_radps",
-    "u_mps",
-    "v_mps",
-    "x_ref_m",
-    "y_ref_m",
-    "psi_ref_rad",
-    "u_ref_mps",
-    "s_ref",
-    "remaining_m",
-    "azimuth_force_N",
-    "bow_force_N",
-    "azimuth_angle_rad",
-    "azimuth_command_rad",
-    "wind_north_mps",
-    "wind_east_mps",
-    "current_north_mps",
-    "current_east_mps",
-    "cte_m",
-    "he_deg",
-    "hold_check",
-    "reward",
-    "decision_time_ms",
-    "solver_status",
-    "solver_iterations",
-)
-"""Columns of a trajectory file: the state after each step, the reference point of eq. (17) at
-that instant, the input applied during the step, the disturbance, the phase and per-step KPIs."""
+TRAJECTORY_COLUMNS = (*STEP_COLUMNS, "decision_time_ms", "solver_status", "solver_iterations")
+"""Columns of a trajectory file: the env's trajectory row (``mooring_gym.info.trajectory_row``),
+then the policy's decision time and, for the NMPC, its solver's status and iterations."""
 
 START_CHOICES = ("paper", "random")
 
@@ -134,44 +104,9 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any]
         times.append(elapsed)
         obs, reward, terminated, truncated, info = env.step(action)
         solver = getattr(policy, "last_info", {}) or {}
-        s, ref, inp, dist, k = (
-            info["state"],
-            info["reference"],
-            info["input"],
-            info["disturbance"],
-            info["kpis"],
-        )
-        hold = k["hold_check"]
         rows.append(
             [
-                info["time"],
-                info["phase"],
-                s["x"],
-                s["y"],
-                s["psi"],
-                s["u_r"],
-                s["v_r"],
-                s["r"],
-                s["u"],
-                s["v"],
-                ref["x"],
-                ref["y"],
-                ref["psi"],
-                ref["u"],
-                ref["s"],
-                ref["remaining_distance"],
-                inp["azimuth_force"],
-                inp["bow_force"],
-                inp["azimuth_angle"],
-                inp["azimuth_command"],
-                dist["wind_north"],
-                dist["wind_east"],
-                dist["current_north"],
-                dist["current_east"],
-                k["cte_m"],
-                k["he_deg"],
-                "" if hold < 0 else hold,
-                reward,
+                *trajectory_row(info, reward).values(),
                 elapsed,
                 solver.get("solver_status", ""),
                 solver.get("solver_iterations", ""),

@@ -42,6 +42,7 @@ predictor (``know_disturbance=False`` hides it: the predictor then assumes still
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import os
@@ -58,7 +59,7 @@ import casadi
 import numpy as np
 
 from baselines.batching import act_on_each
-from mooring_gym.dynamics import ModelCoefficients, rk4_step
+from mooring_gym.dynamics import ModelCoefficients, VesselState, rk4_step
 from mooring_gym.governor import reference_horizon
 from mooring_gym.ops import wrap_angle
 from mooring_gym.validation import require_numbers
@@ -66,6 +67,7 @@ from mooring_gym.validation import require_numbers
 __all__ = ["NMPCConfig", "NMPCPolicy", "cache_dir", "compiled_library"]
 
 SOLVERS = ("ipopt", "fatrop")
+_NZ, _NU, _NP = 9, 3, 7  # stage state z = [x, u_prev], input u, parameters (disturbance, q)
 
 
 @dataclass(frozen=True)
@@ -274,75 +276,97 @@ class NMPCPolicy:
 
     # ------------------------------------------------------------------ build
     def _build(self, vessel: Any) -> None:
-        cfg = self.config
-        n, nz, nu = self._n, 9, 3
-        fu = cfg.force_unit
-        lim = self.actuators
-        # Symbols for one stage, then the stage functions, then the NLP.
-        z = casadi.SX.sym("z", nz)
-        u = casadi.SX.sym("u", nu)
-        env_p = casadi.SX.sym("env", 7)  # wind (2), current (2), q_x, q_y, q_n
-        base = ModelCoefficients.from_params(vessel, self.env.disturbance.coefficients)
-        # The wind constants are parameters, so episodes with other coefficients reuse the NLP.
-        # The wind constants q_x, q_y, q_n are CasADi symbols here.
-        coeffs = ModelCoefficients(
-            base.minv11,
-            base.minv22,
-            base.minv23,
-            base.minv32,
-            base.minv33,
-            base.d11,
-            base.d22,
-            base.d23,
-            base.d32,
-            base.d33,
-            base.l_azimuth,
-            base.l_bow,
-            env_p[4],  # type: ignore[arg-type]
-            env_p[5],  # type: ignore[arg-type]
-            env_p[6],  # type: ignore[arg-type]
-        )
-        x = [z[i] for i in range(6)]
-        inputs = [u[0] * fu, u[1] * fu, u[2]]
-        wind, current = [env_p[0], env_p[1]], [env_p[2], env_p[3]]
-        h = self._dt / cfg.stage_substeps
-        x = list(rk4_step(x, inputs, wind, current, coeffs, h, casadi, steps=cfg.stage_substeps))
-        step = casadi.Function("stage", [z, u, env_p], [casadi.vertcat(*x, u)])
-        self.prediction = step
+        """The stage model, the NLP over the horizon, and the solver (compiled if configured)."""
+        self.prediction = self._stage_model(vessel)
+        nlp, bounds, self._equality, self._g_blocks = self._nlp(self.prediction)
+        opts = self._solver_options()
+        self.solver = casadi.nlpsol("nmpc", self.config.solver, nlp, opts)
+        if self.config.compiled:
+            library = compiled_library(self.solver, self.config.solver)
+            del opts["expand"]
+            self.solver = casadi.nlpsol("nmpc", self.config.solver, str(library), opts)
+        self._lbw, self._ubw, self._lbg, self._ubg = (np.array(b) for b in bounds)
+        self._stage = _NZ + _NU
+        self._nw = nlp["x"].numel()
 
+    def _stage_model(self, vessel: Any) -> casadi.Function:
+        """One stage z⁺ = [F_RK4(x, u, v_a, v_c), u] of the augmented state z = [x, u_prev].
+
+        The package's ``rk4_step`` on CasADi symbols; the disturbance and the wind constants
+        q_x, q_y, q_n are parameters, so episodes with other coefficients reuse the NLP.
+        """
+        cfg = self.config
+        z = casadi.SX.sym("z", _NZ)
+        u = casadi.SX.sym("u", _NU)
+        env_p = casadi.SX.sym("env", _NP)  # wind (2), current (2), q_x, q_y, q_n
+        base = ModelCoefficients.from_params(vessel, self.env.disturbance.coefficients)
+        coeffs = dataclasses.replace(
+            base,
+            q_x=env_p[4],  # type: ignore[arg-type]
+            q_y=env_p[5],  # type: ignore[arg-type]
+            q_n=env_p[6],  # type: ignore[arg-type]
+        )
+        x = VesselState(*(z[i] for i in range(6)))
+        fu = cfg.force_unit
+        inputs = (u[0] * fu, u[1] * fu, u[2])
+        wind, current = (env_p[0], env_p[1]), (env_p[2], env_p[3])
+        h = self._dt / cfg.stage_substeps
+        x_next = rk4_step(x, inputs, wind, current, coeffs, h, casadi, steps=cfg.stage_substeps)
+        return casadi.Function("stage", [z, u, env_p], [casadi.vertcat(*x_next, u)])
+
+    def _nlp(
+        self, step: casadi.Function
+    ) -> tuple[dict[str, Any], tuple[list[float], ...], list[bool], list[tuple[int, int]]]:
+        """The NLP of eq. (7) over the horizon: (nlp, (lbw, ubw, lbg, ubg), equality, blocks).
+
+        ``blocks`` are the (start, stop) rows of g that belong to each stage, in the stage-wise
+        order fatrop needs: the dynamics gap, then (stage 0 only) the initial condition, then the
+        azimuth rate limit.
+        """
+        cfg, lim, n, fu = self.config, self.actuators, self._n, self.config.force_unit
         # Force entries of S per kN², forces in units of fu: per unit² that is S · (fu/1e3)².
         s_force = cfg.force_change_weight * (fu / 1e3) ** 2 * cfg.cost_scale
         s_alpha = cfg.azimuth_change_weight * cfg.cost_scale
         q_pos = cfg.position_weight * cfg.cost_scale
         q_psi = cfg.heading_weight * cfg.cost_scale
 
-        p_z0 = casadi.SX.sym("z0", nz)
+        p_z0 = casadi.SX.sym("z0", _NZ)
         p_ref = casadi.SX.sym("ref", 3, n)  # x_r, y_r, ψ_r at stages 1..N
-        zs = [casadi.SX.sym(f"z{k}", nz) for k in range(n + 1)]
-        us = [casadi.SX.sym(f"u{k}", nu) for k in range(n)]
-        w, g, lbg, ubg, lbw, ubw, equality = [], [], [], [], [], [], []
+        env_p = casadi.SX.sym("env", _NP)
+        zs = [casadi.SX.sym(f"z{k}", _NZ) for k in range(n + 1)]
+        us = [casadi.SX.sym(f"u{k}", _NU) for k in range(n)]
+        w: list[Any] = []
+        g: list[Any] = []
+        lbw: list[float] = []
+        ubw: list[float] = []
+        lbg: list[float] = []
+        ubg: list[float] = []
+        equality: list[bool] = []
+        blocks: list[tuple[int, int]] = []
         cost: Any = 0
         max_turn = lim.max_azimuth_rate * self._dt
+        a_max = np.inf if cfg.azimuth_limit is None else cfg.azimuth_limit
+        u_low = [-lim.max_azimuth_force / fu, -lim.max_bow_force / fu, -a_max]
+        u_high = [lim.max_azimuth_force / fu, lim.max_bow_force / fu, a_max]
         for k in range(n):
             w += [zs[k], us[k]]
-            a_max = np.inf if cfg.azimuth_limit is None else cfg.azimuth_limit
-            lbw += [-np.inf] * nz + [-lim.max_azimuth_force / fu, -lim.max_bow_force / fu, -a_max]
-            ubw += [np.inf] * nz + [lim.max_azimuth_force / fu, lim.max_bow_force / fu, a_max]
-            # Stage-wise constraint order (fatrop): dynamics gap, then this stage's path
-            # constraints (the initial condition belongs to stage 0).
+            lbw += [-np.inf] * _NZ + u_low
+            ubw += [np.inf] * _NZ + u_high
+            start = len(lbg)
             g.append(zs[k + 1] - step(zs[k], us[k], env_p))
-            lbg += [0.0] * nz
-            ubg += [0.0] * nz
-            equality += [True] * nz
+            lbg += [0.0] * _NZ
+            ubg += [0.0] * _NZ
+            equality += [True] * _NZ
             if k == 0:
                 g.append(zs[0] - p_z0)
-                lbg += [0.0] * nz
-                ubg += [0.0] * nz
-                equality += [True] * nz
+                lbg += [0.0] * _NZ
+                ubg += [0.0] * _NZ
+                equality += [True] * _NZ
             g.append(us[k][2] - zs[k][8])
             lbg.append(-max_turn)
             ubg.append(max_turn)
             equality.append(False)
+            blocks.append((start, len(lbg)))
             du = us[k] - zs[k][6:9]
             cost += s_force * (du[0] ** 2 + du[1] ** 2) + s_alpha * du[2] ** 2
             zn = zs[k + 1]
@@ -350,14 +374,19 @@ class NMPCPolicy:
             cost += q_pos * ((zn[0] - ref[0]) ** 2 + (zn[1] - ref[1]) ** 2)
             cost += q_psi * (zn[2] - ref[2]) ** 2
         w.append(zs[n])
-        lbw += [-np.inf] * nz
-        ubw += [np.inf] * nz
-        nlp: dict[str, Any] = {
+        lbw += [-np.inf] * _NZ
+        ubw += [np.inf] * _NZ
+        nlp = {
             "x": casadi.vertcat(*w),
             "p": casadi.vertcat(p_z0, casadi.vec(p_ref), env_p),
             "f": cost,
             "g": casadi.vertcat(*g),
         }
+        return nlp, (lbw, ubw, lbg, ubg), equality, blocks
+
+    def _solver_options(self) -> dict[str, Any]:
+        """CasADi's nlpsol options for the configured solver."""
+        cfg = self.config
         opts: dict[str, Any] = {"expand": True, "print_time": False, "error_on_fail": False}
         if cfg.solver == "ipopt":
             opts["ipopt"] = {
@@ -371,23 +400,14 @@ class NMPCPolicy:
             }
         else:
             opts["structure_detection"] = "auto"
-            opts["equality"] = equality
+            opts["equality"] = self._equality
             opts["fatrop"] = {
                 "print_level": 0,
                 "max_iter": cfg.max_iter,
                 "tol": cfg.tol,
                 "mu_init": 1e-1,
             }
-        self.solver = casadi.nlpsol("nmpc", cfg.solver, nlp, opts)
-        if cfg.compiled:
-            library = compiled_library(self.solver, cfg.solver)
-            del opts["expand"]
-            self.solver = casadi.nlpsol("nmpc", cfg.solver, str(library), opts)
-        self._equality = equality
-        self._lbw, self._ubw = np.array(lbw), np.array(ubw)
-        self._lbg, self._ubg = np.array(lbg), np.array(ubg)
-        self._stage = nz + nu
-        self._nw = nlp["x"].numel()
+        return opts
 
     # ---------------------------------------------------------------- control
     def reset(self) -> None:
@@ -531,9 +551,25 @@ class NMPCPolicy:
         n, st, fu = self._n, self._stage, self.config.force_unit
         u = np.array([w[k * st + 9 : k * st + 12] for k in range(n)])
         self._plan = np.column_stack([u[:, 0] * fu, u[:, 1] * fu, u[:, 2]])
-        self._warm = {
-            "w": np.concatenate([w[st:], w[-st:]])[: self._nw],
-            "lam_x": np.concatenate([lam_x[st:], lam_x[-st:]])[: self._nw],
+        self._warm = self._shifted({"w": w, "lam_x": lam_x, "lam_g": lam_g})
+
+    def _shifted(self, warm: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """A primal-dual point moved one stage on, the last stage repeated.
+
+        The primal point and the bound multipliers move by one stage of w. The constraint
+        multipliers move by one stage block of g; the new initial condition's multipliers (the
+        costate of the new z_0, which was z_1) are the old first dynamics gap's.
+        """
+        st = self._stage
+        lam_g = warm["lam_g"]
+        blocks = [lam_g[a:b] for a, b in self._g_blocks]
+        if len(blocks) > 1:  # a one-stage horizon has nothing to shift
+            first, second = blocks[0], blocks[1]
+            head = [second[:_NZ], first[:_NZ], second[_NZ:]]  # gap, initial condition, rate
+            lam_g = np.concatenate([*head, *blocks[2:], blocks[-1]])
+        return {
+            "w": np.concatenate([warm["w"][st:], warm["w"][-st:]])[: self._nw],
+            "lam_x": np.concatenate([warm["lam_x"][st:], warm["lam_x"][-st:]])[: self._nw],
             "lam_g": lam_g,
         }
 
@@ -543,7 +579,5 @@ class NMPCPolicy:
             return u_last.copy()
         self._plan = np.vstack([self._plan[1:], self._plan[-1:]])
         if self._warm is not None:
-            st = self._stage
-            w = self._warm["w"]
-            self._warm["w"] = np.concatenate([w[st:], w[-st:]])[: self._nw]
+            self._warm = self._shifted(self._warm)
         return self._plan[0].copy()

@@ -21,6 +21,7 @@ import numpy as np
 
 import mooring_gym
 from baselines import PDPathTracker, RandomPolicy
+from mooring_gym.info import trajectory_row
 
 
 def save_png(frame: np.ndarray, path: Path) -> None:
@@ -55,29 +56,7 @@ def main(argv: list[str] | None = None) -> dict:
     while True:
         action, _ = policy.predict(obs, deterministic=True)
         obs, reward, terminated, truncated, info = env.step(action)
-        s, ref, inp = info["state"], info["reference"], info["input"]
-        rows.append(
-            {
-                "time_s": info["time"],
-                "phase": info["phase"],
-                "x_m": s["x"],
-                "y_m": s["y"],
-                "psi_rad": s["psi"],
-                "u_mps": s["u"],
-                "v_mps": s["v"],
-                "r_radps": s["r"],
-                "x_ref_m": ref["x"],
-                "y_ref_m": ref["y"],
-                "psi_ref_rad": ref["psi"],
-                "u_ref_mps": ref["u"],
-                "azimuth_force_N": inp["azimuth_force"],
-                "bow_force_N": inp["bow_force"],
-                "azimuth_angle_rad": inp["azimuth_angle"],
-                "cte_m": info["kpis"]["cte_m"],
-                "he_deg": info["kpis"]["he_deg"],
-                "reward": reward,
-            }
-        )
+        rows.append(trajectory_row(info, reward))
         if terminated or truncated:
             break
     args.out.mkdir(parents=True, exist_ok=True)

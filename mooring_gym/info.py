@@ -4,7 +4,15 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["EPISODE_KPIS_KEY", "INFO_LEVELS", "NO_HOLD_CHECK", "OUTCOMES", "step_info"]
+__all__ = [
+    "EPISODE_KPIS_KEY",
+    "INFO_LEVELS",
+    "NO_HOLD_CHECK",
+    "OUTCOMES",
+    "TRAJECTORY_COLUMNS",
+    "step_info",
+    "trajectory_row",
+]
 
 NO_HOLD_CHECK = -1
 """``info["kpis"]["hold_check"]``: -1 no check this step (approach or arrival), 0 eq. (21)
@@ -86,3 +94,84 @@ def step_info(
         "reward_terms": reward_terms,
         "kpis": kpis,
     }
+
+
+TRAJECTORY_COLUMNS = (
+    "time_s",
+    "phase",
+    "x_m",
+    "y_m",
+    "psi_rad",
+    "u_r_mps",
+    "v_r_mps",
+    "r_radps",
+    "u_mps",
+    "v_mps",
+    "x_ref_m",
+    "y_ref_m",
+    "psi_ref_rad",
+    "u_ref_mps",
+    "s_ref",
+    "remaining_m",
+    "azimuth_force_N",
+    "bow_force_N",
+    "azimuth_angle_rad",
+    "azimuth_command_rad",
+    "wind_north_mps",
+    "wind_east_mps",
+    "current_north_mps",
+    "current_east_mps",
+    "cte_m",
+    "he_deg",
+    "hold_check",
+    "reward",
+)
+"""Columns of a trajectory row (:func:`trajectory_row`): the state after a step, the reference
+point of eq. (17) at that instant, the input applied during the step, the disturbance, the phase
+and the step's KPIs and reward."""
+
+
+def trajectory_row(info: dict[str, Any], reward: Any) -> dict[str, Any]:
+    """One row of a trajectory file from a step's full ``info`` and reward (TRAJECTORY_COLUMNS).
+
+    ``hold_check`` is empty where no check was made (:data:`NO_HOLD_CHECK`).
+    """
+    s, ref, inp, dist, k = (
+        info["state"],
+        info["reference"],
+        info["input"],
+        info["disturbance"],
+        info["kpis"],
+    )
+    hold = k["hold_check"]
+    values = (
+        info["time"],
+        info["phase"],
+        s["x"],
+        s["y"],
+        s["psi"],
+        s["u_r"],
+        s["v_r"],
+        s["r"],
+        s["u"],
+        s["v"],
+        ref["x"],
+        ref["y"],
+        ref["psi"],
+        ref["u"],
+        ref["s"],
+        ref["remaining_distance"],
+        inp["azimuth_force"],
+        inp["bow_force"],
+        inp["azimuth_angle"],
+        inp["azimuth_command"],
+        dist["wind_north"],
+        dist["wind_east"],
+        dist["current_north"],
+        dist["current_east"],
+        k["cte_m"],
+        k["he_deg"],
+        "" if hold == NO_HOLD_CHECK else hold,
+        reward,
+    )
+    return dict(zip(TRAJECTORY_COLUMNS, values, strict=True))

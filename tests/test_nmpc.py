@@ -111,6 +111,30 @@ def test_shifted_plan_is_applied_on_failure():
     assert policy.stats.failures == 1
 
 
+def test_warm_start_shifts_every_multiplier_by_one_stage():
+    # Horizon 3: g has a stage-0 block [gap 0 (9), initial condition (9), rate 0 (1)] and
+    # blocks [gap k (9), rate k (1)] for k = 1, 2; w is [z0, u0, z1, u1, z2, u2, z3].
+    env = make_env("none")
+    policy = NMPCPolicy(env, NMPCConfig(horizon=3))
+    assert policy._g_blocks == [(0, 19), (19, 29), (29, 39)]
+    lam_g = np.arange(39.0)
+    w = np.arange(3 * 12 + 9.0)
+    shifted = policy._shifted({"w": w, "lam_x": -w, "lam_g": lam_g})
+    expected_g = np.concatenate(
+        [
+            np.arange(19, 28),  # new gap 0: the old gap 1
+            np.arange(0, 9),  # new initial condition: the old gap 0 (costate of the old z1)
+            [28],  # new rate 0: the old rate 1
+            np.arange(29, 39),  # new stage 1: the old stage 2
+            np.arange(29, 39),  # new stage 2: the last stage repeated
+        ]
+    )
+    np.testing.assert_array_equal(shifted["lam_g"], expected_g)
+    expected_w = np.concatenate([np.arange(12, 45), np.arange(33, 45)])
+    np.testing.assert_array_equal(shifted["w"], expected_w)
+    np.testing.assert_array_equal(shifted["lam_x"], -expected_w)
+
+
 class _FailingSolver:
     """Wraps a solver and reports failure (what the fallback must handle)."""
 
