@@ -101,27 +101,27 @@ def advance(
     """
     (arrival_distance, arrival_speed, checks_needed, corridor, dt, w_arrival, w_hold, w_success,
      p_contact, p_left) = task.episode_constants  # fmt: skip
-    not_, maximum = ops.logical_not, ops.maximum
+    not_, and_, or_, maximum = ops.logical_not, ops.logical_and, ops.logical_or, ops.maximum
     was_holding = record.hold
     approach = not_(was_holding)
     # Booleans multiply as 0 / 1 (Python bools and NumPy bool arrays alike): a counter grows by
     # the mask, a sum by the masked value, and a maximum of non-negative values by
     # max(m, a · mask), which is m where the mask is off. The same bits as the conditionals.
     abs_cte, abs_he = ops.abs(cte) * approach, ops.abs(he) * approach
-    arrive = approach & (berth_distance <= arrival_distance) & (speed <= arrival_speed)
-    check = was_holding & moorable
+    arrive = and_(and_(approach, berth_distance <= arrival_distance), speed <= arrival_speed)
+    check = and_(was_holding, moorable)
     hold_checks = record.hold_checks + check
-    moored = check & (hold_checks >= checks_needed)
-    failed = was_holding & not_(moorable)
-    left = not_(contact) & (route_distance > corridor)
-    timed_out = not_(moored | failed | contact | left) & (steps >= step_limit)
+    moored = and_(check, hold_checks >= checks_needed)
+    failed = and_(was_holding, not_(moorable))
+    left = and_(not_(contact), route_distance > corridor)
+    timed_out = and_(not_(or_(or_(moored, failed), or_(contact, left))), steps >= step_limit)
     # Codes grow with precedence (a contact ends a mooring that the same step completed), so
     # the outcome is the largest code whose mask is on.
     outcome = maximum(
         maximum(moored * 1, failed * 2), maximum(contact * 3, maximum(left * 4, timed_out * 5))
     )
     new = EpisodeRecord(
-        was_holding | arrive,
+        or_(was_holding, arrive),
         record.approach_steps + approach,
         record.sum_cte + abs_cte,
         maximum(record.max_cte, abs_cte),

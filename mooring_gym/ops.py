@@ -37,13 +37,16 @@ def to_earth(c: Any, s: Any, forward: Any, starboard: Any) -> tuple[Any, Any]:
 
 
 def wrap_angle(angle: Any) -> Any:
-    """Wrap an angle (float or array) to [-π, π) [rad], up to rounding at the two ends.
+    """Wrap an angle (float, array or CasADi symbol) to [-π, π) [rad], up to rounding at the ends.
 
     Whole turns are subtracted (floor) rather than taken with ``%``: NumPy's floored modulo is
     four times slower, and floats and arrays take the same operations, so they round alike.
     """
     turns = (angle + math.pi) / _TWO_PI
-    whole = math.floor(turns) if isinstance(turns, float) else np.floor(turns)
+    if isinstance(turns, float) or not isinstance(turns, np.ndarray | np.generic):
+        whole = math.floor(turns)  # a float, or a CasADi symbol (its own __floor__)
+    else:
+        whole = np.floor(turns)
     return angle - _TWO_PI * whole
 
 
@@ -88,10 +91,13 @@ SCALAR = SimpleNamespace(
     clip=_clip,
     abs=abs,
     logical_not=operator.not_,
+    logical_and=operator.and_,
+    logical_or=operator.or_,
     degrees=math.degrees,
     wrap_angle=wrap_angle,
 )
-"""Python floats: ``where`` and ``clip`` as conditionals; ``index`` truncates a number ≥ 0."""
+"""Python floats: ``where`` and ``clip`` as conditionals; ``index`` truncates a number ≥ 0; the
+logical operations on bools (``&``, ``|``)."""
 
 ARRAY = SimpleNamespace(
     sin=np.sin,
@@ -106,6 +112,8 @@ ARRAY = SimpleNamespace(
     clip=_clip_array,
     abs=np.abs,
     logical_not=np.logical_not,
+    logical_and=np.logical_and,
+    logical_or=np.logical_or,
     degrees=np.degrees,
     wrap_angle=wrap_angle,
 )

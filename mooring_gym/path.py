@@ -295,14 +295,23 @@ class Route:
             min(1.0, self._grid[k] + step),
         )
 
-    def closest_point_local(self, x: float, y: float, s_prev: float, window: float) -> float:
+    def closest_point_local(
+        self,
+        x: float,
+        y: float,
+        s_prev: float,
+        window: float,
+        at_prev: tuple[float, ...] | None = None,
+    ) -> float:
         """s* of eq. (12) searched within ``window`` metres of the previous s* along the route.
 
         The search cannot leave that window, so the closest point cannot jump across a bend to
         another part of the route; it is meant for consecutive control steps, with a window
-        larger than the distance the vessel can sail in one step.
+        larger than the distance the vessel can sail in one step. ``at_prev`` is
+        :meth:`evaluate` at ``s_prev`` where the caller has it (the previous step evaluated it).
         """
-        at_prev = self.evaluate(s_prev)
+        if at_prev is None:
+            at_prev = self.evaluate(s_prev)
         half = window / SCALAR.hypot(at_prev[2], at_prev[3])
         low = max(0.0, s_prev - half)
         high = min(1.0, s_prev + half)

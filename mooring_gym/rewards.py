@@ -96,8 +96,14 @@ def resolve_reward_weights(weights: RewardWeights | Mapping[str, Any] | None) ->
 
 
 def saturated_square(error: Any, scale: float, ops: Any = SCALAR) -> Any:
-    """min((error/scale)², 1)."""
-    return ops.minimum((error / scale) ** 2, 1.0)
+    """min((error/scale)², 1).
+
+    Squares are products (x · x), not powers: NumPy and CasADi square that way, while Python's
+    ``x ** 2`` calls the C library's pow, which differs from x · x in the last bit for about one
+    argument in 1500; as products, floats, arrays and the CasADi kernels round alike.
+    """
+    q = error / scale
+    return ops.minimum(q * q, 1.0)
 
 
 def dense_reward_terms(
@@ -119,11 +125,12 @@ def dense_reward_terms(
     """
     a0, a1, a2 = action
     p0, p1, p2 = prev_action
+    d0, d1, d2 = a0 - p0, a1 - p1, a2 - p2  # squared as products (see saturated_square)
     return {
         "progress": w.progress * progress,
         "cross_track": -w.cross_track * saturated_square(cte, w.cross_track_scale, ops),
         "heading": -w.heading * saturated_square(he, w.heading_scale, ops),
         "surge_tracking": -w.surge_tracking * saturated_square(surge_error, cruise_speed, ops),
-        "input_change": -w.input_change * ((a0 - p0) ** 2 + (a1 - p1) ** 2 + (a2 - p2) ** 2) / 12.0,
+        "input_change": -w.input_change * (d0 * d0 + d1 * d1 + d2 * d2) / 12.0,
         "berth": w.berth * ops.maximum(1.0 - berth_distance / w.berth_radius, 0.0),
     }

@@ -11,7 +11,7 @@ from mooring_gym.ops import SCALAR
 if TYPE_CHECKING:
     from mooring_gym.task import Task
 
-__all__ = ["Kinematics", "track_route"]
+__all__ = ["Kinematics", "locate", "reference_errors", "search_window", "track_route"]
 
 
 class Kinematics(NamedTuple):
@@ -44,24 +44,41 @@ def track_route(task: Task, state: Any, current: Any, s_prev: Any, ops: Any) -> 
     """Over-ground speeds, closest point and reference, CTE, HE, d and u_d of a state.
 
     Eqs. (3), (12)–(14), (17)–(19) at the current instant; floats with ``SCALAR``, arrays with
-    ``ARRAY``.
+    ``ARRAY``. The three parts are :func:`velocity_over_ground`, :func:`locate` and
+    :func:`reference_errors`.
     """
     x, y, psi, u_r, v_r, _ = state
-    route = task.route
     surge, sway = velocity_over_ground(psi, u_r, v_r, current, ops)
-    # The local search window exceeds what the vessel can sail in one step.
-    window = 5.0 + 2.0 * task.control_dt * ops.hypot(surge, sway)
-    s: Any
-    point: tuple[Any, ...]
+    s = locate(task, x, y, s_prev, search_window(task, surge, sway, ops), ops)
+    route = task.route
+    point = route.evaluate(s) if ops is SCALAR else route.evaluate_batch(s)
+    return reference_errors(task, state, surge, sway, s, point[:4], ops)
+
+
+def search_window(task: Task, surge: Any, sway: Any, ops: Any) -> Any:
+    """The half-width [m] of the closest-point search around the previous s*.
+
+    It exceeds what the vessel can sail in one step.
+    """
+    return 5.0 + 2.0 * task.control_dt * ops.hypot(surge, sway)
+
+
+def locate(task: Task, x: Any, y: Any, s_prev: Any, window: Any, ops: Any) -> Any:
+    """s* of eq. (12), searched within ``window`` metres of the previous one."""
+    route = task.route
     if ops is SCALAR:
-        s = route.closest_point_local(x, y, s_prev, window)
-        point = route.evaluate(s)
-    else:
-        s = route.closest_point_local_batch(x, y, s_prev, window)
-        point = route.evaluate_batch(s)
-    xr, yr, dxr, dyr, _, _ = point
+        return route.closest_point_local(x, y, s_prev, window)
+    return route.closest_point_local_batch(x, y, s_prev, window)
+
+
+def reference_errors(
+    task: Task, state: Any, surge: Any, sway: Any, s: Any, point: Any, ops: Any
+) -> Kinematics:
+    """The kinematics at s* given the route point r(s*), r′(s*) = (x_r, y_r, x′, y′) there."""
+    x, y, psi = state[0], state[1], state[2]
+    xr, yr, dxr, dyr = point
     psi_r = ops.atan2(dyr, dxr)
-    remaining = route.remaining_distance(s)
+    remaining = task.route.remaining_distance(s)
     return Kinematics(
         surge,
         sway,

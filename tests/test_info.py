@@ -1,5 +1,7 @@
 """The ``info`` option: the lean info keeps the episode-end keys and changes nothing else."""
 
+import json
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -39,7 +41,8 @@ def test_lean_info_is_empty_except_the_episode_end_keys_and_changes_nothing_else
         if e_f is not None and any(e_f):
             ends += 1
             assert set(i_l) == set(END_KEYS)
-            assert {k: i_f[k] for k in END_KEYS} == i_l
+            # As JSON: the KPIs hold NaN (no arrival), which equals nothing, not even itself.
+            assert json.dumps({k: i_f[k] for k in END_KEYS}) == json.dumps(i_l)
         else:
             assert i_l == {}
     assert ends >= 3  # random actions end episodes often: the end keys were compared

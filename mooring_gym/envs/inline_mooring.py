@@ -34,17 +34,16 @@ from mooring_gym.dynamics import (
     ModelCoefficients,
     VesselState,
     require_stable_integration,
-    rk4_step,
 )
-from mooring_gym.episode import OUTCOME_CODES, advance, approach_kpis, new_record
+from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, approach_kpis, new_record
 from mooring_gym.governor import SurgeProfile
 from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, OUTCOMES, step_info
-from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS, observation_terms
+from mooring_gym.kernels import APPROACH_KPIS, StepKernels, as_record
+from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS
 from mooring_gym.ops import SCALAR, wrap_angle
 from mooring_gym.rewards import (
     REWARD_TERMS,
     RewardWeights,
-    dense_reward_terms,
     resolve_reward_weights,
 )
 from mooring_gym.start import (
@@ -57,7 +56,6 @@ from mooring_gym.start import (
 from mooring_gym.task import CONTROL_DT, DEFAULT_MAX_DURATION, PLANT_DT, Task
 from mooring_gym.thrusters import (
     ActuatorLimits,
-    rate_limit_azimuth,
     resolve_actuators,
     scale_action,
 )
@@ -308,6 +306,14 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             task.observation_low, task.observation_high, dtype=np.float32
         )
         self._renderer: Any = None
+        self._kernels: StepKernels | None = None  # built at the first reset (buffers: per env)
+        # The route tracking of the current state (see Kinematics), set by every reset and step.
+        self._surge = self._sway = self._s = self._route_distance = 0.0
+        self._cte = self._he = self._remaining = self._u_d = 0.0
+        self._ref: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        self._at_s: tuple[float, ...] = ()  # Route.evaluate at s*
+        self._kpis: list[float] = []  # approach KPIs (APPROACH_KPIS) and HE [deg] of the step
+        self._record_values: list[Any] = list(new_record())  # EpisodeRecord's fields, untyped
         self._needs_reset = True
         self._set_disturbance(Disturbance(coefficients=self.wind_coefficients))
 
@@ -346,7 +352,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     @property
     def phase(self) -> str:
         """``"approach"`` until arrival, then ``"hold"``."""
-        return "hold" if self._record.hold else "approach"
+        return "hold" if self._record_values[0] else "approach"
 
     def observe(self) -> np.ndarray:
         """The observation of the current state (what the last ``reset`` or ``step`` returned)."""
@@ -418,12 +424,14 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         self._time = 0.0
         self._steps = 0
-        self._record = new_record()
+        self._record_values = list(new_record())
         self._hold_check = NO_HOLD_CHECK
         self._track = [(self._state.x, self._state.y)]
         self._needs_reset = False
         self._update_kinematics()
-        self._last_terms = dict.fromkeys(REWARD_TERMS, 0.0)
+        self._terms = [0.0] * len(REWARD_TERMS)
+        record = self._episode_record()
+        self._kpis = [*approach_kpis(record, 0.0, SCALAR).values(), math.degrees(self._he)]
         info = self._info() if self._full_info else {}
         if self.render_mode == "human":
             self.render()
@@ -434,75 +442,75 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._needs_reset:
             raise RuntimeError("InlineMooring-v0: call reset() before step() after an episode ends")
         a0, a1, a2 = self._check_action(action)
-        lim = self.actuators
-        f_t, f_b, alpha_cmd = scale_action(a0, a1, a2, lim)
-        # The azimuth angle is held over the control interval, like the NMPC's inputs, and moves
-        # between intervals by at most rate x interval (the paper's |Δα| ≤ 15 °/s · T_s).
-        alpha = rate_limit_azimuth(self._alpha, alpha_cmd, lim.max_azimuth_rate * self.control_dt)
-        wind, current, coeffs = self._wind, self._current, self._coeffs
-        inputs = (f_t, f_b, alpha)
-        state = rk4_step(
-            self._state, inputs, wind, current, coeffs, self.plant_dt, steps=self.task.substeps
-        )
-        self._state = state
+        kernels = self._kernels or self._step_kernels()
+        # scale_action, then the azimuth's rate limit (the paper's |Δα| ≤ 15 °/s · T_s: the angle
+        # is held over the control interval, like the NMPC's inputs), then the plant.
+        plant = kernels.plant(self._state, (a0, a1, a2), self._alpha)
+        state = plant.state
         if self.render_mode is not None:
             self._track.append((state.x, state.y))
-        self._alpha = alpha
-        self._alpha_cmd = alpha_cmd
-        self._forces = (f_t, f_b)
         self._steps += 1
         self._time = self._steps * self.control_dt  # no round-off build-up over an episode
-        d_prev = self._remaining
-        self._update_kinematics()
-
-        w = self.reward_weights
-        x, y, psi = state.x, state.y, state.psi
-        berth_x, berth_y = self.task.berth
-        berth_distance = SCALAR.hypot(x - berth_x, y - berth_y)
-        speed = SCALAR.hypot(self._surge, self._sway)
-        dense = dense_reward_terms(
-            w,
-            d_prev - self._remaining,
-            self._cte,
-            self._he,
-            self._surge - self._u_d,
-            self.surge_profile.cruise_speed,
-            (a0, a1, a2),
-            self._prev_action,
-            berth_distance,
-            SCALAR,
-        )
-        self._prev_action = (a0, a1, a2)
-
+        route = self.route
+        s = route.closest_point_local(state.x, state.y, self._s, plant.window, self._at_s)
+        self._at_s = at_s = route.evaluate(s)
+        xr, yr, dxr, dyr, _, _ = at_s
+        ahead_25m, ahead_50m = route.headings_ahead(s, LOOKAHEAD_DISTANCES)
         # The expensive tests only where they can matter: eq. (21) in the hold phase, the hull
         # outline near the quay (the hull lies within its circumscribed circle).
-        holding = self._record.hold
-        moorable = holding and mooring_success(self.port, self.criterion, x, y, psi)[0]
-        contact = self.port.quay.distance(x, y) <= self.task.hull_radius and quay_contact(
+        rec = self._record_values
+        x, y, psi = state.x, state.y, state.psi
+        moorable = rec[0] and mooring_success(self.port, self.criterion, x, y, psi)[0]
+        contact = plant.quay_distance <= self.task.hull_radius and quay_contact(
             self.port, hull_outline(x, y, psi, self.vessel.loa, self.vessel.beam)
         )
-        end = advance(
-            self.task,
-            self._record,
-            steps=self._steps,
-            time=self._time,
-            cte=self._cte,
-            he=self._he,
-            berth_distance=berth_distance,
-            speed=speed,
-            route_distance=self._route_distance,
-            moorable=bool(moorable),
-            contact=bool(contact),
-            step_limit=self._step_limit,
-            ops=SCALAR,
+        end = kernels.assess(
+            (
+                *state,
+                plant.surge,
+                plant.sway,
+                s,
+                xr,
+                yr,
+                dxr,
+                dyr,
+                ahead_25m,
+                ahead_50m,
+                self._remaining,
+                a0,
+                a1,
+                a2,
+                *self._prev_action,
+                plant.azimuth_angle,
+                *rec,
+                self._steps,
+                self._time,
+                moorable,
+                contact,
+                self._step_limit,
+            )
         )
-        self._record, self._hold_check = end.record, end.hold_check
-        terms = {**dense, **end.terms}  # in the order of REWARD_TERMS, which the sum follows
+        self._state, self._alpha, self._alpha_cmd = (
+            state,
+            plant.azimuth_angle,
+            plant.azimuth_command,
+        )
+        self._forces = (plant.azimuth_force, plant.bow_force)
+        self._prev_action = (a0, a1, a2)
+        self._surge, self._sway, self._s, self._ref = (
+            plant.surge,
+            plant.sway,
+            s,
+            (xr, yr, end.psi_r),
+        )
+        self._route_distance, self._cte, self._he = end.route_distance, end.cte, end.he
+        self._remaining, self._u_d = end.remaining, end.desired_surge
+        self._record_values, self._hold_check, self._terms = end.record, end.hold_check, end.terms
+        self._kpis = end.kpis
         outcome = OUTCOME_CODES[end.outcome] or None
         truncated = outcome == "time_limit"
         terminated = outcome is not None and not truncated
-        self._last_terms = terms
-        reward = sum(terms.values())
+        reward = end.reward
         info = self._info() if self._full_info else {}
         if outcome is not None:
             info["outcome"] = outcome
@@ -511,11 +519,11 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             self._needs_reset = True
         if self.render_mode == "human":
             self.render()
-        return self._observation(), reward, terminated, truncated, info
+        return end.observation, reward, terminated, truncated, info
 
     def episode_summary(self, outcome: str | None = None) -> dict[str, Any]:
         """The KPIs of the paper's §5 so far: mean/max |CTE| and |HE| over the approach, MS."""
-        rec = self._record
+        rec = self._episode_record()
         summary: dict[str, Any] = approach_kpis(rec, math.nan, SCALAR)
         summary.update(
             outcome=outcome,
@@ -558,6 +566,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         # The renderer holds pygame surfaces (and maybe a window): a copy draws its own.
         state = self.__dict__.copy()
         state["_renderer"] = None
+        state["_kernels"] = None  # CasADi buffers point into this env's arrays: rebuilt on use
         return state
 
     # -------------------------------------------------------------- internals
@@ -567,6 +576,19 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._current = disturbance.current
         self._coeffs = ModelCoefficients.from_params(self.vessel, disturbance.coefficients)
         self._disturbance_info = disturbance.as_dict()
+        if self._kernels is not None:
+            self._kernels.set_episode(self._wind, self._current, self._coeffs)
+
+    def _episode_record(self) -> EpisodeRecord:
+        """The episode's counters so far, typed (a bool and ints, as ``new_record``)."""
+        return as_record(self._record_values)
+
+    def _step_kernels(self) -> StepKernels:
+        """This env's compiled plant step and observation (see ``mooring_gym.kernels``)."""
+        if self._kernels is None:
+            self._kernels = StepKernels(self.task, self.actuators)
+            self._kernels.set_episode(self._wind, self._current, self._coeffs)
+        return self._kernels
 
     def _check_action(self, action: Any) -> tuple[float, float, float]:
         if type(action) is np.ndarray and action.shape == (3,) and action.dtype.kind == "f":
@@ -592,31 +614,36 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._surge, self._sway, self._s, self._ref = k.surge, k.sway, k.path_parameter, k.reference
         self._route_distance, self._cte, self._he = k.route_distance, k.cte, k.he
         self._remaining, self._u_d = k.remaining, k.desired_surge
+        self._at_s = self.route.evaluate(self._s)  # where the next step's search starts
 
     def _observation(self) -> np.ndarray:
+        # The inputs of observation_terms, in its order; the kernel evaluates and clips them.
         psi_r = self._ref[2]
         ahead_25m, ahead_50m = self.route.headings_ahead(self._s, LOOKAHEAD_DISTANCES)
-        terms = observation_terms(
-            self.task,
-            self._state,
-            (self._cte, self._he, self._remaining, self._s, self._surge, self._sway, self._u_d),
-            wrap_angle(ahead_25m - psi_r),
-            wrap_angle(ahead_50m - psi_r),
-            self._wind,
-            self._current,
-            self._prev_action,
-            self._alpha,
-            self._record.hold,
-            self._record.hold_elapsed,
-            SCALAR,
+        rec = self._episode_record()
+        return self._step_kernels().observe(
+            (
+                *self._state,
+                self._cte,
+                self._he,
+                self._remaining,
+                self._s,
+                self._surge,
+                self._sway,
+                self._u_d,
+                wrap_angle(ahead_25m - psi_r),
+                wrap_angle(ahead_50m - psi_r),
+                *self._wind,
+                *self._current,
+                *self._prev_action,
+                self._alpha,
+                rec.hold,
+                rec.hold_elapsed,
+            )
         )
-        obs = np.array(terms, dtype=np.float32)
-        # Two in-place ufuncs are cheaper than np.clip on a vector this short.
-        np.minimum(obs, self.task.observation_high, out=obs)
-        return np.maximum(obs, self.task.observation_low, out=obs)
 
     def _info(self) -> dict[str, Any]:
-        rec = self._record
+        rec = self._episode_record()
         return step_info(
             time=self._time,
             phase=self.phase,
@@ -632,11 +659,11 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             azimuth_command=self._alpha_cmd,
             zero=0.0,
             disturbance=dict(self._disturbance_info),
-            reward_terms=self._last_terms,
+            reward_terms=dict(zip(REWARD_TERMS, self._terms, strict=True)),
             kpis={
                 "cte_m": self._cte,
-                "he_deg": math.degrees(self._he),
-                **approach_kpis(rec, 0.0, SCALAR),
+                "he_deg": self._kpis[-1],
+                **dict(zip(APPROACH_KPIS, self._kpis, strict=False)),
                 "hold_checks_passed": rec.hold_checks,
                 "hold_elapsed_s": rec.hold_elapsed,
                 "hold_check": self._hold_check,
