@@ -4,8 +4,9 @@
 
 Clones the committed HEAD into a temporary folder, creates a fresh virtual environment there (as
 ``.ci/run`` does) and runs the line after each ``<!-- ci: ... command -->`` marker of the README
-with bash, timing each including its install. A command that fails is reported with its exit
-code and the end of its output, and the script exits 1.
+with bash, timing each including its install, then the quick test loop (``QUICK_LOOP``) in the
+same environment. A command that fails is reported with its exit code and the end of its output,
+and the script exits 1.
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 MARKERS = {"main_command": "main command", "test_command": "test command"}
+QUICK_LOOP = 'python -m pytest -m "not slow" -n auto'
+"""The README's quick test loop while developing; timed after the test command has installed."""
 
 
 def readme_commands(readme: str) -> dict[str, str]:
@@ -89,11 +92,12 @@ def main(argv: list[str] | None = None) -> int:
         )
         for key, command in commands.items():
             result[key] = run(command, clone, env, args.timeout)
+        result["quick_loop"] = run(QUICK_LOOP, clone, env, args.timeout)
     text = json.dumps(result, indent=2)
     print(text)
     if args.out is not None:
         args.out.write_text(text + "\n")
-    failed = [k for k in MARKERS if result[k]["exit_code"] != 0]  # type: ignore[index]
+    failed = [k for k in (*MARKERS, "quick_loop") if result[k]["exit_code"] != 0]  # type: ignore[index]
     return 1 if failed else 0
 
 

@@ -217,13 +217,19 @@ class Route:
         return _headings_ahead(s, (distance,), self._ahead_arrays, ARRAY)[0]
 
     def closest_point_local_batch(
-        self, x: np.ndarray, y: np.ndarray, s_prev: np.ndarray, window: np.ndarray
+        self,
+        x: np.ndarray,
+        y: np.ndarray,
+        s_prev: np.ndarray,
+        window: np.ndarray,
+        at_prev: tuple[np.ndarray, ...] | None = None,
     ) -> np.ndarray:
         """:meth:`closest_point_local` for arrays of vessels: the same Newton iterations, masked.
 
         The rare vessels whose Newton iteration fails fall back to the scalar scan.
         """
-        at_prev = self.evaluate_batch(s_prev)
+        if at_prev is None:
+            at_prev = self.evaluate_batch(s_prev)
         half = window / ARRAY.hypot(at_prev[2], at_prev[3])
         low = np.maximum(0.0, s_prev - half)
         high = np.minimum(1.0, s_prev + half)

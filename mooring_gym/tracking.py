@@ -27,6 +27,8 @@ class Kinematics(NamedTuple):
         he: Heading error of eq. (19) [rad].
         remaining: Remaining distance d of eq. (13) [m].
         desired_surge: u_d of eq. (14) [m/s].
+        route_point: r(s*), r′(s*), r″(s*) as ``Route.evaluate`` gives them: where the next
+            step's closest-point search starts.
     """
 
     surge: Any
@@ -38,21 +40,25 @@ class Kinematics(NamedTuple):
     he: Any
     remaining: Any
     desired_surge: Any
+    route_point: tuple[Any, ...]
 
 
-def track_route(task: Task, state: Any, current: Any, s_prev: Any, ops: Any) -> Kinematics:
+def track_route(
+    task: Task, state: Any, current: Any, s_prev: Any, ops: Any, at_prev: Any = None
+) -> Kinematics:
     """Over-ground speeds, closest point and reference, CTE, HE, d and u_d of a state.
 
     Eqs. (3), (12)–(14), (17)–(19) at the current instant; floats with ``SCALAR``, arrays with
     ``ARRAY``. The three parts are :func:`velocity_over_ground`, :func:`locate` and
-    :func:`reference_errors`.
+    :func:`reference_errors`. ``at_prev`` is the route point at ``s_prev`` where the caller has
+    it (the previous step's ``route_point``).
     """
     x, y, psi, u_r, v_r, _ = state
     surge, sway = velocity_over_ground(psi, u_r, v_r, current, ops)
-    s = locate(task, x, y, s_prev, search_window(task, surge, sway, ops), ops)
+    s = locate(task, x, y, s_prev, search_window(task, surge, sway, ops), ops, at_prev)
     route = task.route
     point = route.evaluate(s) if ops is SCALAR else route.evaluate_batch(s)
-    return reference_errors(task, state, surge, sway, s, point[:4], ops)
+    return reference_errors(task, state, surge, sway, s, point, ops)
 
 
 def search_window(task: Task, surge: Any, sway: Any, ops: Any) -> Any:
@@ -63,20 +69,22 @@ def search_window(task: Task, surge: Any, sway: Any, ops: Any) -> Any:
     return 5.0 + 2.0 * task.control_dt * ops.hypot(surge, sway)
 
 
-def locate(task: Task, x: Any, y: Any, s_prev: Any, window: Any, ops: Any) -> Any:
+def locate(
+    task: Task, x: Any, y: Any, s_prev: Any, window: Any, ops: Any, at_prev: Any = None
+) -> Any:
     """s* of eq. (12), searched within ``window`` metres of the previous one."""
     route = task.route
     if ops is SCALAR:
-        return route.closest_point_local(x, y, s_prev, window)
-    return route.closest_point_local_batch(x, y, s_prev, window)
+        return route.closest_point_local(x, y, s_prev, window, at_prev)
+    return route.closest_point_local_batch(x, y, s_prev, window, at_prev)
 
 
 def reference_errors(
     task: Task, state: Any, surge: Any, sway: Any, s: Any, point: Any, ops: Any
 ) -> Kinematics:
-    """The kinematics at s* given the route point r(s*), r′(s*) = (x_r, y_r, x′, y′) there."""
+    """The kinematics at s* given the route point there (``Route.evaluate``: x_r, y_r, x′, …)."""
     x, y, psi = state[0], state[1], state[2]
-    xr, yr, dxr, dyr = point
+    xr, yr, dxr, dyr = point[0], point[1], point[2], point[3]
     psi_r = ops.atan2(dyr, dxr)
     remaining = task.route.remaining_distance(s)
     return Kinematics(
@@ -89,4 +97,5 @@ def reference_errors(
         heading_error(psi, psi_r),
         remaining,
         task.surge_profile.desired_surge(remaining, surge, ops),
+        tuple(point),
     )

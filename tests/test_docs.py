@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import re
 from pathlib import Path
@@ -28,6 +29,14 @@ def test_readme_is_a_front_page_with_the_two_commands():
     assert quick < README.index(main_marker) < README.index(test_marker)
     assert README.index(test_marker) < README.index("\n## ", quick + 1)
     assert (ROOT / "LICENSE").read_text().startswith("MIT License")
+
+
+def test_readme_names_the_quick_loop_its_timing_runs():
+    spec = importlib.util.spec_from_file_location("tc", ROOT / "benchmarks" / "time_commands.py")
+    assert spec is not None and spec.loader is not None
+    timing = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(timing)
+    assert f"`{timing.QUICK_LOOP}`" in README
 
 
 @pytest.mark.parametrize("path", documents(), ids=lambda p: p.name)

@@ -204,6 +204,7 @@ class InlineMooringVectorEnv(VectorEnv):
             zeros,
             zeros,
             zeros,
+            (zeros,) * 6,
         )
         self._lookahead = np.array(LOOKAHEAD_DISTANCES)[:, None]
         self._obs_low_col = self.task.observation_low[:, None]
@@ -298,14 +299,18 @@ class InlineMooringVectorEnv(VectorEnv):
         self._forces = np.stack([f_t, f_b])
         self._steps = self._steps + 1
         d_prev = self._kin.remaining
-        s_prev = self._s
+        s_prev, at_prev = self._s, self._kin.route_point
         restart_idx = np.flatnonzero(restart) if restart is not None else None
         if restart_idx is not None and restart_idx.size:
             # NEXT_STEP: these vessels ended last step and this step only resets them. Their new
             # start states join everyone's route tracking (the rest of the step is masked out).
             s_prev = s_prev.copy()  # the previous info holds it
             s_prev[restart_idx] = self._draw_episodes(restart_idx)
-        kin = self._kin = track_route(self.task, self._state, self._current, s_prev, ARRAY)
+            at_prev = tuple(a.copy() for a in at_prev)
+            fresh = env.route.evaluate_batch(s_prev[restart_idx])
+            for part, value in zip(at_prev, fresh, strict=True):
+                part[restart_idx] = value
+        kin = self._kin = track_route(self.task, self._state, self._current, s_prev, ARRAY, at_prev)
         self._s = kin.path_parameter
         surge, sway, cte, he = kin.surge, kin.sway, kin.cte, kin.he
         route_distance, remaining, u_d = kin.route_distance, kin.remaining, kin.desired_surge
@@ -495,10 +500,11 @@ class InlineMooringVectorEnv(VectorEnv):
         self._q[:, idx] = ModelCoefficients.wind_constants(env.vessel, cx, cy, cnn)
         self._wind[:, idx] = (wn, we)
         self._current[:, idx] = (cn, ce)
-        summary = disturbance_summary(wn, we, cn, ce, cx, cy, cnn, ARRAY)
-        # Copy on write: earlier infos hold rows of the previous array.
-        self._disturbance_rows = self._disturbance_rows.copy()
-        self._disturbance_rows[:, idx] = [summary[key] for key in _DISTURBANCE_KEYS]
+        if env.info_level == "full":  # only the full info reports the disturbance
+            summary = disturbance_summary(wn, we, cn, ce, cx, cy, cnn, ARRAY)
+            # Copy on write: earlier infos hold rows of the previous array.
+            self._disturbance_rows = self._disturbance_rows.copy()
+            self._disturbance_rows[:, idx] = [summary[key] for key in _DISTURBANCE_KEYS]
         state, s_start = start_state(self.task, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
         self._state[:, idx] = state
         if 0 in idx and self.render_mode is not None:
