@@ -209,7 +209,7 @@ def _assess(task: Task) -> casadi.Function:
     reward = terms[REWARD_TERMS[0]]
     for name in REWARD_TERMS[1:]:
         reward = reward + terms[name]
-    psi_r = kin.reference[2]
+    psi_r = kin.reference.psi
     observation = observation_terms(
         task,
         state,

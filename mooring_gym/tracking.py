@@ -11,7 +11,28 @@ from mooring_gym.ops import SCALAR
 if TYPE_CHECKING:
     from mooring_gym.task import Task
 
-__all__ = ["Kinematics", "locate", "reference_errors", "search_window", "track_route"]
+__all__ = [
+    "Kinematics",
+    "Reference",
+    "locate",
+    "reference_errors",
+    "search_window",
+    "track_route",
+]
+
+
+class Reference(NamedTuple):
+    """The reference point x_r of eq. (17) at the current instant (floats or arrays).
+
+    Attributes:
+        x: North [m].
+        y: East [m].
+        psi: Path heading ψ_r [rad].
+    """
+
+    x: Any
+    y: Any
+    psi: Any
 
 
 class Kinematics(NamedTuple):
@@ -34,7 +55,7 @@ class Kinematics(NamedTuple):
     surge: Any
     sway: Any
     path_parameter: Any
-    reference: tuple[Any, Any, Any]
+    reference: Reference
     route_distance: Any
     cte: Any
     he: Any
@@ -82,8 +103,8 @@ def locate(
 def reference_errors(
     task: Task, state: Any, surge: Any, sway: Any, s: Any, point: Any, ops: Any
 ) -> Kinematics:
-    """The kinematics at s* given the route point there (``Route.evaluate``: x_r, y_r, x′, …)."""
-    x, y, psi = state[0], state[1], state[2]
+    """The kinematics of a VesselState at s*, given the route point there (``Route.evaluate``)."""
+    x, y, psi = state.x, state.y, state.psi
     xr, yr, dxr, dyr = point[0], point[1], point[2], point[3]
     psi_r = ops.atan2(dyr, dxr)
     remaining = task.route.remaining_distance(s)
@@ -91,7 +112,7 @@ def reference_errors(
         surge,
         sway,
         s,
-        (xr, yr, psi_r),
+        Reference(xr, yr, psi_r),
         ops.hypot(x - xr, y - yr),
         cross_track_error(x, y, xr, yr, psi_r, ops),
         heading_error(psi, psi_r),

@@ -59,7 +59,7 @@ from mooring_gym.thrusters import (
     resolve_actuators,
     scale_action,
 )
-from mooring_gym.tracking import track_route
+from mooring_gym.tracking import Reference, track_route
 from mooring_gym.validation import as_number, resolve_option
 from mooring_gym.vessel import VesselParams, resolve_vessel
 from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
@@ -310,7 +310,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         # The route tracking of the current state (see Kinematics), set by every reset and step.
         self._surge = self._sway = self._s = self._route_distance = 0.0
         self._cte = self._he = self._remaining = self._u_d = 0.0
-        self._ref: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        self._ref = Reference(0.0, 0.0, 0.0)
         self._at_s: tuple[float, ...] = ()  # Route.evaluate at s*
         self._kpis: list[float] = []  # approach KPIs (APPROACH_KPIS) and HE [deg] of the step
         self._record_values: list[Any] = list(new_record())  # EpisodeRecord's fields, untyped
@@ -497,12 +497,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         self._forces = (plant.azimuth_force, plant.bow_force)
         self._prev_action = (a0, a1, a2)
-        self._surge, self._sway, self._s, self._ref = (
-            plant.surge,
-            plant.sway,
-            s,
-            (xr, yr, end.psi_r),
-        )
+        self._surge, self._sway, self._s = plant.surge, plant.sway, s
+        self._ref = Reference(xr, yr, end.psi_r)
         self._route_distance, self._cte, self._he = end.route_distance, end.cte, end.he
         self._remaining, self._u_d = end.remaining, end.desired_surge
         self._record_values, self._hold_check, self._terms = end.record, end.hold_check, end.terms
@@ -618,7 +614,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _observation(self) -> np.ndarray:
         # The inputs of observation_terms, in its order; the kernel evaluates and clips them.
-        psi_r = self._ref[2]
+        psi_r = self._ref.psi
         ahead_25m, ahead_50m = self.route.headings_ahead(self._s, LOOKAHEAD_DISTANCES)
         rec = self._episode_record()
         return self._step_kernels().observe(

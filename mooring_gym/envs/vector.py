@@ -37,7 +37,7 @@ from mooring_gym.ops import ARRAY, wrap_angle
 from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
 from mooring_gym.start import START_DRAWS, start_numbers, start_state
 from mooring_gym.thrusters import rate_limit_azimuth, scale_action
-from mooring_gym.tracking import Kinematics, track_route
+from mooring_gym.tracking import Kinematics, Reference, track_route
 
 __all__ = ["InlineMooringVectorEnv"]
 
@@ -198,7 +198,7 @@ class InlineMooringVectorEnv(VectorEnv):
             zeros,
             zeros,
             zeros,
-            (zeros, zeros, zeros),
+            Reference(zeros, zeros, zeros),
             zeros,
             zeros,
             zeros,
@@ -239,9 +239,7 @@ class InlineMooringVectorEnv(VectorEnv):
         idx = np.flatnonzero(mask)
         # Earlier infos hold the per-vessel arrays (a step makes them afresh; _reset_envs then
         # writes into them before they are handed out): reset into copies.
-        self._kin = Kinematics(
-            *(tuple(p.copy() for p in v) if isinstance(v, tuple) else v.copy() for v in self._kin)
-        )
+        self._kin = Kinematics._make(_copied(v) for v in self._kin)
         self._s = self._kin.path_parameter
         for name in _PER_STEP_ARRAYS:
             setattr(self, name, getattr(self, name).copy())
@@ -310,13 +308,13 @@ class InlineMooringVectorEnv(VectorEnv):
             fresh = env.route.evaluate_batch(s_prev[restart_idx])
             for part, value in zip(at_prev, fresh, strict=True):
                 part[restart_idx] = value
-        kin = self._kin = track_route(self.task, self._state, self._current, s_prev, ARRAY, at_prev)
+        vessels = VesselState(*self._state)
+        kin = self._kin = track_route(self.task, vessels, self._current, s_prev, ARRAY, at_prev)
         self._s = kin.path_parameter
         surge, sway, cte, he = kin.surge, kin.sway, kin.cte, kin.he
         route_distance, remaining, u_d = kin.route_distance, kin.remaining, kin.desired_surge
 
         w, crit = env.reward_weights, env.criterion
-        vessels = VesselState(*self._state)
         x, y, psi = vessels.x, vessels.y, vessels.psi
         berth_x, berth_y = self.task.berth
         berth_distance = ARRAY.hypot(x - berth_x, y - berth_y)
@@ -535,7 +533,7 @@ class InlineMooringVectorEnv(VectorEnv):
 
     def _observation(self) -> np.ndarray:
         env, k = self.env, self._kin
-        s, psi_r = k.path_parameter, k.reference[2]
+        s, psi_r = k.path_parameter, k.reference.psi
         route = env.route
         turn_25m, turn_50m = wrap_angle(route.heading_ahead_batch(s, self._lookahead) - psi_r)
         terms = observation_terms(
@@ -648,6 +646,14 @@ class InlineMooringVectorEnv(VectorEnv):
                 ended.copy(),
             )
         )
+
+
+def _copied(value: Any) -> Any:
+    """A copy of an array, or of a (named) tuple of arrays."""
+    if not isinstance(value, tuple):
+        return value.copy()
+    parts = [p.copy() for p in value]
+    return value._make(parts) if hasattr(value, "_make") else tuple(parts)
 
 
 def _with_masks(values: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
