@@ -35,6 +35,7 @@ from mooring_gym.dynamics import ModelCoefficients, VesselState, rk4_step, veloc
 from mooring_gym.episode import EpisodeRecord, advance, approach_kpis
 from mooring_gym.observation import OBSERVATION_FIELDS, observation_terms
 from mooring_gym.ops import wrap_angle
+from mooring_gym.path import newton_terms, newton_update, search_bounds
 from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
 from mooring_gym.thrusters import ActuatorLimits, rate_limit_azimuth, scale_action
 from mooring_gym.tracking import reference_errors, search_window
@@ -45,9 +46,11 @@ if TYPE_CHECKING:
 __all__ = ["APPROACH_KPIS", "CASADI", "Assessment", "PlantStep", "StepKernels", "as_record"]
 
 _COEFFICIENTS = tuple(f.name for f in dataclasses.fields(ModelCoefficients))
-# state, action, azimuth angle; then the episode's wind, current and coefficients
-_PLANT_INPUTS = 6 + 3 + 1 + 2 + 2 + len(_COEFFICIENTS)
-_PLANT_STEP = 10  # the inputs written every step
+# state, action, azimuth angle, s* and the route point there; then the episode's wind, current
+# and coefficients
+_PLANT_STEP = 6 + 3 + 1 + 1 + 6  # the inputs written every step
+_PLANT_INPUTS = _PLANT_STEP + 2 + 2 + len(_COEFFICIENTS)
+_PLANT_OUTPUTS = 6 + 8 + 4
 _OBSERVATION_INPUTS = 6 + 7 + 2 + 2 + 2 + 3 + 3  # state, kinematics, turns, wind, current, ...
 _RECORD = len(EpisodeRecord._fields)
 # state, speeds, s*, route point, headings ahead, d before, action, previous action, azimuth,
@@ -86,15 +89,17 @@ CASADI = SimpleNamespace(
 
 @functools.lru_cache(maxsize=8)
 def _plant(task: Task, actuators: ActuatorLimits) -> casadi.Function:
-    """From [x, a, α, v_a, v_c, coefficients]: [x⁺, u, v, window, d_quay, F_T, F_B, α_cmd, α].
+    """One control interval: [x⁺, u, v, window, d_quay, F_T, F_B, α_cmd, α, low, high, g′, s₁].
 
     The normalised action a (clipped to [-1, 1]) is scaled to forces and an azimuth command
     (:func:`scale_action`), the azimuth angle α moves towards it at its rate limit
     (:func:`rate_limit_azimuth`), and :func:`rk4_step` integrates the control interval. The
     over-ground speeds of the new state (eq. 3) and the closest-point search window they give
     (:func:`~mooring_gym.tracking.search_window`) come with it: they are what the Newton
-    iteration between the two kernels needs; the CoG's distance from the quay edge is the
-    prefilter of the hull's contact test.
+    iteration between the two kernels needs, with its bounds and first update; the CoG's
+    distance from the quay edge is the prefilter of the hull's contact test. Inputs: the state,
+    the clipped action a, the azimuth angle α, s* and the route point there, then the episode's
+    v_a, v_c and model coefficients.
     """
     z = casadi.SX.sym("z", _PLANT_INPUTS)
     values = iter([z[i] for i in range(_PLANT_INPUTS)])
@@ -103,6 +108,7 @@ def _plant(task: Task, actuators: ActuatorLimits) -> casadi.Function:
         return tuple(next(values) for _ in range(k))
 
     state, (a_t, a_b, a_alpha), (azimuth,) = VesselState(*take(6)), take(3), take(1)
+    (s_prev,), at_prev = take(1), take(6)
     wind, current = take(2), take(2)
     coeffs = ModelCoefficients(*take(len(_COEFFICIENTS)))
     f_t, f_b, alpha_cmd = scale_action(a_t, a_b, a_alpha, actuators)
@@ -113,7 +119,14 @@ def _plant(task: Task, actuators: ActuatorLimits) -> casadi.Function:
     surge, sway = velocity_over_ground(x.psi, x.u_r, x.v_r, current, casadi)
     window = search_window(task, surge, sway, CASADI)
     quay = task.port.quay.distance(x.x, x.y, CASADI)
-    outputs = casadi.vertcat(*x, surge, sway, window, quay, f_t, f_b, alpha_cmd, alpha)
+    # The closest-point search's bounds and its first Newton update, from the route point at
+    # the previous s* (Route.closest_point_local goes on from there in Python).
+    low, high = search_bounds(s_prev, window, at_prev, CASADI)
+    g, dg = newton_terms(at_prev, x.x, x.y)
+    s_first = newton_update(s_prev, g, dg, low, high, CASADI)
+    outputs = casadi.vertcat(
+        *x, surge, sway, window, quay, f_t, f_b, alpha_cmd, alpha, low, high, dg, s_first
+    )
     return casadi.Function("plant", [z], [outputs])
 
 
@@ -255,6 +268,8 @@ class PlantStep(NamedTuple):
         azimuth_force, bow_force: F_T, F_B applied [N].
         azimuth_command: α_cmd [rad].
         azimuth_angle: α applied (rate-limited) [rad].
+        search: (low, high, g′, s₁): the closest-point search's bounds and first Newton update
+            (see ``Route.closest_point_local``).
     """
 
     state: VesselState
@@ -266,6 +281,7 @@ class PlantStep(NamedTuple):
     bow_force: float
     azimuth_command: float
     azimuth_angle: float
+    search: tuple[float, float, float, float]
 
 
 class Assessment(NamedTuple):
@@ -314,7 +330,7 @@ class StepKernels:
     """
 
     def __init__(self, task: Task, actuators: ActuatorLimits) -> None:
-        self._plant_in, self._plant_out = np.zeros(_PLANT_INPUTS), np.zeros(14)
+        self._plant_in, self._plant_out = np.zeros(_PLANT_INPUTS), np.zeros(_PLANT_OUTPUTS)
         self._assess_in = np.zeros(_ASSESS_INPUTS)
         self._assess_out = np.zeros(_KPIS + 6 + len(REWARD_TERMS) + 1 + _RECORD + 2 + _OBS)
         self._obs_in, self._obs_out = np.zeros(_OBSERVATION_INPUTS), np.zeros(_OBS)
@@ -328,16 +344,22 @@ class StepKernels:
 
     def set_episode(self, wind: Any, current: Any, coeffs: ModelCoefficients) -> None:
         """The episode's constants: wind and current [m/s] and the model coefficients."""
-        self._plant_in[_PLANT_STEP:] = (*wind, *current, *dataclasses.astuple(coeffs))
+        values = [getattr(coeffs, name) for name in _COEFFICIENTS]  # astuple deep-copies: slow
+        self._plant_in[_PLANT_STEP:] = (*wind, *current, *values)
         self._assess_in[_ASSESS_STEP:] = (*wind, *current)
 
-    def plant(self, state: Any, action: Any, azimuth: float) -> PlantStep:
-        """The :class:`PlantStep` of a clipped normalised action from a state and azimuth angle."""
-        _PLANT_PACK.pack_into(self._plant_in.data, 0, *state, *action, azimuth)
+    def plant(
+        self, state: Any, action: Any, azimuth: float, s_prev: float, at_prev: Any
+    ) -> PlantStep:
+        """The :class:`PlantStep` of a clipped normalised action from a state and azimuth angle.
+
+        ``s_prev`` is s* of ``state`` and ``at_prev`` the route point there (Route.evaluate).
+        """
+        _PLANT_PACK.pack_into(self._plant_in.data, 0, *state, *action, azimuth, s_prev, *at_prev)
         self._plant_call()
         out = self._plant_out.tolist()
-        out[:6] = [VesselState._make(out[:6])]
-        return PlantStep._make(out)  # _make: tuple.__new__, cheaper than the keyword __new__
+        # _make: tuple.__new__, cheaper than the keyword __new__
+        return PlantStep._make((VesselState._make(out[:6]), *out[6:14], tuple(out[14:])))
 
     def assess(self, values: Any) -> Assessment:
         """The :class:`Assessment` of the per-step inputs of :func:`_assess` (in its order)."""

@@ -23,7 +23,17 @@ from scipy.interpolate import CubicSpline
 
 from mooring_gym.ops import ARRAY, SCALAR
 
-__all__ = ["NEWTON_STEP_TOL", "Route"]
+__all__ = [
+    "NEWTON_ITERATIONS",
+    "NEWTON_STEP_TOL",
+    "Route",
+    "newton_terms",
+    "newton_update",
+    "search_bounds",
+]
+
+NEWTON_ITERATIONS = 10
+"""Iterations of the closest-point Newton search before it counts as failed (then a scan)."""
 
 NEWTON_STEP_TOL = 1e-7
 """The closest-point Newton iteration stops after a step in s smaller than this (70 µm on a
@@ -69,6 +79,31 @@ def _headings_ahead(
         ahead = heading[j] + (heading[j + 1] - heading[j]) * (q - j)
         out.append(ops.where(target >= arc[-1], heading[-1], ahead))
     return out
+
+
+def newton_terms(point: Any, x: Any, y: Any) -> tuple[Any, Any]:
+    """g(s) = (r(s) − p)·r′(s) and g′(s) of the closest-point condition of eq. (12).
+
+    ``point`` is :meth:`Route.evaluate` at s, p = (x, y); floats, arrays or CasADi symbols.
+    """
+    px, py, dx, dy, ddx, ddy = point
+    ex = px - x
+    ey = py - y
+    return ex * dx + ey * dy, dx * dx + dy * dy + ex * ddx + ey * ddy
+
+
+def newton_update(s: Any, g: Any, dg: Any, low: Any, high: Any, ops: Any) -> Any:
+    """The Newton step s − g/g′ of :func:`newton_terms`, kept within [low, high]."""
+    return ops.clip(s - g / dg, low, high)
+
+
+def search_bounds(s_prev: Any, window: Any, at_prev: Any, ops: Any) -> tuple[Any, Any]:
+    """[low, high]: the parameters within ``window`` metres of arc around ``s_prev``, in [0, 1].
+
+    ``at_prev`` is :meth:`Route.evaluate` at ``s_prev`` (its path speed scales the window).
+    """
+    half = window / ops.hypot(at_prev[2], at_prev[3])
+    return ops.maximum(0.0, s_prev - half), ops.minimum(1.0, s_prev + half)
 
 
 class Route:
@@ -230,9 +265,7 @@ class Route:
         """
         if at_prev is None:
             at_prev = self.evaluate_batch(s_prev)
-        half = window / ARRAY.hypot(at_prev[2], at_prev[3])
-        low = np.maximum(0.0, s_prev - half)
-        high = np.minimum(1.0, s_prev + half)
+        low, high = search_bounds(s_prev, window, at_prev, ARRAY)
         s, failed = self._newton_batch(x, y, s_prev, low, high, at_prev)
         for k in np.flatnonzero(failed):
             s[k] = self.closest_point_local(
@@ -249,7 +282,7 @@ class Route:
         high: np.ndarray,
         at_s: tuple[np.ndarray, ...] | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_newton` element-wise: (s, failed).
+        """:meth:`newton` element-wise: (s, failed).
 
         Every iteration evaluates all elements and masks the update of the converged and failed
         ones: most vessels take the same few iterations, and gathering the rest costs more than
@@ -258,18 +291,15 @@ class Route:
         active = np.ones(s.shape, dtype=bool)
         failed = np.zeros(s.shape, dtype=bool)
         at = at_s
-        for _ in range(10):
-            px, py, dx, dy, ddx, ddy = self.evaluate_batch(s) if at is None else at
+        for _ in range(NEWTON_ITERATIONS):
+            g, dg = newton_terms(self.evaluate_batch(s) if at is None else at, x, y)
             at = None
-            ex, ey = px - x, py - y
-            g = ex * dx + ey * dy
-            dg = dx * dx + dy * dy + ex * ddx + ey * ddy
             bad = dg <= 0.0
             if bad.any():
                 failed |= bad & active
                 active &= ~bad
                 dg = np.where(bad, 1.0, dg)  # their update is masked; no division by zero
-            s_new = ARRAY.clip(s - g / dg, low, high)
+            s_new = newton_update(s, g, dg, low, high, ARRAY)
             moved = np.abs(s_new - s) >= NEWTON_STEP_TOL
             s = np.where(active, s_new, s)
             active &= moved  # the converged stop here, with their last update
@@ -308,20 +338,25 @@ class Route:
         s_prev: float,
         window: float,
         at_prev: tuple[float, ...] | None = None,
+        first: tuple[float, float, float, float] | None = None,
     ) -> float:
         """s* of eq. (12) searched within ``window`` metres of the previous s* along the route.
 
         The search cannot leave that window, so the closest point cannot jump across a bend to
         another part of the route; it is meant for consecutive control steps, with a window
         larger than the distance the vessel can sail in one step. ``at_prev`` is
-        :meth:`evaluate` at ``s_prev`` where the caller has it (the previous step evaluated it).
+        :meth:`evaluate` at ``s_prev`` where the caller has it (the previous step evaluated it);
+        ``first`` is (low, high, g′, s₁) of :func:`search_bounds` and the first Newton update
+        where the caller has computed them (the single env's plant kernel does).
         """
-        if at_prev is None:
-            at_prev = self.evaluate(s_prev)
-        half = window / SCALAR.hypot(at_prev[2], at_prev[3])
-        low = max(0.0, s_prev - half)
-        high = min(1.0, s_prev + half)
-        s = self._newton(x, y, s_prev, low, high, at_prev)
+        if first is None:
+            if at_prev is None:
+                at_prev = self.evaluate(s_prev)
+            low, high = search_bounds(s_prev, window, at_prev, SCALAR)
+            s = self.newton(x, y, s_prev, low, high, at_prev)
+        else:
+            low, high, dg, s_first = first
+            s = self.newton(x, y, s_prev, low, high, first=(dg, s_first))
         if s is not None:
             return s
         # Newton left the convex region (far off the path inside a bend): scan the window first.
@@ -338,10 +373,10 @@ class Route:
 
     def _refine(self, x: float, y: float, s: float, low: float, high: float) -> float:
         """Newton's method from ``s`` inside [low, high]; ``s`` itself where Newton fails."""
-        refined = self._newton(x, y, s, low, high)
+        refined = self.newton(x, y, s, low, high)
         return s if refined is None else refined
 
-    def _newton(
+    def newton(
         self,
         x: float,
         y: float,
@@ -349,23 +384,26 @@ class Route:
         low: float,
         high: float,
         at_s: tuple[float, ...] | None = None,
+        first: tuple[float, float] | None = None,
     ) -> float | None:
         """Solve g(s) = (r(s) − p)·r′(s) = 0 in [low, high]; None where g′ ≤ 0 or no convergence.
 
         At a bound with g pushing outwards the bound is the constrained minimum and is returned.
-        ``at_s`` is :meth:`evaluate` at ``s`` where the caller has it.
+        ``at_s`` is :meth:`evaluate` at ``s`` where the caller has it; ``first`` is (g′, s₁) of
+        the first iteration where the caller has made it (:func:`newton_update`).
         """
         at = at_s
-        for _ in range(10):
-            px, py, dx, dy, ddx, ddy = self.evaluate(s) if at is None else at
-            at = None
-            ex = px - x
-            ey = py - y
-            g = ex * dx + ey * dy
-            dg = dx * dx + dy * dy + ex * ddx + ey * ddy
-            if dg <= 0.0:
-                return None
-            s_new = min(max(s - g / dg, low), high)
+        for k in range(NEWTON_ITERATIONS):
+            if k == 0 and first is not None:
+                dg, s_new = first
+                if dg <= 0.0:
+                    return None
+            else:
+                g, dg = newton_terms(self.evaluate(s) if at is None else at, x, y)
+                at = None
+                if dg <= 0.0:
+                    return None
+                s_new = newton_update(s, g, dg, low, high, SCALAR)
             if abs(s_new - s) < NEWTON_STEP_TOL:
                 return s_new
             s = s_new

@@ -14,6 +14,7 @@ from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, advance, approach_
 from mooring_gym.kernels import StepKernels, as_record
 from mooring_gym.observation import observation_terms
 from mooring_gym.ops import SCALAR, wrap_angle
+from mooring_gym.path import newton_terms, newton_update, search_bounds
 from mooring_gym.rewards import dense_reward_terms
 from mooring_gym.thrusters import rate_limit_azimuth, scale_action
 from mooring_gym.tracking import reference_errors, search_window
@@ -40,6 +41,8 @@ def test_plant_kernel_has_the_bits_of_the_float_functions(env):
         wind, current = tuple(rng.uniform(-30, 30, 2)), tuple(rng.uniform(-2, 2, 2))
         state = VesselState(*rng.uniform(-1, 1, 6) * [500, 500, 10, 5, 2, 0.1])
         action, azimuth = tuple(rng.uniform(-1, 1, 3)), rng.uniform(-4, 4)
+        s_prev = float(rng.uniform(0, 1))
+        at_prev = task.route.evaluate(s_prev)
         if rng.random() < 0.2:  # calm water, no thrust, at rest: zeros (and signed zeros) too
             wind, current, action = (0.0, -0.0), (-0.0, 0.0), (0.0, -0.0, 0.0)
             state = VesselState(state.x, state.y, state.psi, 0.0, -0.0, 0.0)
@@ -49,19 +52,26 @@ def test_plant_kernel_has_the_bits_of_the_float_functions(env):
         alpha = rate_limit_azimuth(azimuth, alpha_cmd, lim.max_azimuth_rate * task.control_dt)
         x = rk4_step(state, (f_t, f_b, alpha), wind, current, coeffs, task.plant_dt, steps=2)
         surge, sway = velocity_over_ground(x.psi, x.u_r, x.v_r, current)
+        window = search_window(task, surge, sway, SCALAR)
+        low, high = search_bounds(s_prev, window, at_prev, SCALAR)
+        g, dg = newton_terms(at_prev, x.x, x.y)
         expected = (
             *x,
             surge,
             sway,
-            search_window(task, surge, sway, SCALAR),
+            window,
             task.port.quay.distance(x.x, x.y),
             f_t,
             f_b,
             alpha_cmd,
             alpha,
+            low,
+            high,
+            dg,
+            newton_update(s_prev, g, dg, low, high, SCALAR),
         )
-        got = kernels.plant(state, action, azimuth)
-        np.testing.assert_array_equal(_bits([*got.state, *got[1:]]), _bits(expected))
+        got = kernels.plant(state, action, azimuth, s_prev, at_prev)
+        np.testing.assert_array_equal(_bits([*got.state, *got[1:-1], *got.search]), _bits(expected))
 
 
 def test_observation_kernel_has_the_bits_of_the_float_terms_clipped_in_float32(env):

@@ -150,3 +150,23 @@ def test_wrap_angle_floats_and_arrays_agree_and_stay_in_range():
     np.testing.assert_allclose(np.cos(wrapped), np.cos(angles), atol=1e-12)
     np.testing.assert_allclose(np.sin(wrapped), np.sin(angles), atol=1e-12)
     assert wrap_angle(math.pi) == -math.pi
+
+
+def test_closest_point_from_a_first_update_equals_the_whole_search():
+    # The single env's plant kernel makes the search bounds and the first Newton update; the
+    # search that goes on from them must end where the whole search does, bit for bit.
+    from mooring_gym.ops import SCALAR
+    from mooring_gym.path import newton_terms, newton_update, search_bounds
+
+    rng = np.random.default_rng(5)
+    for _ in range(500):
+        s_prev = float(rng.uniform(0, 1))
+        px, py = ROUTE.point(s_prev)
+        x, y = px + rng.normal(0, 3), py + rng.normal(0, 3)
+        window = float(rng.uniform(5, 20))
+        at_prev = ROUTE.evaluate(s_prev)
+        low, high = search_bounds(s_prev, window, at_prev, SCALAR)
+        g, dg = newton_terms(at_prev, x, y)
+        first = (low, high, dg, newton_update(s_prev, g, dg, low, high, SCALAR))
+        whole = ROUTE.closest_point_local(x, y, s_prev, window)
+        assert ROUTE.closest_point_local(x, y, s_prev, window, first=first) == whole

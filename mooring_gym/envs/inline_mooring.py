@@ -387,6 +387,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             disturbance = resolve_option(
                 "reset option 'disturbance'", options["disturbance"], Disturbance
             )
+        elif self.fixed_wind is None and self.fixed_current is None:
+            disturbance = drawn
         else:
             disturbance = Disturbance(
                 wind=drawn.wind if self.fixed_wind is None else self.fixed_wind,
@@ -445,68 +447,42 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         kernels = self._kernels or self._step_kernels()
         # scale_action, then the azimuth's rate limit (the paper's |Δα| ≤ 15 °/s · T_s: the angle
         # is held over the control interval, like the NMPC's inputs), then the plant.
-        plant = kernels.plant(self._state, (a0, a1, a2), self._alpha)
-        state = plant.state
+        # (Unpacked into locals: a NamedTuple's attribute is a descriptor call each time.)
+        plant = kernels.plant(self._state, (a0, a1, a2), self._alpha, self._s, self._at_s)
+        state, surge, sway, window, quay_distance, f_t, f_b, alpha_cmd, alpha, search = plant
+        x, y, psi = state.x, state.y, state.psi
         if self.render_mode is not None:
-            self._track.append((state.x, state.y))
-        self._steps += 1
-        self._time = self._steps * self.control_dt  # no round-off build-up over an episode
+            self._track.append((x, y))
+        steps = self._steps + 1
+        now = steps * self.control_dt  # no round-off build-up over an episode
         route = self.route
-        s = route.closest_point_local(state.x, state.y, self._s, plant.window, self._at_s)
+        s = route.closest_point_local(x, y, self._s, window, first=search)
         self._at_s = at_s = route.evaluate(s)
         xr, yr, dxr, dyr, _, _ = at_s
         ahead_25m, ahead_50m = route.headings_ahead(s, LOOKAHEAD_DISTANCES)
         # The expensive tests only where they can matter: eq. (21) in the hold phase, the hull
         # outline near the quay (the hull lies within its circumscribed circle).
         rec = self._record_values
-        x, y, psi = state.x, state.y, state.psi
         moorable = rec[0] and mooring_success(self.port, self.criterion, x, y, psi)[0]
-        contact = plant.quay_distance <= self.task.hull_radius and quay_contact(
+        contact = quay_distance <= self.task.hull_radius and quay_contact(
             self.port, hull_outline(x, y, psi, self.vessel.loa, self.vessel.beam)
         )
-        end = kernels.assess(
-            (
-                *state,
-                plant.surge,
-                plant.sway,
-                s,
-                xr,
-                yr,
-                dxr,
-                dyr,
-                ahead_25m,
-                ahead_50m,
-                self._remaining,
-                a0,
-                a1,
-                a2,
-                *self._prev_action,
-                plant.azimuth_angle,
-                *rec,
-                self._steps,
-                self._time,
-                moorable,
-                contact,
-                self._step_limit,
-            )
-        )
-        self._state, self._alpha, self._alpha_cmd = (
-            state,
-            plant.azimuth_angle,
-            plant.azimuth_command,
-        )
-        self._forces = (plant.azimuth_force, plant.bow_force)
-        self._prev_action = (a0, a1, a2)
-        self._surge, self._sway, self._s = plant.surge, plant.sway, s
-        self._ref = Reference(xr, yr, end.psi_r)
-        self._route_distance, self._cte, self._he = end.route_distance, end.cte, end.he
-        self._remaining, self._u_d = end.remaining, end.desired_surge
-        self._record_values, self._hold_check, self._terms = end.record, end.hold_check, end.terms
-        self._kpis = end.kpis
-        outcome = OUTCOME_CODES[end.outcome] or None
+        (psi_r, route_distance, cte, he, remaining, u_d, terms, reward, record, outcome_code,
+         hold_check, kpis, observation) = kernels.assess(
+            (*state, surge, sway, s, xr, yr, dxr, dyr, ahead_25m, ahead_50m, self._remaining,
+             a0, a1, a2, *self._prev_action, alpha, *rec, steps, now, moorable, contact,
+             self._step_limit)
+        )  # fmt: skip
+        self._state, self._alpha, self._alpha_cmd = state, alpha, alpha_cmd
+        self._forces, self._prev_action = (f_t, f_b), (a0, a1, a2)
+        self._steps, self._time = steps, now
+        self._surge, self._sway, self._s, self._ref = surge, sway, s, Reference(xr, yr, psi_r)
+        self._route_distance, self._cte, self._he = route_distance, cte, he
+        self._remaining, self._u_d, self._kpis = remaining, u_d, kpis
+        self._record_values, self._hold_check, self._terms = record, hold_check, terms
+        outcome = OUTCOME_CODES[outcome_code] or None
         truncated = outcome == "time_limit"
         terminated = outcome is not None and not truncated
-        reward = end.reward
         info = self._info() if self._full_info else {}
         if outcome is not None:
             info["outcome"] = outcome
@@ -515,7 +491,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             self._needs_reset = True
         if self.render_mode == "human":
             self.render()
-        return end.observation, reward, terminated, truncated, info
+        return observation, reward, terminated, truncated, info
 
     def episode_summary(self, outcome: str | None = None) -> dict[str, Any]:
         """The KPIs of the paper's §5 so far: mean/max |CTE| and |HE| over the approach, MS."""
