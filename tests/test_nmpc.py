@@ -197,6 +197,7 @@ def test_compiled_solver_is_cached_and_gives_the_same_plan(tmp_path, monkeypatch
     assert libraries[0].read_bytes() != data[: len(data) // 3]
 
 
+@pytest.mark.slow
 def test_nmpc_through_sb3_evaluate_policy_moors():
     from stable_baselines3.common.evaluation import evaluate_policy
     from stable_baselines3.common.monitor import Monitor

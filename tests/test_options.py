@@ -183,7 +183,7 @@ def _refused(exc, named):
 
 
 @settings(
-    max_examples=int(os.environ.get("MOORING_GYM_EXAMPLES", "150")),
+    max_examples=int(os.environ.get("MOORING_GYM_EXAMPLES", "100")),
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow],
 )

@@ -26,7 +26,8 @@ TINY = {
 
 
 @pytest.mark.parametrize(
-    "algo", [pytest.param(a, marks=pytest.mark.slow) if a == "tqc" else a for a in ALGORITHMS]
+    "algo",
+    [pytest.param(a, marks=pytest.mark.slow) if a in ("sac", "tqc") else a for a in ALGORITHMS],
 )
 def test_training_a_few_hundred_steps_saves_a_loadable_model(tmp_path, algo):
     out = tmp_path / algo

@@ -81,6 +81,7 @@ def test_native_vector_env_equals_single_envs_with_random_actions(mode):
     assert len(outcomes) >= 8  # several episodes per env, with resets
 
 
+@pytest.mark.slow
 def test_native_vector_env_equals_single_envs_through_mooring():
     native, sync = make_pair(3, AutoresetMode.NEXT_STEP, scenario="mild")
     pd = PDPathTracker.from_env(gym.make("InlineMooring-v0"))
