@@ -25,6 +25,7 @@ import dataclasses
 import functools
 import math
 import struct
+from collections.abc import Callable
 from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -87,6 +88,17 @@ CASADI = SimpleNamespace(
 """CasADi symbols: the ``ops`` namespace of :mod:`mooring_gym.ops` for the kernels."""
 
 
+def _inputs(n: int) -> tuple[casadi.SX, Callable[[int], tuple[Any, ...]]]:
+    """A kernel's flat input of ``n`` symbols, and a reader that takes them k at a time."""
+    z = casadi.SX.sym("z", n)
+    values = iter([z[i] for i in range(n)])
+
+    def take(k: int) -> tuple[Any, ...]:
+        return tuple(next(values) for _ in range(k))
+
+    return z, take
+
+
 @functools.lru_cache(maxsize=8)
 def _plant(task: Task, actuators: ActuatorLimits) -> casadi.Function:
     """One control interval: [x⁺, u, v, window, d_quay, F_T, F_B, α_cmd, α, low, high, g′, s₁].
@@ -101,12 +113,7 @@ def _plant(task: Task, actuators: ActuatorLimits) -> casadi.Function:
     the clipped action a, the azimuth angle α, s* and the route point there, then the episode's
     v_a, v_c and model coefficients.
     """
-    z = casadi.SX.sym("z", _PLANT_INPUTS)
-    values = iter([z[i] for i in range(_PLANT_INPUTS)])
-
-    def take(k: int) -> tuple[Any, ...]:
-        return tuple(next(values) for _ in range(k))
-
+    z, take = _inputs(_PLANT_INPUTS)
     state, (a_t, a_b, a_alpha), (azimuth,) = VesselState(*take(6)), take(3), take(1)
     (s_prev,), at_prev = take(1), take(6)
     wind, current = take(2), take(2)
@@ -174,12 +181,7 @@ def _assess(task: Task) -> casadi.Function:
     reward terms, :func:`advance`, the reward as the sum of the terms in ``REWARD_TERMS`` order,
     and the observation of the state after the step.
     """
-    z = casadi.SX.sym("z", _ASSESS_INPUTS)
-    values = iter([z[i] for i in range(_ASSESS_INPUTS)])
-
-    def take(k: int) -> tuple[Any, ...]:
-        return tuple(next(values) for _ in range(k))
-
+    z, take = _inputs(_ASSESS_INPUTS)
     state = VesselState(*take(6))
     surge, sway, s = take(3)
     point, ahead, (d_prev,) = take(4), take(2), take(1)
