@@ -13,10 +13,8 @@ the paper's figures) and, unless ``--no-figures``, the figures of ``baselines.pl
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import multiprocessing
 import sys
 import time
 from dataclasses import asdict, dataclass, field
@@ -29,8 +27,9 @@ import numpy as np
 import mooring_gym
 from baselines import cli
 from baselines.batching import Policy
+from baselines.engine import Backend, Job, JobResult, LocalBackend
 from baselines.files import plain, write_csv, write_json, write_text
-from baselines.policies import check_policy_spec, make_policy
+from baselines.policies import check_policy_spec
 from baselines.report import render_report, summarize
 from mooring_gym import StartDistribution
 from mooring_gym.dynamics import station_keeping_force
@@ -90,6 +89,8 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any]
     obs, info = env.reset(seed=seed)
     if hasattr(policy, "reset"):
         policy.reset()
+    if hasattr(policy, "seed"):  # a stochastic policy: its actions follow the episode's seed
+        policy.seed(seed)
     rows: list[list[Any]] = []
     times: list[float] = []
     episode_start = np.ones(1, dtype=bool)
@@ -152,36 +153,6 @@ def _stats(values: list[float]) -> dict[str, float]:
     }
 
 
-# One env and policy per scenario and worker process: the NMPC's NLP is built once per worker.
-_CACHE: dict[str, tuple[gym.Env, Any]] = {}
-_CONFIG: EvalConfig | None = None
-
-
-def _init_worker(config: EvalConfig) -> None:
-    global _CONFIG
-    _CONFIG = config
-    _CACHE.clear()
-    if ":" in config.policy and importlib.util.find_spec("torch") is not None:
-        # Learned policies: one torch thread per worker, so that workers do not oversubscribe
-        # the cores and the decision time is that of one core (as the NMPC's).
-        import torch
-
-        torch.set_num_threads(1)
-
-
-def _work(task: tuple[str, int, int]) -> tuple[str, int, dict[str, Any], list[list[Any]]]:
-    scenario, index, seed = task
-    assert _CONFIG is not None
-    if scenario not in _CACHE:
-        env = gym.make(mooring_gym.ENV_ID, **_CONFIG.env_kwargs(scenario))
-        env.reset(seed=seed)
-        _CACHE[scenario] = (env, make_policy(_CONFIG.policy, env, seed=seed, **_CONFIG.nmpc))
-    env, policy = _CACHE[scenario]
-    record, rows = run_episode(env, policy, seed)
-    record["scenario"], record["episode"] = scenario, index
-    return scenario, index, record, rows
-
-
 RUN_FILE = "run.json"
 """The run's configuration, written before its first episode; ``--resume`` requires the same."""
 RECORDS = "records"
@@ -239,6 +210,74 @@ def _partial_summary(
     return summary
 
 
+class RunFolder:
+    """An evaluation folder being filled: its planned episodes, the finished ones, the files.
+
+    Each episode's record and trajectory are written atomically as it finishes, and
+    ``summary.json`` is rewritten after every episode, marked ``"complete": false`` until the
+    last: an interrupted run leaves a valid partial summary. ``resume=True`` keeps the finished
+    episodes of a folder of the same configuration (and refuses one of another).
+    """
+
+    def __init__(self, out: Path, config: EvalConfig, resume: bool = False, key: str = "") -> None:
+        self.out, self.config, self.key = out, config, key
+        self.jobs = [
+            Job(key, config, sc, i, config.seed + i)
+            for sc in config.scenarios
+            for i in range(config.episodes)
+        ]
+        finished = finished_records(out, config) if resume else {}
+        out.mkdir(parents=True, exist_ok=True)
+        if not resume:
+            write_json(out / RUN_FILE, _run_identity(config))
+        self.resumed = len(finished)
+        self.records = list(finished.values())
+        self.todo = [j for j in self.jobs if _task_name(j.scenario, j.episode) not in finished]
+        self.start = time.perf_counter()
+
+    def add(self, result: JobResult) -> dict[str, Any]:
+        """Write a finished episode's files; returns its record as a resumed run reads it."""
+        job, record, rows = result
+        name = _task_name(job.scenario, job.episode)
+        write_csv(self.out / "trajectories" / f"{name}.csv", TRAJECTORY_COLUMNS, rows)
+        write_json(self.out / RECORDS / f"{name}.json", record)  # last: the episode is finished
+        self.records.append(json.loads(json.dumps(plain(record))))
+        write_json(self.out / "summary.json", self.summary())
+        return record
+
+    def summary(self) -> dict[str, Any]:
+        """The summary of the episodes finished so far."""
+        wall = time.perf_counter() - self.start
+        return _partial_summary(self.records, self.config, len(self.jobs), wall)
+
+    def finish(self, figures: bool = True) -> dict[str, Any]:
+        """episodes.csv, summary.json, report.md (and the figures) of the finished run."""
+        config = self.config
+        self.records.sort(key=lambda r: (config.scenarios.index(r["scenario"]), r["episode"]))
+        _write_episodes(self.out / "episodes.csv", self.records)
+        summary = self.summary()
+        write_json(self.out / "summary.json", summary)
+        write_text(self.out / "report.md", render_report(summary))
+        if figures:
+            from baselines.plots import plot_run
+
+            plot_run(self.out)
+        return summary
+
+
+def progress_line(done: int, total: int, elapsed: float, ran: int, record: dict[str, Any]) -> str:
+    """One line of progress after an episode: its outcome and KPIs, elapsed time and ETA."""
+    eta = elapsed / max(ran, 1) * (total - done)
+    mean_cte = record["mean_cte_m"]
+    cte_text = "n/a" if mean_cte is None else f"{mean_cte:.3f} m"
+    return (
+        f"[{done}/{total}] {record['scenario']} episode {record['episode']} (seed "
+        f"{record['seed']}): {record['outcome']}, mean|CTE| {cte_text}, decision "
+        f"{record['decision_time_ms']['median']:.2f} ms median; elapsed {elapsed:.0f} s,"
+        f" ETA {eta:.0f} s"
+    )
+
+
 def evaluate(
     config: EvalConfig,
     out: Path,
@@ -246,77 +285,30 @@ def evaluate(
     figures: bool = True,
     quiet: bool = False,
     resume: bool = False,
+    backend: Backend | None = None,
 ) -> dict[str, Any]:
-    """Run the evaluation and write its folder; returns the summary.
+    """Run the evaluation and write its folder (see :class:`RunFolder`); returns the summary.
 
-    Each episode's record and trajectory are written atomically as it finishes, and
-    ``summary.json`` is rewritten after every episode, marked ``"complete": false`` until the
-    last: an interrupted run leaves a valid partial summary. ``resume=True`` keeps the finished
-    episodes of a folder of the same configuration and runs the rest; the result equals an
-    uninterrupted run (the episodes are independent and seeded).
+    The episodes run on ``backend`` (default: :class:`~baselines.engine.LocalBackend` with
+    ``workers`` processes); the result equals an uninterrupted serial run whatever the backend
+    (the episodes are independent and seeded).
     """
-    tasks = [(sc, i, config.seed + i) for sc in config.scenarios for i in range(config.episodes)]
-    finished = finished_records(out, config) if resume else {}
-    out.mkdir(parents=True, exist_ok=True)
-    if not resume:
-        write_json(out / RUN_FILE, _run_identity(config))
-    records = list(finished.values())
-    todo = [t for t in tasks if _task_name(t[0], t[1]) not in finished]
-    if finished and not quiet:
+    folder = RunFolder(out, config, resume)
+    if folder.resumed and not quiet:
         print(
-            f"resuming {out}: {len(finished)} of {len(tasks)} episodes finished, "
-            f"{len(todo)} to run",
+            f"resuming {out}: {folder.resumed} of {len(folder.jobs)} episodes finished, "
+            f"{len(folder.todo)} to run",
             file=sys.stderr,
             flush=True,
         )
-    start = time.perf_counter()
-
-    def done(result: tuple[str, int, dict[str, Any], list[list[Any]]]) -> None:
-        scenario, index, record, rows = result
-        name = _task_name(scenario, index)
-        write_csv(out / "trajectories" / f"{name}.csv", TRAJECTORY_COLUMNS, rows)
-        write_json(out / RECORDS / f"{name}.json", record)  # last: marks the episode finished
-        records.append(json.loads(json.dumps(plain(record))))  # as a resumed run reads it
-        write_json(
-            out / "summary.json",
-            _partial_summary(records, config, len(tasks), time.perf_counter() - start),
-        )
+    engine = LocalBackend(workers) if backend is None else backend
+    for ran, result in enumerate(engine.run(folder.todo), start=1):
+        record = folder.add(result)
         if not quiet:
-            elapsed = time.perf_counter() - start
-            ran = len(records) - len(finished)
-            eta = elapsed / ran * (len(tasks) - len(records))
-            mean_cte = record["mean_cte_m"]
-            cte_text = "n/a" if mean_cte is None else f"{mean_cte:.3f} m"
-            print(
-                f"[{len(records)}/{len(tasks)}] {scenario} episode {index} (seed "
-                f"{record['seed']}): {record['outcome']}, mean|CTE| {cte_text}, decision "
-                f"{record['decision_time_ms']['median']:.2f} ms median; elapsed {elapsed:.0f} s,"
-                f" ETA {eta:.0f} s",
-                file=sys.stderr,
-                flush=True,
-            )
-
-    if todo and workers <= 1:
-        _init_worker(config)
-        for task in todo:
-            done(_work(task))
-    elif todo:
-        ctx = multiprocessing.get_context("spawn")
-        with ctx.Pool(
-            min(workers, len(todo)), initializer=_init_worker, initargs=(config,)
-        ) as pool:
-            for result in pool.imap_unordered(_work, todo):
-                done(result)
-    records.sort(key=lambda r: (config.scenarios.index(r["scenario"]), r["episode"]))
-    _write_episodes(out / "episodes.csv", records)
-    summary = _partial_summary(records, config, len(tasks), time.perf_counter() - start)
-    write_json(out / "summary.json", summary)
-    write_text(out / "report.md", render_report(summary))
-    if figures:
-        from baselines.plots import plot_run
-
-        plot_run(out)
-    return summary
+            elapsed = time.perf_counter() - folder.start
+            line = progress_line(len(folder.records), len(folder.jobs), elapsed, ran, record)
+            print(line, file=sys.stderr, flush=True)
+    return folder.finish(figures)
 
 
 def _episode_row(r: dict[str, Any]) -> dict[str, Any]:

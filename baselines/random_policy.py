@@ -24,6 +24,14 @@ class RandomPolicy:
         self.action_space = action_space
         self.action_space.seed(seed)
 
+    def seed(self, seed: int | None) -> None:
+        """Restart the action stream from ``seed``.
+
+        The evaluation calls it at every episode start with the episode's seed, so that an
+        episode's actions do not depend on the episodes a worker ran before it.
+        """
+        self.action_space.seed(seed)
+
     def predict(
         self,
         observation: np.ndarray,

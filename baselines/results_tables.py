@@ -206,6 +206,22 @@ def bench_env() -> str:
     return "\n".join(rows) + f"\n\nTarget: {d['target_ratio_to_cartpole']} × CartPole.\n"
 
 
+def sweep_actuators() -> str:
+    """The example sweep: successes, tracking and decision time per cell and scenario."""
+    data = _load("sweep-actuators/sweep.json")
+    rows = [
+        "| policy | thrusters | scenario | moored | mean CTE [m] | max CTE [m] | decision [ms] |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in data["rows"]:
+        rows.append(
+            f"| {r['policy']} | {r['actuators']} | {r['scenario']} | "
+            f"{r['successes']} / {r['episodes']} | {r['mean_cte_m']:.3f} | {r['max_cte_m']:.2f} | "
+            f"{r['decision_median_ms']:.2f} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
 def _ablation(name: str) -> Callable[[], str]:
     def table() -> str:
         data = _load(name)
@@ -231,6 +247,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "bench-nmpc": bench_nmpc,
     "bench-vector": bench_vector,
     "bench-env": bench_env,
+    "sweep-actuators": sweep_actuators,
     "ablation-1.5M": _ablation("ablation_1.5M.json"),
     "ablation-3M": _ablation("ablation_3M.json"),
 }

@@ -74,7 +74,8 @@ def test_generated_table_is_an_independent_reading_of_the_file():
     rows = json.loads((ROOT / "results/compare/comparison.json").read_text())["rows"]
     nmpc = [r for r in rows if r["agent"] == "nmpc"]
     cte = sorted(f"{r['mean_abs_cte_m']:.3f}" for r in nmpc)
-    line = next(row for row in README.splitlines() if row.startswith("| nmpc |"))
+    table = README[README.index("<!-- table: comparison -->") :]
+    line = next(row for row in table.splitlines() if row.startswith("| nmpc |"))
     assert f"| {cte[0]}–{cte[-1]} |" in line or f"| {cte[0]} |" in line
     assert "| 30 / 30 / 30 |" in line
 

@@ -1,0 +1,183 @@
+"""One scheduler for every command that runs episodes: evaluation, comparison and sweeps.
+
+The unit of work is one episode, a :class:`Job`: the run's configuration, the scenario, the
+episode's index and seed. Episodes are independent and seeded, so any backend that runs each job
+once gives the same records, bit for bit, whatever the order or the number of workers:
+
+* :class:`LocalBackend` runs them in this process (``workers=1``) or in a pool of spawned
+  processes on this machine;
+* :class:`RayBackend` runs them as Ray tasks, on a local Ray or on the cluster at ``address``;
+  Ray retries a task whose worker dies.
+
+Every worker process keeps one env and policy per configuration and scenario (:func:`run_job`),
+so a policy that is expensive to build (the NMPC's NLP) is built once per worker, not per episode.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import multiprocessing
+import os
+import socket
+import sys
+from collections.abc import Iterator, Sequence
+from dataclasses import asdict
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
+
+import gymnasium as gym
+
+import mooring_gym
+from baselines.policies import make_policy
+
+if TYPE_CHECKING:
+    from baselines.evaluate import EvalConfig
+
+__all__ = ["BACKENDS", "Job", "JobResult", "LocalBackend", "RayBackend", "make_backend", "run_job"]
+
+BACKENDS = ("local", "ray")
+
+
+class Job(NamedTuple):
+    """One episode: ``config``'s policy in ``scenario``, episode number ``episode``, ``seed``.
+
+    ``key`` names the run the episode belongs to (a sweep's cell), for the caller.
+    """
+
+    key: str
+    config: EvalConfig
+    scenario: str
+    episode: int
+    seed: int
+
+
+class JobResult(NamedTuple):
+    """A finished :class:`Job`: its record (with the host and process that ran it) and rows."""
+
+    job: Job
+    record: dict[str, Any]
+    rows: list[list[Any]]
+
+
+# One env and policy per configuration and scenario in each worker process.
+_CACHE: dict[tuple[str, str], tuple[gym.Env, Any]] = {}
+
+
+def _identity(config: EvalConfig) -> str:
+    return json.dumps(asdict(config), sort_keys=True, default=list)
+
+
+def _single_threaded_torch(config: EvalConfig) -> None:
+    # Learned policies: one torch thread per worker, so that workers do not oversubscribe the
+    # cores and the decision time is that of one core (as the NMPC's).
+    if ":" in config.policy and importlib.util.find_spec("torch") is not None:
+        import torch
+
+        torch.set_num_threads(1)
+
+
+def run_job(job: Job) -> JobResult:
+    """Run one episode in this process (its env and policy cached for the next jobs)."""
+    from baselines.evaluate import run_episode  # the episode loop lives with the evaluation
+
+    config = job.config
+    cache_key = (_identity(config), job.scenario)
+    if cache_key not in _CACHE:
+        _single_threaded_torch(config)
+        env = gym.make(mooring_gym.ENV_ID, **config.env_kwargs(job.scenario))
+        env.reset(seed=job.seed)
+        policy = make_policy(config.policy, env, seed=job.seed, **config.nmpc)
+        _CACHE[cache_key] = (env, policy)
+    env, policy = _CACHE[cache_key]
+    record, rows = run_episode(env, policy, job.seed)
+    record["scenario"], record["episode"] = job.scenario, job.episode
+    record["worker"] = {"host": socket.gethostname(), "pid": os.getpid(), "node": _ray_node()}
+    return JobResult(job, record, rows)
+
+
+def _ray_node() -> str | None:
+    """The Ray node this process runs on, or None outside Ray."""
+    if "ray" not in sys.modules:
+        return None
+    import ray
+
+    return ray.get_runtime_context().get_node_id() if ray.is_initialized() else None
+
+
+class Backend(Protocol):
+    """Runs jobs and yields their results as they finish (in any order)."""
+
+    def run(self, jobs: Sequence[Job]) -> Iterator[JobResult]:
+        """Each job once; results as they finish."""
+        ...
+
+
+class LocalBackend:
+    """This process (``workers=1``) or a pool of ``workers`` spawned processes."""
+
+    def __init__(self, workers: int = 1) -> None:
+        self.workers = workers
+
+    def run(self, jobs: Sequence[Job]) -> Iterator[JobResult]:
+        """Each job once; results as they finish."""
+        if not jobs:
+            return
+        if self.workers <= 1:
+            for job in jobs:
+                yield run_job(job)
+            return
+        ctx = multiprocessing.get_context("spawn")
+        with ctx.Pool(min(self.workers, len(jobs))) as pool:
+            yield from pool.imap_unordered(run_job, jobs)
+
+
+class RayBackend:
+    """Ray tasks of one episode each, on a local Ray or the cluster at ``address``.
+
+    Args:
+        address: A running cluster's address (``ray start --head`` prints it), or None to start
+            a local Ray with ``num_cpus``.
+        num_cpus: CPUs of a local Ray (default: the machine's).
+        retries: How often Ray reruns a task whose worker process died.
+    """
+
+    def __init__(
+        self, address: str | None = None, num_cpus: int | None = None, retries: int = 3
+    ) -> None:
+        self.address, self.num_cpus, self.retries = address, num_cpus, retries
+
+    def run(self, jobs: Sequence[Job]) -> Iterator[JobResult]:
+        """Each job once; results as they finish."""
+        import ray
+
+        if not jobs:
+            return
+        started = not ray.is_initialized()
+        if started:
+            kwargs: dict[str, Any] = {"address": self.address, "log_to_driver": False}
+            if self.address is None:
+                kwargs["num_cpus"] = self.num_cpus
+            # The workers import this package from the driver's environment (same machine or
+            # the same installation on every node of a cluster).
+            ray.init(**kwargs)
+        try:
+            remote = ray.remote(num_cpus=1, max_retries=self.retries)(run_job)
+            pending = [remote.remote(job) for job in jobs]
+            while pending:
+                ready, pending = ray.wait(pending, num_returns=1)
+                yield ray.get(ready[0])
+        finally:
+            if started:
+                ray.shutdown()
+
+
+def make_backend(
+    name: str, workers: int = 1, address: str | None = None
+) -> LocalBackend | RayBackend:
+    """The backend called ``name`` (one of :data:`BACKENDS`)."""
+    if name == "local":
+        return LocalBackend(workers)
+    if name == "ray":
+        # A local Ray takes every core unless --workers limits it; a cluster has its own.
+        return RayBackend(address, num_cpus=workers if address is None and workers > 1 else None)
+    raise ValueError(f"backend must be one of {list(BACKENDS)}, got {name!r}")

@@ -1,0 +1,336 @@
+"""Evaluation grids: every combination of a spec's axes is a cell, every episode a job.
+
+    python -m baselines.sweep SPEC.yaml --out DIR [--backend local|ray] [--workers N]
+                              [--address HOST:PORT] [--resume | --overwrite] [--no-figures]
+
+SPEC (YAML or JSON) names the axes; every key but ``episodes``, ``seed`` and ``start`` is a list::
+
+    policies: [nmpc, pd]            # --policy specs; or a mapping label: spec
+    scenarios: [none, mild, heavy]  # inside every cell, as in baselines.evaluate
+    actuators: [paper, realistic]
+    vessels: [loaded]
+    nmpc: [{}, {horizon: 10}]       # NMPCConfig overrides (NMPC cells only)
+    episodes: 10
+    seed: 0
+    start: paper
+
+Each cell's folder under DIR has exactly the files of ``baselines.evaluate`` (run.json,
+summary.json, episodes.csv, records/, trajectories/, report.md, figures); DIR gets the combined
+table ``sweep.md`` / ``sweep.csv`` / ``sweep.json``. All episodes of all cells go to one
+scheduler (``baselines.engine``), one job an episode, so a cluster balances the load; each
+episode's record is written atomically when it finishes, ``--resume`` runs only the missing
+ones, and the results equal a serial run's whatever the backend and the number of workers.
+``--backend ray`` (the default when ``--address`` is given and Ray is installed) runs them as Ray
+tasks on a local Ray or on the cluster at ``--address``; ``--backend local`` on a process pool.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import itertools
+import json
+import re
+import sys
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from baselines import cli
+from baselines.engine import BACKENDS, Job, make_backend
+from baselines.evaluate import RUN_FILE, START_CHOICES, EvalConfig, RunFolder, finished_records
+from baselines.files import plain, write_csv, write_json, write_text
+from baselines.nmpc import NMPCConfig
+from baselines.policies import check_policy_spec
+from mooring_gym.disturbances import SCENARIOS
+from mooring_gym.thrusters import ACTUATOR_PRESETS
+from mooring_gym.vessel import VESSEL_PRESETS
+
+__all__ = ["Cell", "SweepSpec", "load_spec", "main", "sweep"]
+
+AXES = ("policies", "actuators", "vessels", "nmpc")
+"""The keys of a spec whose combinations are the cells (scenarios are inside each cell)."""
+KEYS = (*AXES, "scenarios", "episodes", "seed", "start")
+TABLE_COLUMNS = (
+    "cell",
+    "policy",
+    "actuators",
+    "vessel",
+    "nmpc",
+    "scenario",
+    "episodes",
+    "successes",
+    "mooring_success_rate",
+    "mean_cte_m",
+    "max_cte_m",
+    "mean_he_deg",
+    "max_he_deg",
+    "quay_contacts",
+    "solver_failures",
+    "decision_median_ms",
+)
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One combination of the axes: a folder name and the evaluation it runs."""
+
+    name: str
+    labels: dict[str, str]
+    config: EvalConfig
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated spec: its cells, in the order of the axes."""
+
+    cells: tuple[Cell, ...]
+    source: dict[str, Any]
+
+    @property
+    def episodes(self) -> int:
+        """All episodes of all cells."""
+        return sum(len(c.config.scenarios) * c.config.episodes for c in self.cells)
+
+
+def _as_list(spec: Mapping[str, Any], key: str, default: list[Any]) -> list[Any]:
+    value = spec.get(key, default)
+    if not isinstance(value, list) or not value:
+        raise cli.UsageError(f"spec: {key} must be a non-empty list, got {value!r}")
+    return value
+
+
+def _choice(key: str, value: Any, accepted: Mapping[str, Any] | tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in accepted:
+        raise cli.UsageError(f"spec: {key} {value!r} is not one of {sorted(accepted)}")
+    return value
+
+
+def _safe(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.=-]+", "_", text).strip("_") or "default"
+
+
+def load_spec(data: Any) -> SweepSpec:
+    """The cells of a spec mapping (parsed YAML or JSON); UsageError naming what is wrong."""
+    if not isinstance(data, Mapping):
+        raise cli.UsageError(f"spec: expected a mapping of {list(KEYS)}, got {type(data).__name__}")
+    unknown = sorted(set(data) - set(KEYS))
+    if unknown:
+        raise cli.UsageError(f"spec: unknown key(s) {unknown}; accepted: {list(KEYS)}")
+    raw_policies = data.get("policies", ["nmpc"])
+    if isinstance(raw_policies, Mapping):
+        policies = {str(k): v for k, v in raw_policies.items()}
+    else:
+        policies = {_safe(str(p)): p for p in _as_list(data, "policies", ["nmpc"])}
+    for label, policy in policies.items():
+        if not isinstance(policy, str):
+            raise cli.UsageError(f"spec: policy {label!r} must be a --policy spec, got {policy!r}")
+    scenarios = tuple(
+        _choice("scenario", s, SCENARIOS)
+        for s in _as_list(data, "scenarios", ["none", "mild", "heavy"])
+    )
+    actuators = [
+        _choice("actuators", a, ACTUATOR_PRESETS) for a in _as_list(data, "actuators", ["paper"])
+    ]
+    vessels = [_choice("vessel", v, VESSEL_PRESETS) for v in _as_list(data, "vessels", ["loaded"])]
+    nmpc = _as_list(data, "nmpc", [{}])
+    for overrides in nmpc:
+        if not isinstance(overrides, Mapping):
+            raise cli.UsageError(f"spec: nmpc entries must be mappings, got {overrides!r}")
+        try:
+            NMPCConfig(**overrides)
+        except (TypeError, ValueError) as exc:
+            raise cli.UsageError(f"spec: nmpc {dict(overrides)}: {exc}") from None
+    episodes, seed = data.get("episodes", 30), data.get("seed", 0)
+    for key, value, low in (("episodes", episodes, 1), ("seed", seed, 0)):
+        if not isinstance(value, int) or isinstance(value, bool) or value < low:
+            raise cli.UsageError(f"spec: {key} must be a whole number >= {low}, got {value!r}")
+    start = _choice("start", data.get("start", "paper"), START_CHOICES)
+
+    cells: list[Cell] = []
+    for (label, policy), act, vessel, overrides in itertools.product(
+        policies.items(), actuators, vessels, nmpc
+    ):
+        options = dict(overrides) if policy == "nmpc" else {}  # they vary the NMPC's cells only
+        try:
+            check_policy_spec(policy, options)
+        except ValueError as exc:
+            raise cli.UsageError(f"spec: policy {label!r}: {exc}") from None
+        nmpc_label = ",".join(f"{k}={v}" for k, v in sorted(options.items())) or "default"
+        labels = {"policy": label, "actuators": act, "vessel": vessel, "nmpc": nmpc_label}
+        name = "__".join(_safe(v) for v in labels.values())
+        if any(c.name == name for c in cells):
+            continue  # a policy other than the NMPC, once whatever the NMPC settings
+        config = EvalConfig(
+            policy=policy,
+            scenarios=scenarios,
+            episodes=episodes,
+            seed=seed,
+            actuators=act,
+            vessel=vessel,
+            start=start,
+            nmpc=options,
+        )
+        cells.append(Cell(name, labels, config))
+    return SweepSpec(tuple(cells), dict(data))
+
+
+def _table_rows(spec: SweepSpec, summaries: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    rows = []
+    for cell in spec.cells:
+        for scenario, s in summaries[cell.name]["scenarios"].items():
+            rows.append(
+                {
+                    "cell": cell.name,
+                    **cell.labels,
+                    "scenario": scenario,
+                    "episodes": s["episodes"],
+                    "successes": s["successes"],
+                    "mooring_success_rate": s["mooring_success_rate"],
+                    "mean_cte_m": s["mean_cte_m"],
+                    "max_cte_m": s["max_cte_m"],
+                    "mean_he_deg": s["mean_he_deg"],
+                    "max_he_deg": s["max_he_deg"],
+                    "quay_contacts": s["quay_contacts"],
+                    "solver_failures": s["solver_failures"],
+                    "decision_median_ms": s["decision_time_ms"]["median"],
+                }
+            )
+    return rows
+
+
+def _markdown(rows: list[dict[str, Any]]) -> str:
+    head = [c for c in TABLE_COLUMNS if c != "cell"]
+
+    def cell(value: Any) -> str:
+        if isinstance(value, float):
+            return f"{value:.4g}"
+        return "" if value is None else str(value)
+
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(cell(r[c]) for c in head) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def sweep(
+    spec: SweepSpec,
+    out: Path,
+    backend: str = "local",
+    workers: int = 1,
+    address: str | None = None,
+    resume: bool = False,
+    figures: bool = True,
+    quiet: bool = False,
+) -> list[dict[str, Any]]:
+    """Run every cell's missing episodes on one backend; write the cells and the table."""
+    folders = {
+        c.name: RunFolder(
+            out / c.name, c.config, resume and (out / c.name / RUN_FILE).is_file(), key=c.name
+        )
+        for c in spec.cells
+    }
+    write_json(out / "sweep_spec.json", {"format": "mooring-gym sweep v1", "spec": spec.source})
+    todo: list[Job] = [job for f in folders.values() for job in f.todo]
+    total, finished = spec.episodes, spec.episodes - len(todo)
+    if finished and not quiet:
+        print(f"resuming {out}: {finished} of {total} episodes finished", file=sys.stderr)
+    start = time.perf_counter()
+    engine = make_backend(backend, workers, address)
+    for ran, result in enumerate(engine.run(todo), start=1):
+        record = folders[result.job.key].add(result)
+        if not quiet:
+            elapsed = time.perf_counter() - start
+            eta = elapsed / ran * (len(todo) - ran)
+            print(
+                f"[{finished + ran}/{total}] {result.job.key} {record['scenario']} episode "
+                f"{record['episode']}: {record['outcome']}; elapsed {elapsed:.0f} s, "
+                f"ETA {eta:.0f} s",
+                file=sys.stderr,
+                flush=True,
+            )
+    summaries = {name: f.finish(figures) for name, f in folders.items()}
+    rows = _table_rows(spec, summaries)
+    write_json(out / "sweep.json", {"columns": list(TABLE_COLUMNS), "rows": plain(rows)})
+    write_csv(out / "sweep.csv", list(TABLE_COLUMNS), [[r[c] for c in TABLE_COLUMNS] for r in rows])
+    write_text(out / "sweep.md", _markdown(rows))
+    return rows
+
+
+def _read_spec(path: Path) -> Any:
+    if not path.is_file():
+        raise cli.UsageError(f"spec {path}: no such file")
+    text = path.read_text()
+    if path.suffix == ".json":
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise cli.UsageError(f"spec {path}: not valid JSON ({exc})") from None
+    cli.require_extra("yaml", "a YAML spec (or write it as JSON)")
+    import yaml
+
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise cli.UsageError(f"spec {path}: not valid YAML ({exc})") from None
+
+
+def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
+    """The command line (see the module docstring); returns the combined table's rows."""
+    prog = "python -m baselines.sweep"
+    parser = cli.parser(prog, "mooring-gym-sweep", "Run an evaluation grid")
+    parser.add_argument("spec", type=Path, help="the sweep spec (YAML or JSON)")
+    parser.add_argument("--out", type=Path, required=True, help="the sweep's folder")
+    parser.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default=None,
+        help="local: a process pool; ray: Ray tasks (default: ray with --address, else local)",
+    )
+    parser.add_argument("--workers", type=cli.positive_int, default=1, help="local workers")
+    parser.add_argument("--address", default=None, help="a running Ray cluster's address")
+    parser.add_argument("--overwrite", action="store_true", help="replace --out's contents")
+    parser.add_argument("--resume", action="store_true", help="run only the missing episodes")
+    parser.add_argument("--no-figures", action="store_true", help="skip the cells' figures")
+    args = parser.parse_args(argv)
+
+    def plan() -> tuple[SweepSpec, str, str]:
+        spec = load_spec(_read_spec(args.spec))
+        has_ray = importlib.util.find_spec("ray") is not None
+        backend = args.backend or ("ray" if args.address and has_ray else "local")
+        if backend == "ray" and not has_ray:
+            raise cli.UsageError('--backend ray needs ray: pip install -e ".[ray]"')
+        if args.address and backend != "ray":
+            raise cli.UsageError("--address is a Ray cluster's: it goes with --backend ray")
+        if not args.no_figures:
+            cli.require_extra("matplotlib", "the figures (or pass --no-figures)")
+        cli.check_workers(args.workers)
+        mode = cli.prepare_out(args.out, overwrite=args.overwrite, resume=args.resume)
+        if mode == "resume":
+            for cell in spec.cells:
+                if (args.out / cell.name / RUN_FILE).is_file():
+                    try:
+                        finished_records(args.out / cell.name, cell.config)
+                    except ValueError as exc:
+                        raise cli.UsageError(f"{cell.name}: {exc}") from None
+        return spec, backend, mode
+
+    spec, backend, mode = cli.run(prog, plan)
+    if mode == "overwrite":
+        cli.clear_out(args.out)
+    rows = sweep(
+        spec,
+        args.out,
+        backend=backend,
+        workers=args.workers,
+        address=args.address,
+        resume=mode == "resume",
+        figures=not args.no_figures,
+    )
+    print(_markdown(rows))
+    print(f"wrote {args.out}/sweep.md, sweep.csv, sweep.json and {len(spec.cells)} cell folders")
+    return rows
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,197 @@
+"""The sweep: cells from a spec, one scheduler for their episodes, equal results on any backend."""
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from baselines.sweep import load_spec, main
+
+SPEC = {
+    "policies": ["pd", "random"],
+    "scenarios": ["none", "mild"],
+    "episodes": 2,
+}
+
+
+def _write(tmp_path, spec=SPEC):
+    path = tmp_path / "spec.json"
+    path.write_text(json.dumps(spec))
+    return path
+
+
+def _records(out: Path) -> dict[str, dict]:
+    """Every episode record of a sweep, without what differs from run to run (timing, worker)."""
+    found = {}
+    for path in sorted(out.glob("*/records/*.json")):
+        record = json.loads(path.read_text())
+        record.pop("decision_time_ms")
+        record.pop("worker")
+        found[f"{path.parent.parent.name}/{path.name}"] = record
+    return found
+
+
+def _run(tmp_path, name, *extra):
+    out = tmp_path / name
+    rows = main([str(_write(tmp_path)), "--out", str(out), "--no-figures", *extra])
+    return out, rows
+
+
+def test_cells_are_the_combinations_of_the_axes_and_each_is_an_evaluation_folder(tmp_path):
+    out, rows = _run(tmp_path, "serial")
+    cells = sorted(p.name for p in out.iterdir() if p.is_dir())
+    assert cells == ["pd__paper__loaded__default", "random__paper__loaded__default"]
+    for cell in cells:
+        files = {p.name for p in (out / cell).iterdir()}
+        assert files == {"run.json", "summary.json", "episodes.csv", "report.md", "records",
+                         "trajectories"}  # fmt: skip
+        summary = json.loads((out / cell / "summary.json").read_text())
+        assert summary["complete"] and summary["episodes_done"] == 4
+    assert len(rows) == 4 and {r["scenario"] for r in rows} == {"none", "mild"}
+    table = json.loads((out / "sweep.json").read_text())
+    assert table["rows"] == json.loads(json.dumps(rows))
+    assert (out / "sweep.csv").read_text().count("\n") == 5
+    assert (out / "sweep.md").read_text().startswith("| policy |")
+
+
+def test_nmpc_settings_vary_only_the_nmpc_cells():
+    spec = load_spec({"policies": ["nmpc", "pd"], "nmpc": [{}, {"horizon": 10}], "episodes": 1})
+    names = [c.name for c in spec.cells]
+    assert names == [
+        "nmpc__paper__loaded__default",
+        "nmpc__paper__loaded__horizon=10",
+        "pd__paper__loaded__default",
+    ]
+    assert spec.cells[1].config.nmpc == {"horizon": 10} and spec.cells[2].config.nmpc == {}
+
+
+def test_a_process_pool_gives_the_serial_records(tmp_path):
+    serial, _ = _run(tmp_path, "serial")
+    pooled, _ = _run(tmp_path, "pool", "--workers", "2")
+    assert _records(serial) == _records(pooled) and len(_records(serial)) == 8
+
+
+def test_resume_runs_only_the_missing_episodes_and_equals_an_uninterrupted_sweep(tmp_path):
+    whole, _ = _run(tmp_path, "whole")
+    out = tmp_path / "cut"
+    shutil.copytree(whole, out)
+    # An interrupted sweep: one cell half done, the other not started.
+    for path in sorted((out / "pd__paper__loaded__default" / "records").glob("mild_*.json")):
+        path.unlink()
+    shutil.rmtree(out / "random__paper__loaded__default")
+    kept = {
+        p.name: p.stat().st_mtime_ns
+        for p in (out / "pd__paper__loaded__default" / "records").iterdir()
+    }
+    main([str(_write(tmp_path)), "--out", str(out), "--no-figures", "--resume"])
+    again = {
+        p.name: p.stat().st_mtime_ns
+        for p in (out / "pd__paper__loaded__default" / "records").iterdir()
+    }
+    assert all(again[name] == stamp for name, stamp in kept.items())  # not rerun
+    assert _records(out) == _records(whole)
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        ({"policies": ["pd"], "scenario": ["none"]}, "unknown key(s) ['scenario']"),
+        ({"scenarios": ["storm"]}, "scenario 'storm' is not one of"),
+        ({"policies": ["nmpc"], "nmpc": [{"horizon": 0}]}, "horizon"),
+        ({"episodes": 0}, "episodes must be a whole number >= 1"),
+        ({"policies": ["ppo:/nowhere.zip"]}, "policy 'ppo_nowhere.zip'"),
+    ],
+)
+def test_a_bad_spec_is_one_line_before_any_episode(tmp_path, capsys, spec, message):
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as exc:
+        main([str(_write(tmp_path, spec)), "--out", str(out), "--no-figures"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and message in err, err
+    assert not out.exists()
+
+
+def test_an_occupied_folder_is_refused_without_overwrite_or_resume(tmp_path, capsys):
+    out, _ = _run(tmp_path, "first")
+    with pytest.raises(SystemExit):
+        main([str(_write(tmp_path)), "--out", str(out), "--no-figures"])
+    assert "--overwrite" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_local_ray_gives_the_serial_records_and_names_its_node(tmp_path):
+    pytest.importorskip("ray")
+    serial, _ = _run(tmp_path, "serial")
+    on_ray, _ = _run(tmp_path, "ray", "--backend", "ray", "--workers", "2")
+    assert _records(serial) == _records(on_ray)
+    workers = [json.loads(p.read_text())["worker"] for p in on_ray.glob("*/records/*.json")]
+    assert all(w["node"] for w in workers)
+
+
+def _ray_cli():
+    ray = Path(sys.executable).with_name("ray")
+    if not ray.is_file():
+        pytest.skip("the ray command line is not installed")
+    return str(ray)
+
+
+@pytest.mark.slow
+def test_a_two_node_cluster_runs_the_sweep_on_both_nodes_with_the_serial_records(tmp_path):
+    pytest.importorskip("ray")
+    ray = _ray_cli()
+    port = 6390
+    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
+    head = [ray, "start", "--head", "--num-cpus", "1", "--port", str(port),
+            "--include-dashboard=false", "--disable-usage-stats"]  # fmt: skip
+    worker = [ray, "start", "--address", f"127.0.0.1:{port}", "--num-cpus", "1"]
+    try:
+        subprocess.run(head, check=True, capture_output=True, env=env, timeout=120)
+        subprocess.run(worker, check=True, capture_output=True, env=env, timeout=120)
+        serial, _ = _run(tmp_path, "serial")
+        cluster, _ = _run(tmp_path, "cluster", "--address", f"127.0.0.1:{port}")
+    finally:
+        subprocess.run([ray, "stop", "--force"], capture_output=True, env=env, timeout=120)
+    assert _records(serial) == _records(cluster)
+    nodes = {json.loads(p.read_text())["worker"]["node"] for p in cluster.glob("*/records/*.json")}
+    assert len(nodes) == 2, nodes
+
+
+@pytest.mark.slow
+def test_a_killed_ray_worker_is_retried_and_every_episode_runs_once(tmp_path):
+    pytest.importorskip("ray")
+    spec = {"policies": ["nmpc"], "scenarios": ["none", "mild"], "episodes": 3}
+    out = tmp_path / "killed"
+    command = [sys.executable, "-m", "baselines.sweep", str(_write(tmp_path, spec)),
+               "--out", str(out), "--no-figures", "--backend", "ray", "--workers", "2"]  # fmt: skip
+    sweep = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        victim = None
+        deadline = time.monotonic() + 120
+        while victim is None and time.monotonic() < deadline:
+            time.sleep(0.5)
+            listing = subprocess.run(["ps", "-eo", "pid,args"], capture_output=True, text=True)
+            busy = [
+                line.split()[0] for line in listing.stdout.splitlines() if "ray::run_job" in line
+            ]
+            started = list((out / "nmpc__paper__loaded__default" / "records").glob("*.json"))
+            if busy and started:  # mid-sweep: some episodes done, one running
+                victim = int(busy[0])
+        assert victim is not None, "no Ray worker was seen running an episode"
+        os.kill(victim, signal.SIGKILL)
+        _, err = sweep.communicate(timeout=300)
+    finally:
+        if sweep.poll() is None:
+            sweep.kill()
+    assert sweep.returncode == 0, err[-2000:]
+    records = sorted(p.name for p in out.glob("*/records/*.json"))
+    assert records == [f"{s}_{i:03d}.json" for s in ("mild", "none") for i in range(3)]
+    summary = json.loads((out / "nmpc__paper__loaded__default" / "summary.json").read_text())
+    assert summary["complete"] and summary["episodes_done"] == 6
+    assert all(s["successes"] == 3 for s in summary["scenarios"].values())
