@@ -21,7 +21,7 @@ import multiprocessing
 import os
 import socket
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict
 from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
@@ -107,8 +107,8 @@ def _ray_node() -> str | None:
 class Backend(Protocol):
     """Runs jobs and yields their results as they finish (in any order)."""
 
-    def run(self, jobs: Sequence[Job]) -> Iterator[JobResult]:
-        """Each job once; results as they finish."""
+    def run(self, jobs: Sequence[Any], function: Callable[[Any], Any] = ...) -> Iterator[Any]:
+        """``function`` of each job once (an episode by default); results as they finish."""
         ...
 
 
@@ -118,17 +118,17 @@ class LocalBackend:
     def __init__(self, workers: int = 1) -> None:
         self.workers = workers
 
-    def run(self, jobs: Sequence[Job]) -> Iterator[JobResult]:
-        """Each job once; results as they finish."""
+    def run(self, jobs: Sequence[Any], function: Callable[[Any], Any] = run_job) -> Iterator[Any]:
+        """``function`` of each job once (an episode by default); results as they finish."""
         if not jobs:
             return
         if self.workers <= 1:
             for job in jobs:
-                yield run_job(job)
+                yield function(job)
             return
         ctx = multiprocessing.get_context("spawn")
         with ctx.Pool(min(self.workers, len(jobs))) as pool:
-            yield from pool.imap_unordered(run_job, jobs)
+            yield from pool.imap_unordered(function, jobs)
 
 
 class RayBackend:
@@ -146,22 +146,23 @@ class RayBackend:
     ) -> None:
         self.address, self.num_cpus, self.retries = address, num_cpus, retries
 
-    def run(self, jobs: Sequence[Job]) -> Iterator[JobResult]:
-        """Each job once; results as they finish."""
+    def run(self, jobs: Sequence[Any], function: Callable[[Any], Any] = run_job) -> Iterator[Any]:
+        """``function`` of each job once (an episode by default); results as they finish."""
         import ray
 
         if not jobs:
             return
         started = not ray.is_initialized()
         if started:
-            kwargs: dict[str, Any] = {"address": self.address, "log_to_driver": False}
+            # "local": a new Ray of this process, even where a cluster runs on this machine.
+            kwargs: dict[str, Any] = {"address": self.address or "local", "log_to_driver": False}
             if self.address is None:
                 kwargs["num_cpus"] = self.num_cpus
             # The workers import this package from the driver's environment (same machine or
             # the same installation on every node of a cluster).
             ray.init(**kwargs)
         try:
-            remote = ray.remote(num_cpus=1, max_retries=self.retries)(run_job)
+            remote = ray.remote(num_cpus=1, max_retries=self.retries)(function)
             pending = [remote.remote(job) for job in jobs]
             while pending:
                 ready, pending = ray.wait(pending, num_returns=1)

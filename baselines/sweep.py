@@ -16,7 +16,8 @@ SPEC (YAML or JSON) names the axes; every key but ``episodes``, ``seed`` and ``s
 
 Each cell's folder under DIR has exactly the files of ``baselines.evaluate`` (run.json,
 summary.json, episodes.csv, records/, trajectories/, report.md, figures); DIR gets the combined
-table ``sweep.md`` / ``sweep.csv`` / ``sweep.json``. All episodes of all cells go to one
+table ``sweep.md`` / ``sweep.csv`` / ``sweep.json`` and a figure per varied axis
+(``sweep_<axis>.png``). All episodes of all cells go to one
 scheduler (``baselines.engine``), one job an episode, so a cluster balances the load; each
 episode's record is written atomically when it finishes, ``--resume`` runs only the missing
 ones, and the results equal a serial run's whatever the backend and the number of workers.
@@ -213,6 +214,56 @@ def _markdown(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def plot_axes(rows: list[dict[str, Any]], out: Path) -> list[Path]:
+    """One figure per varied axis: mooring success and mean |CTE| against the axis' values.
+
+    Each bar is one value of the axis, one colour per scenario, averaged over the other axes'
+    cells; returns the figures' paths.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from baselines.plots import caption, save_figure
+
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+    written = []
+    for axis in ("policy", "actuators", "vessel", "nmpc"):
+        values = list(dict.fromkeys(r[axis] for r in rows))
+        if len(values) < 2:
+            continue
+        fig, (ax_ms, ax_cte) = plt.subplots(1, 2, figsize=(10, 4))
+        width = 0.8 / len(scenarios)
+        for k, scenario in enumerate(scenarios):
+            ms, cte = [], []
+            for value in values:
+                sel = [r for r in rows if r[axis] == value and r["scenario"] == scenario]
+                ms.append(sum(r["mooring_success_rate"] for r in sel) / len(sel))
+                ctes = [r["mean_cte_m"] for r in sel if r["mean_cte_m"] is not None]
+                cte.append(sum(ctes) / len(ctes) if ctes else float("nan"))
+            x = [i + (k - (len(scenarios) - 1) / 2) * width for i in range(len(values))]
+            ax_ms.bar(x, ms, width, label=scenario)
+            ax_cte.bar(x, cte, width, label=scenario)
+        for ax, label in ((ax_ms, "mooring success rate"), (ax_cte, "mean |CTE| [m] (log)")):
+            ax.set_xticks(range(len(values)), values)
+            ax.set_xlabel(axis)
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3, axis="y")
+            ax.legend(title="scenario")
+        ax_ms.set_ylim(0, 1.05)
+        ax_cte.set_yscale("log")
+        fig.suptitle(f"The sweep by {axis}")
+        caption(
+            fig,
+            f"Left: the share of episodes moored (eq. 21 over the hold) per value of {axis} and "
+            "scenario; right: mean |CTE| over the approach (eq. 18). Each bar averages the cells "
+            "of that value over the sweep's other axes.",
+        )
+        written.append(save_figure(fig, out / f"sweep_{axis}.png"))
+    return written
+
+
 def sweep(
     spec: SweepSpec,
     out: Path,
@@ -254,6 +305,8 @@ def sweep(
     write_json(out / "sweep.json", {"columns": list(TABLE_COLUMNS), "rows": plain(rows)})
     write_csv(out / "sweep.csv", list(TABLE_COLUMNS), [[r[c] for c in TABLE_COLUMNS] for r in rows])
     write_text(out / "sweep.md", _markdown(rows))
+    if figures:
+        plot_axes(rows, out)
     return rows
 
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import importlib.util
 import inspect
 import math
 import os
@@ -41,6 +42,7 @@ import numpy as np
 
 import mooring_gym
 from baselines import cli
+from baselines.engine import BACKENDS
 from baselines.files import write_json
 from mooring_gym import StartDistribution
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
@@ -514,6 +516,21 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--scenario", default="none", choices=sorted(mooring_gym.SCENARIOS))
     parser.add_argument("--seed", type=cli.non_negative_int, default=0)
     parser.add_argument(
+        "--seeds",
+        type=cli.non_negative_int,
+        nargs="+",
+        default=None,
+        help="train one run per seed into --out/seed_<s>/ and aggregate them (instead of --seed)",
+    )
+    parser.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default=None,
+        help="with --seeds: local (a process pool) or ray (default: ray with --address)",
+    )
+    parser.add_argument("--workers", type=cli.positive_int, default=1, help="with --seeds")
+    parser.add_argument("--address", default=None, help="with --seeds: a Ray cluster's address")
+    parser.add_argument(
         "--total-timesteps",
         type=cli.positive_int,
         default=None,
@@ -552,16 +569,16 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     out = args.out or Path("runs") / f"{args.algo}-{args.scenario}"
     command = shlex.join(["python", "-m", "baselines.train", *words])
 
-    def plan() -> TrainingPlan:
-        needed = ("yaml", "stable_baselines3", "torch") + (("sb3_contrib",) * (args.algo == "tqc"))
-        for module in needed:
-            cli.require_extra(module, f"training {args.algo}")
+    seeds = args.seeds
+    backend = args.backend or ("ray" if args.address else "local")
+
+    def plan_one(seed: int, folder: Path) -> TrainingPlan:
         try:
             return plan_training(
                 args.algo,
-                out,
+                folder,
                 scenario=args.scenario,
-                seed=args.seed,
+                seed=seed,
                 total_timesteps=args.total_timesteps,
                 hyperparams=args.hyperparams,
                 overrides=dict(args.overrides),
@@ -576,7 +593,40 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         except ValueError as exc:
             raise cli.UsageError(str(exc)) from None
 
-    result = run_training(cli.run(prog, plan))
+    def plan() -> list[TrainingPlan]:
+        needed = ("yaml", "stable_baselines3", "torch") + (("sb3_contrib",) * (args.algo == "tqc"))
+        for module in needed:
+            cli.require_extra(module, f"training {args.algo}")
+        if seeds is None:
+            if args.backend or args.address or args.workers != 1:
+                raise cli.UsageError("--backend, --workers and --address go with --seeds")
+            return [plan_one(args.seed, out)]
+        if len(set(seeds)) != len(seeds):
+            raise cli.UsageError(f"--seeds repeats a seed: {seeds}")
+        if backend == "ray":
+            cli.require_extra("ray", "--backend ray")
+        if args.address and backend != "ray":
+            raise cli.UsageError("--address is a Ray cluster's: it goes with --backend ray")
+        cli.check_workers(args.workers)
+        cli.prepare_out(out, overwrite=args.overwrite)
+        return [plan_one(seed, out / f"seed_{seed}") for seed in seeds]
+
+    plans = cli.run(prog, plan)
+    if seeds is not None:
+        from baselines.train_sweep import aggregate, train_seeds
+
+        results = train_seeds(plans, backend, args.workers, args.address)
+        figure = importlib.util.find_spec("matplotlib") is not None
+        summary = aggregate([p.out for p in plans], out, figure=figure)
+        final = summary["final_success_rate"]
+        print(
+            f"trained {args.algo} with seeds {seeds}; final evaluation success "
+            f"{final['mean']:.2f} (95 % interval {final['interval'][0]:.2f}–"
+            f"{final['interval'][1]:.2f}); wrote {out}/seed_*/, aggregate.json"
+            + (", learning_curves.png" if figure else "")
+        )
+        return {"runs": results, "aggregate": summary}
+    result = run_training(plans[0])
     print(
         f"trained {args.algo} for {result['timesteps']} steps in {result['wall_time_s']:.0f} s "
         f"({result['steps_per_s']:.0f} steps/s); best evaluation success rate "

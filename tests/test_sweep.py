@@ -195,3 +195,13 @@ def test_a_killed_ray_worker_is_retried_and_every_episode_runs_once(tmp_path):
     summary = json.loads((out / "nmpc__paper__loaded__default" / "summary.json").read_text())
     assert summary["complete"] and summary["episodes_done"] == 6
     assert all(s["successes"] == 3 for s in summary["scenarios"].values())
+
+
+def test_a_figure_per_varied_axis(tmp_path):
+    pytest.importorskip("matplotlib")
+    from baselines.sweep import plot_axes
+
+    out, rows = _run(tmp_path, "figures")
+    written = plot_axes(rows, out)
+    assert [p.name for p in written] == ["sweep_policy.png"]  # the only axis with two values
+    assert written[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
