@@ -48,7 +48,7 @@ from mooring_gym.disturbances import SCENARIOS
 from mooring_gym.thrusters import ACTUATOR_PRESETS
 from mooring_gym.vessel import VESSEL_PRESETS
 
-__all__ = ["Cell", "SweepSpec", "load_spec", "main", "sweep"]
+__all__ = ["Cell", "SweepSpec", "comparable_records", "load_spec", "main", "sweep"]
 
 AXES = ("policies", "actuators", "vessels", "nmpc")
 """The keys of a spec whose combinations are the cells (scenarios are inside each cell)."""
@@ -175,6 +175,21 @@ def load_spec(data: Any) -> SweepSpec:
         )
         cells.append(Cell(name, labels, config))
     return SweepSpec(tuple(cells), dict(data))
+
+
+def comparable_records(out: Path) -> dict[str, dict[str, Any]]:
+    """Every episode record under ``out``'s cells, without what differs between runs.
+
+    The decision times (timing) and the ``worker`` that ran the episode; what remains is the
+    same for every backend and number of workers.
+    """
+    found = {}
+    for path in sorted(out.glob("*/records/*.json")):
+        record = json.loads(path.read_text())
+        record.pop("decision_time_ms")
+        record.pop("worker")
+        found[f"{path.parent.parent.name}/{path.name}"] = record
+    return found
 
 
 def _table_rows(spec: SweepSpec, summaries: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:

@@ -11,24 +11,13 @@ backends only schedule).
 from __future__ import annotations
 
 import argparse
-import json
 import tempfile
 import time
 from pathlib import Path
 
 from common import cartpole_steps_per_second, emit
 
-from baselines.sweep import load_spec, sweep
-
-
-def _records(out: Path) -> dict[str, dict]:
-    found = {}
-    for path in sorted(out.glob("*/records/*.json")):
-        record = json.loads(path.read_text())
-        record.pop("decision_time_ms")
-        record.pop("worker")
-        found[path.name] = record
-    return found
+from baselines.sweep import comparable_records, load_spec, sweep
 
 
 def main(argv: list[str] | None = None) -> dict[str, object]:
@@ -55,7 +44,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         sweep(spec, Path(tmp) / "ray", "ray", args.workers, figures=False, quiet=True)
         times["ray"] = time.perf_counter() - start
         ray.shutdown()
-        equal = _records(Path(tmp) / "local") == _records(Path(tmp) / "ray")
+        equal = comparable_records(Path(tmp) / "local") == comparable_records(Path(tmp) / "ray")
     result = {
         "benchmark": "sweep_backends",
         "episodes": spec.episodes,

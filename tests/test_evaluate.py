@@ -143,6 +143,7 @@ def test_same_seeds_give_the_same_disturbances_for_every_policy(tmp_path):
     assert a["config"]["policy"] == "random" and b["config"]["policy"] == "pd"
 
 
+@pytest.mark.slow
 def test_parallel_workers_match_serial(tmp_path):
     serial = main(
         [
@@ -179,6 +180,7 @@ def test_parallel_workers_match_serial(tmp_path):
             assert serial["scenarios"][sc][key] == parallel["scenarios"][sc][key]
 
 
+@pytest.mark.slow
 def test_figures_of_a_run_without_a_hold_phase(tmp_path):
     pytest.importorskip("matplotlib")
     summary = evaluate(

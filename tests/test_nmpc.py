@@ -59,6 +59,7 @@ def test_reference_advances_by_desired_surge_times_step():
     assert ref[0, 2] == pytest.approx(route.heading(0.5) + 2 * math.pi)
 
 
+@pytest.mark.slow
 def test_nmpc_moors_with_the_disturbance_it_knows():
     env = make_env("heavy")
     policy = NMPCPolicy(env)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from baselines.sweep import load_spec, main
+from baselines.sweep import comparable_records, load_spec, main
 
 SPEC = {
     "policies": ["pd", "random"],
@@ -24,17 +24,6 @@ def _write(tmp_path, spec=SPEC):
     path = tmp_path / "spec.json"
     path.write_text(json.dumps(spec))
     return path
-
-
-def _records(out: Path) -> dict[str, dict]:
-    """Every episode record of a sweep, without what differs from run to run (timing, worker)."""
-    found = {}
-    for path in sorted(out.glob("*/records/*.json")):
-        record = json.loads(path.read_text())
-        record.pop("decision_time_ms")
-        record.pop("worker")
-        found[f"{path.parent.parent.name}/{path.name}"] = record
-    return found
 
 
 def _run(tmp_path, name, *extra):
@@ -74,7 +63,10 @@ def test_nmpc_settings_vary_only_the_nmpc_cells():
 def test_a_process_pool_gives_the_serial_records(tmp_path):
     serial, _ = _run(tmp_path, "serial")
     pooled, _ = _run(tmp_path, "pool", "--workers", "2")
-    assert _records(serial) == _records(pooled) and len(_records(serial)) == 8
+    assert (
+        comparable_records(serial) == comparable_records(pooled)
+        and len(comparable_records(serial)) == 8
+    )
 
 
 def test_resume_runs_only_the_missing_episodes_and_equals_an_uninterrupted_sweep(tmp_path):
@@ -95,7 +87,7 @@ def test_resume_runs_only_the_missing_episodes_and_equals_an_uninterrupted_sweep
         for p in (out / "pd__paper__loaded__default" / "records").iterdir()
     }
     assert all(again[name] == stamp for name, stamp in kept.items())  # not rerun
-    assert _records(out) == _records(whole)
+    assert comparable_records(out) == comparable_records(whole)
 
 
 @pytest.mark.parametrize(
@@ -130,7 +122,7 @@ def test_local_ray_gives_the_serial_records_and_names_its_node(tmp_path):
     pytest.importorskip("ray")
     serial, _ = _run(tmp_path, "serial")
     on_ray, _ = _run(tmp_path, "ray", "--backend", "ray", "--workers", "2")
-    assert _records(serial) == _records(on_ray)
+    assert comparable_records(serial) == comparable_records(on_ray)
     workers = [json.loads(p.read_text())["worker"] for p in on_ray.glob("*/records/*.json")]
     assert all(w["node"] for w in workers)
 
@@ -143,7 +135,9 @@ def _ray_cli():
 
 
 @pytest.mark.slow
-def test_a_two_node_cluster_runs_the_sweep_on_both_nodes_with_the_serial_records(tmp_path):
+def test_a_two_node_cluster_runs_the_sweep_on_both_nodes_with_the_serial_records(
+    tmp_path,
+):
     pytest.importorskip("ray")
     ray = _ray_cli()
     port = 6390
@@ -158,7 +152,7 @@ def test_a_two_node_cluster_runs_the_sweep_on_both_nodes_with_the_serial_records
         cluster, _ = _run(tmp_path, "cluster", "--address", f"127.0.0.1:{port}")
     finally:
         subprocess.run([ray, "stop", "--force"], capture_output=True, env=env, timeout=120)
-    assert _records(serial) == _records(cluster)
+    assert comparable_records(serial) == comparable_records(cluster)
     nodes = {json.loads(p.read_text())["worker"]["node"] for p in cluster.glob("*/records/*.json")}
     assert len(nodes) == 2, nodes
 
