@@ -279,6 +279,15 @@ def plot_axes(rows: list[dict[str, Any]], out: Path) -> list[Path]:
     return written
 
 
+def _progress_bar(total: int, done: int) -> Any:
+    """A tqdm bar over the sweep's episodes with its ETA (None without tqdm: progress lines)."""
+    if importlib.util.find_spec("tqdm") is None or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=done, unit="episode", file=sys.stderr, smoothing=0.1)
+
+
 def sweep(
     spec: SweepSpec,
     out: Path,
@@ -303,9 +312,13 @@ def sweep(
         print(f"resuming {out}: {finished} of {total} episodes finished", file=sys.stderr)
     start = time.perf_counter()
     engine = make_backend(backend, workers, address)
+    bar = _progress_bar(total, finished) if not quiet else None
     for ran, result in enumerate(engine.run(todo), start=1):
         record = folders[result.job.key].add(result)
-        if not quiet:
+        if bar is not None:
+            bar.set_postfix_str(f"{result.job.key} {record['scenario']}: {record['outcome']}")
+            bar.update()
+        elif not quiet:
             elapsed = time.perf_counter() - start
             eta = elapsed / ran * (len(todo) - ran)
             print(
@@ -315,6 +328,8 @@ def sweep(
                 file=sys.stderr,
                 flush=True,
             )
+    if bar is not None:
+        bar.close()
     summaries = {name: f.finish(figures) for name, f in folders.items()}
     rows = _table_rows(spec, summaries)
     write_json(out / "sweep.json", {"columns": list(TABLE_COLUMNS), "rows": plain(rows)})

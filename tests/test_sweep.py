@@ -188,7 +188,32 @@ def test_a_killed_ray_worker_is_retried_and_every_episode_runs_once(tmp_path):
     assert records == [f"{s}_{i:03d}.json" for s in ("mild", "none") for i in range(3)]
     summary = json.loads((out / "nmpc__paper__loaded__default" / "summary.json").read_text())
     assert summary["complete"] and summary["episodes_done"] == 6
-    assert all(s["successes"] == 3 for s in summary["scenarios"].values())
+    serial = tmp_path / "serial"
+    main([str(_write(tmp_path, spec)), "--out", str(serial), "--no-figures"])
+    assert comparable_records(out) == comparable_records(serial)
+
+
+@pytest.mark.slow
+def test_an_interrupted_sweep_resumes_to_the_uninterrupted_result(tmp_path):
+    spec = {"policies": ["nmpc", "pd"], "scenarios": ["none", "mild"], "episodes": 2}
+    path = _write(tmp_path, spec)
+    out = tmp_path / "interrupted"
+    command = [sys.executable, "-m", "baselines.sweep", str(path), "--out", str(out),
+               "--no-figures"]  # fmt: skip
+    run = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list(out.glob("*/records/*.json")) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    run.send_signal(signal.SIGINT)  # Ctrl-C after the first finished episode
+    run.communicate(timeout=60)
+    done = {p.name: p.stat().st_mtime_ns for p in out.glob("*/records/*.json")}
+    assert 0 < len(done) < 8, "the interrupt came too late to test anything"
+    main([str(path), "--out", str(out), "--no-figures", "--resume"])
+    again = {p.name: p.stat().st_mtime_ns for p in out.glob("*/records/*.json")}
+    assert all(again[name] == stamp for name, stamp in done.items())  # not rerun
+    whole = tmp_path / "whole"
+    main([str(path), "--out", str(whole), "--no-figures"])
+    assert comparable_records(out) == comparable_records(whole)
 
 
 def test_a_figure_per_varied_axis(tmp_path):

@@ -48,8 +48,8 @@ def test_two_seeds_train_on_the_backend_into_run_folders_and_aggregate(tmp_path,
     from baselines.train import main
 
     out = tmp_path / "ppo"
-    args = ["--algo", "ppo", "--seeds", "0", "1", "--total-timesteps", "512", "--out", str(out),
-            "--eval-freq", "256", "--eval-episodes", "2", "--set", "n_envs=2",
+    args = ["--algo", "ppo", "--seeds", "0", "1", "--total-timesteps", "2048", "--out", str(out),
+            "--eval-freq", "1024", "--eval-episodes", "2", "--set", "n_envs=2",
             "--set", "n_steps=128", "--set", "batch_size=64", "--no-progress",
             "--backend", backend, "--workers", "2"]  # fmt: skip
     result = main(args)
