@@ -47,9 +47,11 @@ import hashlib
 import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -227,6 +229,37 @@ def compiled_library(solver: casadi.Function, name: str) -> Path:
         pending.replace(record)
         partial.replace(library)
     return library
+
+
+def _solve_interruptibly(solver: casadi.Function, args: dict[str, Any]) -> Any:
+    """``solver(**args)``, re-raising a Ctrl-C that arrives during the solve.
+
+    CasADi's IPOPT interface catches a KeyboardInterrupt raised in its callbacks and ends the
+    solve as failed ("NonIpopt_Exception_Thrown"); the policy would then fall back to its previous
+    plan and finish the episode with a perturbed result, which an interrupted sweep would keep.
+    A flag set by our own SIGINT handler tells the two apart. (Signal handlers belong to the main
+    thread; elsewhere the solve runs as it is.)
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return solver(**args)
+    interrupted: list[int] = []
+
+    def on_interrupt(signum: int, frame: Any) -> None:
+        interrupted.append(signum)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, on_interrupt)
+    try:
+        result = solver(**args)
+    except RuntimeError:  # CasADi wraps an interrupt outside IPOPT's callbacks in its own error
+        if interrupted:
+            raise KeyboardInterrupt from None
+        raise
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if interrupted:
+        raise KeyboardInterrupt
+    return result
 
 
 @dataclass
@@ -502,7 +535,7 @@ class NMPCPolicy:
             args["lam_x0"] = self._warm["lam_x"]
             args["lam_g0"] = self._warm["lam_g"]
         t0 = time.perf_counter()
-        sol = self.solver(**args)
+        sol = _solve_interruptibly(self.solver, args)
         elapsed = (time.perf_counter() - t0) * 1e3
         st = self.solver.stats()
         ok = bool(st.get("success", False))

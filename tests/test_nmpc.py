@@ -260,3 +260,22 @@ def test_hiding_the_disturbance_from_the_predictor_changes_the_plan_only_with_wi
         b = blind.solve()
         # Still air and water are what the blind predictor assumes: the same optimum there.
         assert np.allclose(a, b, rtol=1e-6, atol=1e-3) == same, (scenario, a, b)
+
+
+def test_ctrl_c_during_a_solve_interrupts_instead_of_falling_back():
+    # CasADi's IPOPT interface swallows a KeyboardInterrupt raised in its callbacks and reports
+    # a failed solve; the policy must not carry on with a perturbed episode.
+    import signal
+    import threading
+
+    env = make_env("none")
+    policy = NMPCPolicy(env)
+    obs, _ = env.reset(seed=0)
+    timer = threading.Timer(0.3, signal.raise_signal, (signal.SIGINT,))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        for _ in range(2000):
+            action, _ = policy.predict(obs)
+            obs, *_ = env.step(action)
+    timer.cancel()
+    assert policy.stats.failures == 0
