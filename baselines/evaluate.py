@@ -265,13 +265,20 @@ class RunFolder:
         return summary
 
 
-def progress_line(done: int, total: int, elapsed: float, ran: int, record: dict[str, Any]) -> str:
-    """One line of progress after an episode: its outcome and KPIs, elapsed time and ETA."""
+def progress_line(
+    done: int, total: int, elapsed: float, ran: int, record: dict[str, Any], run: str = ""
+) -> str:
+    """One line of progress after an episode: its outcome and KPIs, elapsed time and ETA.
+
+    ``ran`` episodes took ``elapsed`` seconds (resumed ones excluded); ``run`` names the run the
+    episode belongs to (a sweep's cell), if any.
+    """
     eta = elapsed / max(ran, 1) * (total - done)
     mean_cte = record["mean_cte_m"]
     cte_text = "n/a" if mean_cte is None else f"{mean_cte:.3f} m"
+    where = f"{run} " if run else ""
     return (
-        f"[{done}/{total}] {record['scenario']} episode {record['episode']} (seed "
+        f"[{done}/{total}] {where}{record['scenario']} episode {record['episode']} (seed "
         f"{record['seed']}): {record['outcome']}, mean|CTE| {cte_text}, decision "
         f"{record['decision_time_ms']['median']:.2f} ms median; elapsed {elapsed:.0f} s,"
         f" ETA {eta:.0f} s"

@@ -40,7 +40,14 @@ from typing import Any
 
 from baselines import cli
 from baselines.engine import BACKENDS, Job, make_backend
-from baselines.evaluate import RUN_FILE, START_CHOICES, EvalConfig, RunFolder, finished_records
+from baselines.evaluate import (
+    RUN_FILE,
+    START_CHOICES,
+    EvalConfig,
+    RunFolder,
+    finished_records,
+    progress_line,
+)
 from baselines.files import plain, write_csv, write_json, write_text
 from baselines.nmpc import NMPCConfig
 from baselines.policies import check_policy_spec
@@ -320,14 +327,8 @@ def sweep(
             bar.update()
         elif not quiet:
             elapsed = time.perf_counter() - start
-            eta = elapsed / ran * (len(todo) - ran)
-            print(
-                f"[{finished + ran}/{total}] {result.job.key} {record['scenario']} episode "
-                f"{record['episode']}: {record['outcome']}; elapsed {elapsed:.0f} s, "
-                f"ETA {eta:.0f} s",
-                file=sys.stderr,
-                flush=True,
-            )
+            line = progress_line(finished + ran, total, elapsed, ran, record, result.job.key)
+            print(line, file=sys.stderr, flush=True)
     if bar is not None:
         bar.close()
     summaries = {name: f.finish(figures) for name, f in folders.items()}

@@ -18,7 +18,18 @@ from mooring_gym.info import NO_HOLD_CHECK, OUTCOMES
 if TYPE_CHECKING:
     from mooring_gym.task import Task
 
-__all__ = ["OUTCOME_CODES", "EpisodeRecord", "StepEnd", "advance", "approach_kpis", "new_record"]
+__all__ = [
+    "APPROACH_KPIS",
+    "OUTCOME_CODES",
+    "EpisodeRecord",
+    "StepEnd",
+    "advance",
+    "approach_kpis",
+    "new_record",
+]
+
+APPROACH_KPIS = ("mean_cte_m", "max_cte_m", "mean_he_deg", "max_he_deg")
+"""The keys of :func:`approach_kpis`, in its order."""
 
 OUTCOME_CODES = ("", *OUTCOMES)
 """Outcome codes of :attr:`StepEnd.outcome`: 0 running, then the index + 1 of ``OUTCOMES``."""
@@ -153,9 +164,10 @@ def approach_kpis(record: EpisodeRecord, empty: float, ops: Any) -> dict[str, An
     n = record.approach_steps
     has = n > 0
     safe = ops.maximum(n, 1)
-    return {
-        "mean_cte_m": ops.where(has, record.sum_cte / safe, empty),
-        "max_cte_m": ops.where(has, record.max_cte, empty),
-        "mean_he_deg": ops.where(has, ops.degrees(record.sum_he / safe), empty),
-        "max_he_deg": ops.where(has, ops.degrees(record.max_he), empty),
-    }
+    values = (
+        ops.where(has, record.sum_cte / safe, empty),
+        ops.where(has, record.max_cte, empty),
+        ops.where(has, ops.degrees(record.sum_he / safe), empty),
+        ops.where(has, ops.degrees(record.max_he), empty),
+    )
+    return dict(zip(APPROACH_KPIS, values, strict=True))

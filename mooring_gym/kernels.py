@@ -33,7 +33,7 @@ import casadi
 import numpy as np
 
 from mooring_gym.dynamics import ModelCoefficients, VesselState, rk4_step, velocity_over_ground
-from mooring_gym.episode import EpisodeRecord, advance, approach_kpis
+from mooring_gym.episode import APPROACH_KPIS, EpisodeRecord, advance, approach_kpis
 from mooring_gym.observation import OBSERVATION_FIELDS, observation_terms
 from mooring_gym.ops import wrap_angle
 from mooring_gym.path import newton_terms, newton_update, search_bounds
@@ -44,7 +44,7 @@ from mooring_gym.tracking import reference_errors, search_window
 if TYPE_CHECKING:
     from mooring_gym.task import Task
 
-__all__ = ["APPROACH_KPIS", "CASADI", "Assessment", "PlantStep", "StepKernels", "as_record"]
+__all__ = ["CASADI", "Assessment", "PlantStep", "StepKernels", "as_record"]
 
 _COEFFICIENTS = tuple(f.name for f in dataclasses.fields(ModelCoefficients))
 # state, action, azimuth angle, s* and the route point there; then the episode's wind, current
@@ -61,7 +61,6 @@ _ASSESS_INPUTS = _ASSESS_STEP + 4
 # struct writes the per-step inputs into the buffers a little faster than NumPy's slice assignment
 _PLANT_PACK, _ASSESS_PACK = struct.Struct(f"{_PLANT_STEP}d"), struct.Struct(f"{_ASSESS_STEP}d")
 _OBS = len(OBSERVATION_FIELDS)
-APPROACH_KPIS = ("mean_cte_m", "max_cte_m", "mean_he_deg", "max_he_deg")
 _KPIS = len(APPROACH_KPIS) + 1  # and HE [deg]
 
 

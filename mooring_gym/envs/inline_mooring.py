@@ -35,10 +35,16 @@ from mooring_gym.dynamics import (
     VesselState,
     require_stable_integration,
 )
-from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, approach_kpis, new_record
+from mooring_gym.episode import (
+    APPROACH_KPIS,
+    OUTCOME_CODES,
+    EpisodeRecord,
+    approach_kpis,
+    new_record,
+)
 from mooring_gym.governor import SurgeProfile
 from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, OUTCOMES, step_info
-from mooring_gym.kernels import APPROACH_KPIS, StepKernels, as_record
+from mooring_gym.kernels import StepKernels, as_record
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS
 from mooring_gym.ops import SCALAR, wrap_angle
 from mooring_gym.rewards import (
@@ -586,7 +592,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._surge, self._sway, self._s, self._ref = k.surge, k.sway, k.path_parameter, k.reference
         self._route_distance, self._cte, self._he = k.route_distance, k.cte, k.he
         self._remaining, self._u_d = k.remaining, k.desired_surge
-        self._at_s = self.route.evaluate(self._s)  # where the next step's search starts
+        self._at_s = k.route_point  # where the next step's search starts
 
     def _observation(self) -> np.ndarray:
         # The inputs of observation_terms, in its order; the kernel evaluates and clips them.
