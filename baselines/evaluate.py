@@ -36,6 +36,7 @@ from mooring_gym.dynamics import station_keeping_force
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 from mooring_gym.info import TRAJECTORY_COLUMNS as STEP_COLUMNS
 from mooring_gym.info import trajectory_row
+from mooring_gym.plant import PLANT_PRESETS
 from mooring_gym.thrusters import allocate_thrust
 
 __all__ = ["TRAJECTORY_COLUMNS", "EvalConfig", "evaluate", "main", "run_episode"]
@@ -58,6 +59,8 @@ class EvalConfig:
         seed: Base seed; episode i uses seed + i.
         actuators: Actuator preset.
         vessel: Vessel preset.
+        plant: Plant preset ("paper" | "realistic") or a mapping of PlantModel fields (see
+            ``mooring_gym.plant``).
         start: "paper" (start on the route at w_0, at rest: runs differ only in the disturbance)
             or "random" (the env's default start perturbation).
         nmpc: NMPCConfig overrides (for ``--policy nmpc``).
@@ -69,6 +72,7 @@ class EvalConfig:
     seed: int = 0
     actuators: str = "paper"
     vessel: str = "loaded"
+    plant: str | dict[str, Any] = "paper"
     start: str = "paper"
     nmpc: dict[str, Any] = field(default_factory=dict)
 
@@ -78,6 +82,7 @@ class EvalConfig:
             "scenario": scenario,
             "actuators": self.actuators,
             "vessel": self.vessel,
+            "plant": self.plant,
         }
         if self.start == "paper":
             kwargs["start"] = StartDistribution(0.0, 0.0, 0.0, 0.0)
@@ -118,7 +123,12 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any]
     base: InlineMooringEnv = env.unwrapped  # type: ignore[assignment]
     dist = base.disturbance
     tau = station_keeping_force(
-        base.port.berth_heading, dist.wind, dist.current, base.model, base.vessel.mass_matrix
+        base.port.berth_heading,
+        dist.wind,
+        dist.current,
+        base.model,
+        base.vessel.mass_matrix,
+        base.hull,
     )
     hold_ft, hold_fb, _ = allocate_thrust(*tau, base.vessel.l_azimuth, base.vessel.l_bow)
     episode = dict(info["episode_kpis"])
@@ -383,6 +393,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--actuators", default="paper", choices=["paper", "realistic"])
     parser.add_argument("--vessel", default="loaded", choices=["loaded", "ballast"])
     parser.add_argument(
+        "--plant",
+        default="paper",
+        choices=sorted(PLANT_PRESETS),
+        help="paper: the paper's model; realistic: hydrodynamics and thruster dynamics",
+    )
+    parser.add_argument(
         "--start",
         default="paper",
         choices=START_CHOICES,
@@ -393,6 +409,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument(
         "--substeps", type=cli.positive_int, default=None, help="NMPC RK4 steps per stage"
     )
+    parser.add_argument(
+        "--prediction-model",
+        default=None,
+        choices=["paper", "plant"],
+        help="NMPC prediction model: the paper's, or the env's plant's hull terms",
+    )
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     args = parser.parse_args(argv)
     nmpc = {
@@ -401,6 +423,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             ("horizon", args.horizon),
             ("solver", args.solver),
             ("stage_substeps", args.substeps),
+            ("prediction_model", args.prediction_model),
         )
         if v is not None
     }
@@ -409,7 +432,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
     def plan() -> tuple[EvalConfig, str]:
         if nmpc and args.policy != "nmpc":
-            raise cli.UsageError("--horizon, --solver and --substeps apply to --policy nmpc only")
+            raise cli.UsageError(
+                "--horizon, --solver, --substeps and --prediction-model apply to --policy nmpc only"
+            )
         check_policy_spec(args.policy, nmpc)
         if not args.no_figures:
             cli.require_extra("matplotlib", "the figures (or pass --no-figures)")
@@ -422,6 +447,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             seed=args.seed,
             actuators=args.actuators,
             vessel=args.vessel,
+            plant=args.plant,
             start=args.start,
             nmpc=nmpc,
         )

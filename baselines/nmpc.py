@@ -69,6 +69,7 @@ from mooring_gym.validation import require_numbers
 __all__ = ["NMPCConfig", "NMPCPolicy", "cache_dir", "compiled_library"]
 
 SOLVERS = ("ipopt", "fatrop")
+PREDICTION_MODELS = ("paper", "plant")
 _NZ, _NU, _NP = 9, 3, 7  # stage state z = [x, u_prev], input u, parameters (disturbance, q)
 
 
@@ -87,6 +88,10 @@ class NMPCConfig:
         max_iter: Iteration limit per solve; reaching it counts as a failure.
         tol: Solver tolerance on the scaled problem.
         know_disturbance: Whether the predictor knows wind and current (the paper: yes).
+        prediction_model: "paper" (default): predict with the paper's model whatever the env's
+            ``plant`` (a study of model mismatch); "plant": with the env's plant's hull terms
+            (resistance, cross-flow drag, speed-scaled lift, shallow water, bow-thruster loss).
+            The thrust lag and dead time are not predicted in either case.
         force_unit: Scale of the force decision variables [N].
         cost_scale: Factor on the objective.
         warm_start_multipliers: Also shift the previous solution's multipliers (IPOPT).
@@ -108,6 +113,7 @@ class NMPCConfig:
     max_iter: int = 100
     tol: float = 1e-6
     know_disturbance: bool = True
+    prediction_model: str = "paper"
     force_unit: float = 1e5
     cost_scale: float = 1e-6
     warm_start_multipliers: bool = True
@@ -118,6 +124,11 @@ class NMPCConfig:
         if self.azimuth_limit is not None and not 0.0 < self.azimuth_limit <= math.pi:
             raise ValueError(
                 f"NMPCConfig.azimuth_limit must lie in (0, π], got {self.azimuth_limit!r}"
+            )
+        if self.prediction_model not in PREDICTION_MODELS:
+            raise ValueError(
+                f"NMPCConfig.prediction_model must be one of {list(PREDICTION_MODELS)}, "
+                f"got {self.prediction_model!r}"
             )
         if self.solver not in SOLVERS:
             raise ValueError(
@@ -231,30 +242,27 @@ def compiled_library(solver: casadi.Function, name: str) -> Path:
     return library
 
 
-def _solve_interruptibly(solver: casadi.Function, args: dict[str, Any]) -> Any:
-    """``solver(**args)``, re-raising a Ctrl-C that arrives during the solve.
+def _solve_interruptibly(solver: casadi.Function, args: dict[str, Any]) -> dict[str, np.ndarray]:
+    """``solver(**args)`` with its results as NumPy arrays, re-raising a Ctrl-C after the solve.
 
     CasADi's IPOPT interface catches a KeyboardInterrupt raised in its callbacks and ends the
     solve as failed ("NonIpopt_Exception_Thrown"); the policy would then fall back to its previous
     plan and finish the episode with a perturbed result, which an interrupted sweep would keep.
-    A flag set by our own SIGINT handler tells the two apart. (Signal handlers belong to the main
-    thread; elsewhere the solve runs as it is.)
+    And an interrupt that lands while CasADi converts a result to NumPy surfaces as a
+    SystemError. So our own SIGINT handler only records the signal during the solve (a few
+    milliseconds) and the conversion, and the KeyboardInterrupt is raised once they are done.
+    (Signal handlers belong to the main thread; elsewhere the solve runs as it is.)
     """
     if threading.current_thread() is not threading.main_thread():
-        return solver(**args)
+        return {k: np.array(v) for k, v in solver(**args).items()}
     interrupted: list[int] = []
 
     def on_interrupt(signum: int, frame: Any) -> None:
         interrupted.append(signum)
-        raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGINT, on_interrupt)
     try:
-        result = solver(**args)
-    except RuntimeError:  # CasADi wraps an interrupt outside IPOPT's callbacks in its own error
-        if interrupted:
-            raise KeyboardInterrupt from None
-        raise
+        result = {k: np.array(v) for k, v in solver(**args).items()}
     finally:
         signal.signal(signal.SIGINT, previous)
     if interrupted:
@@ -332,7 +340,8 @@ class NMPCPolicy:
         z = casadi.SX.sym("z", _NZ)
         u = casadi.SX.sym("u", _NU)
         env_p = casadi.SX.sym("env", _NP)  # wind (2), current (2), q_x, q_y, q_n
-        base = ModelCoefficients.from_params(vessel, self.env.disturbance.coefficients)
+        plant = self.env.plant if cfg.prediction_model == "plant" else None
+        base = ModelCoefficients.from_params(vessel, self.env.disturbance.coefficients, plant)
         coeffs = dataclasses.replace(
             base,
             q_x=env_p[4],  # type: ignore[arg-type]
@@ -344,7 +353,8 @@ class NMPCPolicy:
         inputs = (u[0] * fu, u[1] * fu, u[2])
         wind, current = (env_p[0], env_p[1]), (env_p[2], env_p[3])
         h = self._dt / cfg.stage_substeps
-        x_next = rk4_step(x, inputs, wind, current, coeffs, h, casadi, steps=cfg.stage_substeps)
+        hull = None if plant is None else plant.hull_forces(vessel)
+        x_next = rk4_step(x, inputs, wind, current, coeffs, h, casadi, cfg.stage_substeps, hull)
         return casadi.Function("stage", [z, u, env_p], [casadi.vertcat(*x_next, u)])
 
     def _nlp(
@@ -511,7 +521,14 @@ class NMPCPolicy:
             # The env wraps α; continue the plan's continuous angle instead.
             u_last[2] = self._last_alpha + wrap_angle(u_last[2] - self._last_alpha)
         ref = reference_horizon(
-            self.route, m.path_parameter, m.surge, x0[2], self.profile, self._dt, self._n
+            self.route,
+            m.path_parameter,
+            m.surge,
+            x0[2],
+            self.profile,
+            self._dt,
+            self._n,
+            m.surge_floor,
         )
         d = m.disturbance
         c = ModelCoefficients.from_params(self.env.vessel, d.coefficients)

@@ -8,6 +8,7 @@ SPEC (YAML or JSON) names the axes; every key but ``episodes``, ``seed`` and ``s
     policies: [nmpc, pd]            # --policy specs; or a mapping label: spec
     scenarios: [none, mild, heavy]  # inside every cell, as in baselines.evaluate
     actuators: [paper, realistic]
+    plants: [paper, realistic]      # presets, or a mapping label: preset or PlantModel fields
     vessels: [loaded]
     nmpc: [{}, {horizon: 10}]       # NMPCConfig overrides (NMPC cells only)
     episodes: 10
@@ -52,18 +53,20 @@ from baselines.files import plain, write_csv, write_json, write_text
 from baselines.nmpc import NMPCConfig
 from baselines.policies import check_policy_spec
 from mooring_gym.disturbances import SCENARIOS
+from mooring_gym.plant import PLANT_PRESETS, resolve_plant
 from mooring_gym.thrusters import ACTUATOR_PRESETS
 from mooring_gym.vessel import VESSEL_PRESETS
 
 __all__ = ["Cell", "SweepSpec", "comparable_records", "load_spec", "main", "sweep"]
 
-AXES = ("policies", "actuators", "vessels", "nmpc")
+AXES = ("policies", "actuators", "plants", "vessels", "nmpc")
 """The keys of a spec whose combinations are the cells (scenarios are inside each cell)."""
 KEYS = (*AXES, "scenarios", "episodes", "seed", "start")
 TABLE_COLUMNS = (
     "cell",
     "policy",
     "actuators",
+    "plant",
     "vessel",
     "nmpc",
     "scenario",
@@ -142,6 +145,7 @@ def load_spec(data: Any) -> SweepSpec:
         _choice("actuators", a, ACTUATOR_PRESETS) for a in _as_list(data, "actuators", ["paper"])
     ]
     vessels = [_choice("vessel", v, VESSEL_PRESETS) for v in _as_list(data, "vessels", ["loaded"])]
+    plants = _plants(data)
     nmpc = _as_list(data, "nmpc", [{}])
     for overrides in nmpc:
         if not isinstance(overrides, Mapping):
@@ -157,16 +161,27 @@ def load_spec(data: Any) -> SweepSpec:
     start = _choice("start", data.get("start", "paper"), START_CHOICES)
 
     cells: list[Cell] = []
-    for (label, policy), act, vessel, overrides in itertools.product(
-        policies.items(), actuators, vessels, nmpc
+    for (label, policy), act, (plant_label, plant), vessel, overrides in itertools.product(
+        policies.items(), actuators, plants.items(), vessels, nmpc
     ):
+        try:  # the plant must fit the vessel (water depth, the resistance regression's hulls)
+            model = resolve_plant(plant)
+            model.check_vessel(VESSEL_PRESETS[vessel])
+            model.hull_forces(VESSEL_PRESETS[vessel])
+        except ValueError as exc:
+            raise cli.UsageError(
+                f"spec: plant {plant_label!r} with vessel {vessel!r}: {exc}"
+            ) from None
         options = dict(overrides) if policy == "nmpc" else {}  # they vary the NMPC's cells only
         try:
             check_policy_spec(policy, options)
         except ValueError as exc:
             raise cli.UsageError(f"spec: policy {label!r}: {exc}") from None
         nmpc_label = ",".join(f"{k}={v}" for k, v in sorted(options.items())) or "default"
-        labels = {"policy": label, "actuators": act, "vessel": vessel, "nmpc": nmpc_label}
+        labels = {"policy": label, "actuators": act}
+        if "plants" in data:  # (specs without the axis keep their cells' names)
+            labels["plant"] = plant_label
+        labels |= {"vessel": vessel, "nmpc": nmpc_label}
         name = "__".join(_safe(v) for v in labels.values())
         if any(c.name == name for c in cells):
             continue  # a policy other than the NMPC, once whatever the NMPC settings
@@ -177,11 +192,38 @@ def load_spec(data: Any) -> SweepSpec:
             seed=seed,
             actuators=act,
             vessel=vessel,
+            plant=plant,
             start=start,
             nmpc=options,
         )
         cells.append(Cell(name, labels, config))
     return SweepSpec(tuple(cells), dict(data))
+
+
+def _plants(data: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``plants`` axis: label → preset name or PlantModel field mapping, each validated."""
+    raw = data.get("plants", ["paper"])
+    if isinstance(raw, Mapping):
+        plants = {str(k): v for k, v in raw.items()}
+    else:
+        plants = {}
+        for value in _as_list(data, "plants", ["paper"]):
+            plants[_choice("plant", value, PLANT_PRESETS)] = value
+    if not plants:
+        raise cli.UsageError("spec: plants must not be empty")
+    for label, plant in plants.items():
+        if not isinstance(plant, str | Mapping):
+            raise cli.UsageError(
+                f"spec: plant {label!r} must be one of {sorted(PLANT_PRESETS)} or a mapping of "
+                f"PlantModel fields, got {plant!r}"
+            )
+        try:
+            resolve_plant(plant)
+        except ValueError as exc:
+            raise cli.UsageError(f"spec: plant {label!r}: {exc}") from None
+        if isinstance(plant, Mapping):
+            plants[label] = dict(plant)
+    return plants
 
 
 def comparable_records(out: Path) -> dict[str, dict[str, Any]]:
@@ -206,6 +248,7 @@ def _table_rows(spec: SweepSpec, summaries: dict[str, dict[str, Any]]) -> list[d
             rows.append(
                 {
                     "cell": cell.name,
+                    "plant": "paper",
                     **cell.labels,
                     "scenario": scenario,
                     "episodes": s["episodes"],
@@ -251,7 +294,7 @@ def plot_axes(rows: list[dict[str, Any]], out: Path) -> list[Path]:
 
     scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
     written = []
-    for axis in ("policy", "actuators", "vessel", "nmpc"):
+    for axis in ("policy", "actuators", "plant", "vessel", "nmpc"):
         values = list(dict.fromkeys(r[axis] for r in rows))
         if len(values) < 2:
             continue

@@ -3,8 +3,9 @@
 Both are made with ``gymnasium.make`` (default wrappers: TimeLimit, OrderEnforcing,
 PassiveEnvChecker), stepped with pre-drawn random actions and reset on episode end, in the same
 process, alternating repeats so that machine noise hits both alike. InlineMooring-v0 runs with the
-full step ``info`` (the default) and with ``info="lean"`` (for training). Reports the medians over
-repeats and the median of the per-repeat ratios to CartPole.
+full step ``info`` (the default), with ``info="lean"`` (for training) and with
+``plant="realistic"`` (full info). Reports the medians over repeats and the median of the
+per-repeat ratios to CartPole, and the realistic plant's median ratio to the paper plant's.
 
     python benchmarks/bench_env.py [--steps 20000] [--repeats 5] [--out results.json]
 """
@@ -27,12 +28,17 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     parser.add_argument("--out", help="also write the JSON to this file")
     args = parser.parse_args(argv)
 
-    full, lean, cartpole = [], [], []
+    full, lean, realistic, cartpole = [], [], [], []
     for r in range(args.repeats):
         full.append(steps_per_second("InlineMooring-v0", args.steps, r, scenario=args.scenario))
         cartpole.append(steps_per_second("CartPole-v1", args.steps, r))
         lean.append(
             steps_per_second("InlineMooring-v0", args.steps, r, scenario=args.scenario, info="lean")
+        )
+        realistic.append(
+            steps_per_second(
+                "InlineMooring-v0", args.steps, r, scenario=args.scenario, plant="realistic"
+            )
         )
 
     def figures(runs: list[float]) -> dict[str, float]:
@@ -53,6 +59,12 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "ratio_to_cartpole": ratio(full),
         "lean_info_ratio_to_cartpole": ratio(lean),
         "target_ratio_to_cartpole": 0.25,
+        "realistic_plant_steps_per_s": figures(realistic),
+        "realistic_plant_ratio_to_cartpole": ratio(realistic),
+        "realistic_plant_over_paper_plant": statistics.median(
+            m / p for m, p in zip(realistic, full, strict=True)
+        ),
+        "target_realistic_over_paper": 0.7,
     }
     return emit(result, args.out)
 

@@ -4,7 +4,8 @@ Env-steps per second (vessels × steps / s) with random actions for the native v
 N: the median of ``--repeats`` runs, each after a CartPole-v1 run, with the median ratio of the
 pairs (it follows the machine's speed from run to run); also with zero thrust at N = 1024, where
 episodes and so resets are rarer, and with ``info="lean"`` at N = 1024. Then ``"sync"`` and
-``"async"`` at N = 16, ``"sync"`` at N = 1024, the stable-baselines3 adapter at N = 256, and the
+``"async"`` at N = 16, ``"sync"`` at N = 1024, the stable-baselines3 adapter at N = 256, the
+realistic plant at N = 1024 (and its ratio to the paper plant's), and the
 Python memory per vessel of the native env. Run it pinned to one core for the single-process
 figures:
 
@@ -48,10 +49,16 @@ def vector(
     repeats: int = 1,
     zero: bool = False,
     info: str = "full",
+    plant: str = "paper",
 ) -> dict[str, object]:
     """Median env-steps/s over ``repeats`` runs (random actions, or zero thrust)."""
     env = gym.make_vec(
-        mooring_gym.ENV_ID, num_envs=n, vectorization_mode=mode, scenario=scenario, info=info
+        mooring_gym.ENV_ID,
+        num_envs=n,
+        vectorization_mode=mode,
+        scenario=scenario,
+        info=info,
+        plant=plant,
     )
     env.reset(seed=0)
     rng = np.random.default_rng(0)
@@ -126,12 +133,17 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     lean_1024 = vector(
         "vector_entry_point", 1024, args.seconds, args.scenario, args.repeats, info="lean"
     )
+    print('native N=1024, plant="realistic" ...', file=sys.stderr, flush=True)
+    realistic_1024 = vector(
+        "vector_entry_point", 1024, args.seconds, args.scenario, args.repeats, plant="realistic"
+    )
     print("sync / async N=16, SB3 adapter N=256 ...", file=sys.stderr, flush=True)
     sync = vector("sync", 16, args.seconds, args.scenario)
     async_ = vector("async", 16, args.seconds, args.scenario)
     print("sync N=1024 ...", file=sys.stderr, flush=True)
     sync_1024 = vector("sync", 1024, args.seconds, args.scenario, 3)
     native16 = next((r for r in native if r["num_envs"] == 16), None)
+    native_1024 = next((r for r in native if r["num_envs"] == 1024), None)
     by_n = {r["num_envs"]: r["env_steps_per_s"] for r in native}
     out = {
         "benchmark": "vector_env_throughput",
@@ -140,6 +152,11 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "native": native,
         "native_1024_zero_thrust": zero_1024,
         "native_1024_lean_info": lean_1024,
+        "native_1024_realistic_plant": realistic_1024,
+        # Each measurement's median ratio to CartPole in the same process, then their quotient.
+        "realistic_over_paper_at_1024": (
+            realistic_1024["over_cartpole"] / native_1024["over_cartpole"] if native_1024 else None
+        ),
         "sync_16": sync,
         "async_16": async_,
         "sb3_adapter_256": sb3_adapter(256, args.seconds, args.scenario),
@@ -153,7 +170,11 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "python_bytes_per_env": memory_per_env(),
         "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         "cartpole_steps_per_s": cartpole_steps_per_second(),
-        "targets": {"native_1024_over_cartpole": 5.0, "native_over_sync": 30},
+        "targets": {
+            "native_1024_over_cartpole": 5.0,
+            "native_over_sync": 30,
+            "realistic_over_paper_at_1024": 0.7,
+        },
     }
     return emit(out, args.out)
 

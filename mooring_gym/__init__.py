@@ -10,6 +10,7 @@ from mooring_gym.disturbances import SCENARIOS, Disturbance, Scenario
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 from mooring_gym.governor import SurgeProfile
 from mooring_gym.observation import OBSERVATION_FIELDS
+from mooring_gym.plant import PAPER_PLANT, PLANT_PRESETS, REALISTIC_PLANT, PlantModel
 from mooring_gym.rewards import RewardWeights
 from mooring_gym.start import StartDistribution
 from mooring_gym.task import CONTROL_DT, DEFAULT_MAX_DURATION, MAX_EPISODE_STEPS, PLANT_DT, Task
@@ -39,13 +40,17 @@ __all__ = [
     "MAX_EPISODE_STEPS",
     "OBSERVATION_FIELDS",
     "PAPER_ACTUATORS",
+    "PAPER_PLANT",
     "PLANT_DT",
+    "PLANT_PRESETS",
     "REALISTIC_ACTUATORS",
+    "REALISTIC_PLANT",
     "SCENARIOS",
     "ActuatorLimits",
     "Disturbance",
     "InlineMooringEnv",
     "MooringCriterion",
+    "PlantModel",
     "PortLayout",
     "RewardWeights",
     "Scenario",

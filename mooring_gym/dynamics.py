@@ -22,18 +22,23 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from types import ModuleType
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from mooring_gym.ops import to_body
-from mooring_gym.thrusters import thrust_forces
+from mooring_gym.thrusters import thrust_components, thrust_forces, thrust_lag
 from mooring_gym.vessel import VesselParams
 from mooring_gym.wind import WindCoefficients, wind_load
+
+if TYPE_CHECKING:
+    from mooring_gym.hydrodynamics import HullForces
+    from mooring_gym.plant import PlantModel
 
 __all__ = [
     "ModelCoefficients",
     "VesselState",
+    "control_interval",
     "require_stable_integration",
     "rk4_step",
     "state_derivative",
@@ -90,10 +95,24 @@ class ModelCoefficients:
     q_n: float
 
     @classmethod
-    def from_params(cls, vessel: VesselParams, wind: WindCoefficients) -> ModelCoefficients:
-        """Derive the coefficients of ``vessel`` with the wind coefficients ``wind``."""
+    def from_params(
+        cls, vessel: VesselParams, wind: WindCoefficients, plant: PlantModel | None = None
+    ) -> ModelCoefficients:
+        """Derive the coefficients of ``vessel`` with the wind coefficients ``wind``.
+
+        A ``plant`` in shallow water multiplies D_L's sway/yaw entries by its factors
+        (``PlantModel.shallow_water``); deep water and ``None`` leave them as the vessel's.
+        """
         minv = vessel.mass_matrix_inv
         q_x, q_y, q_n = cls.wind_constants(vessel, wind.c_x, wind.c_y, wind.c_n)
+        if plant is not None and plant.water_depth is not None:
+            f_yv, f_nr, f_nv, f_yr = plant.shallow_water(vessel)
+            vessel = vessel.replace(
+                d22=vessel.d22 * f_yv,
+                d23=vessel.d23 * f_yr,
+                d32=vessel.d32 * f_nv,
+                d33=vessel.d33 * f_nr,
+            )
         return cls(
             minv11=float(minv[0, 0]),
             minv22=float(minv[1, 1]),
@@ -130,6 +149,7 @@ def state_derivative(
     current: Any,
     coeffs: ModelCoefficients,
     ops: ModuleType = math,
+    hull: HullForces | None = None,
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
     """ẋ = f(x, u, v_a, v_c) of eqs. (1)–(6).
 
@@ -140,10 +160,19 @@ def state_derivative(
         current: Current velocity v_c in the earth frame [north, east] [m/s].
         coeffs: Model coefficients.
         ops: ``math``, ``numpy`` or ``casadi``; elements may be scalars, arrays or symbols.
+        hull: The plant's nonlinear hull and thruster terms (``PlantModel.hull_forces``), or
+            None for the paper's linear damping.
     """
-    tau = thrust_forces(inputs[0], inputs[1], inputs[2], coeffs.l_azimuth, coeffs.l_bow, ops)
+    tau = _thrust(inputs, coeffs, ops, hull)
     air = (wind[0] - current[0], wind[1] - current[1])
-    return _derivative(state, tau, air, current, coeffs, ops)
+    return _derivative(state, tau, air, current, coeffs, ops, hull)
+
+
+def _thrust(inputs: Any, coeffs: ModelCoefficients, ops: ModuleType, hull: Any) -> Any:
+    """τ of the inputs (paper), or the thrust components the hull terms turn into τ."""
+    if hull is None:
+        return thrust_forces(inputs[0], inputs[1], inputs[2], coeffs.l_azimuth, coeffs.l_bow, ops)
+    return thrust_components(inputs[0], inputs[1], inputs[2], ops)
 
 
 def _derivative(
@@ -153,11 +182,13 @@ def _derivative(
     current: Any,
     coeffs: ModelCoefficients,
     ops: ModuleType,
+    hull: HullForces | None = None,
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
     """:func:`state_derivative` with τ = [τ_u, τ_v, τ_r] and ``air`` = v_a − v_c already formed.
 
     Both are constant over a step: the thrust [N, N, N·m] and the air's velocity relative to the
-    water in the earth frame [m/s].
+    water in the earth frame [m/s]. With ``hull``, ``tau`` holds the thrust components
+    (F_T cos α, F_T sin α, F_B) instead, and the hull terms replace D_L ν_r.
     """
     _, _, psi, u_r, v_r, r = state
     c = ops.cos(psi)
@@ -172,10 +203,18 @@ def _derivative(
     w_x = c * air_n + s * air_e - u_r
     w_y = -s * air_n + c * air_e - v_r
     x_wind, y_wind, n_wind = wind_load(w_x, w_y, coeffs.q_x, coeffs.q_y, coeffs.q_n, ops)
-    # eq. (2): ν̇_r = M⁻¹ (τ + τ_wind − D_L ν_r), surge decoupled from sway-yaw.
-    f_u = tau[0] + x_wind - coeffs.d11 * u_r
-    f_v = tau[1] + y_wind - coeffs.d22 * v_r - coeffs.d23 * r
-    f_r = tau[2] + n_wind - coeffs.d32 * v_r - coeffs.d33 * r
+    if hull is None:
+        # eq. (2): ν̇_r = M⁻¹ (τ + τ_wind − D_L ν_r), surge decoupled from sway-yaw.
+        f_u = tau[0] + x_wind - coeffs.d11 * u_r
+        f_v = tau[1] + y_wind - coeffs.d22 * v_r - coeffs.d23 * r
+        f_r = tau[2] + n_wind - coeffs.d32 * v_r - coeffs.d33 * r
+    else:
+        # eq. (2) with the plant's hull forces in place of −D_L ν_r.
+        t_u, t_v, t_r = hull.thrust(tau, u_r, coeffs.l_azimuth, coeffs.l_bow)
+        h_u, h_v, h_r = hull.damping(u_r, v_r, r, coeffs, ops)
+        f_u = t_u + x_wind + h_u
+        f_v = t_v + y_wind + h_v
+        f_r = t_r + n_wind + h_r
     return (
         x_dot + current[0],
         y_dot + current[1],
@@ -195,17 +234,55 @@ def rk4_step(
     dt: float,
     ops: ModuleType = math,
     steps: int = 1,
+    hull: HullForces | None = None,
 ) -> VesselState:
     """``steps`` classical Runge–Kutta steps of ``dt`` [s] of :func:`state_derivative`.
 
     The inputs and the disturbance are held over all of them, so the thrust and v_a − v_c are
     formed once.
     """
-    tau = thrust_forces(inputs[0], inputs[1], inputs[2], coeffs.l_azimuth, coeffs.l_bow, ops)
+    tau = _thrust(inputs, coeffs, ops, hull)
     air = (wind[0] - current[0], wind[1] - current[1])
     for _ in range(steps):
-        state = _rk4(state, tau, air, current, coeffs, dt, ops)
+        state = _rk4(state, tau, air, current, coeffs, dt, ops, hull)
     return VesselState(*state)
+
+
+def control_interval(
+    state: Any,
+    inputs: Any,
+    thrust: Any,
+    wind: Any,
+    current: Any,
+    coeffs: ModelCoefficients,
+    dt: float,
+    ops: ModuleType = math,
+    steps: int = 1,
+    hull: HullForces | None = None,
+    lag: tuple[float, float] | None = None,
+) -> tuple[VesselState, Any, Any]:
+    """One control interval of ``steps`` plant steps: (state, F_T, F_B) at its end.
+
+    Without ``lag`` the commanded thrusts act at once (the paper) and this is :func:`rk4_step`.
+    With ``lag`` (``thrusters.lag_constants`` of τ and ``dt``) the actual thrusts ``thrust``
+    (F_T, F_B) [N] follow the commands of ``inputs`` by :func:`~mooring_gym.thrusters.thrust_lag`;
+    each plant step integrates the hull under their mean over the step.
+    """
+    if lag is None:
+        return (
+            rk4_step(state, inputs, wind, current, coeffs, dt, ops, steps, hull),
+            inputs[0],
+            inputs[1],
+        )
+    f_t, f_b = thrust
+    decay, weight = lag
+    for _ in range(steps):
+        mean_t, f_t = thrust_lag(f_t, inputs[0], decay, weight)
+        mean_b, f_b = thrust_lag(f_b, inputs[1], decay, weight)
+        state = rk4_step(
+            state, (mean_t, mean_b, inputs[2]), wind, current, coeffs, dt, ops, 1, hull
+        )
+    return VesselState(*state), f_t, f_b
 
 
 def require_stable_integration(vessel: VesselParams, dt: float) -> None:
@@ -233,12 +310,13 @@ def _rk4(
     coeffs: ModelCoefficients,
     dt: float,
     ops: ModuleType,
+    hull: HullForces | None = None,
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
     """One RK4 step of :func:`_derivative`."""
     # Unrolled over the six states: this is the env's hot path, and it stays backend-agnostic.
     x0, x1, x2, x3, x4, x5 = state
     h = 0.5 * dt
-    a0, a1, a2, a3, a4, a5 = _derivative(state, tau, air, current, coeffs, ops)
+    a0, a1, a2, a3, a4, a5 = _derivative(state, tau, air, current, coeffs, ops, hull)
     b0, b1, b2, b3, b4, b5 = _derivative(
         (x0 + h * a0, x1 + h * a1, x2 + h * a2, x3 + h * a3, x4 + h * a4, x5 + h * a5),
         tau,
@@ -246,6 +324,7 @@ def _rk4(
         current,
         coeffs,
         ops,
+        hull,
     )
     c0, c1, c2, c3, c4, c5 = _derivative(
         (x0 + h * b0, x1 + h * b1, x2 + h * b2, x3 + h * b3, x4 + h * b4, x5 + h * b5),
@@ -254,6 +333,7 @@ def _rk4(
         current,
         coeffs,
         ops,
+        hull,
     )
     d0, d1, d2, d3, d4, d5 = _derivative(
         (x0 + dt * c0, x1 + dt * c1, x2 + dt * c2, x3 + dt * c3, x4 + dt * c4, x5 + dt * c5),
@@ -262,6 +342,7 @@ def _rk4(
         current,
         coeffs,
         ops,
+        hull,
     )
     k = dt / 6.0
     return (
@@ -293,15 +374,17 @@ def station_keeping_force(
     current: Sequence[float],
     coeffs: ModelCoefficients,
     vessel_mass_matrix: Any,
+    hull: HullForces | None = None,
 ) -> tuple[float, float, float]:
     """Body force τ [N, N, N·m] that holds the vessel at rest over ground with a heading.
 
     At rest over ground ν_r = −R(ψ)ᵀ v_c; the force is the one that makes ν̇_r = 0 in eq. (2),
-    τ = −M ν̇_r(τ = 0), evaluated with :func:`state_derivative` (no second copy of the model).
+    τ = −M ν̇_r(τ = 0), evaluated with :func:`state_derivative` (no second copy of the model),
+    with the plant's hull terms ``hull`` if given.
     """
     current_x, current_y = to_body(math.cos(heading), math.sin(heading), current[0], current[1])
     at_rest = VesselState(0.0, 0.0, heading, -current_x, -current_y, 0.0)
-    d = state_derivative(at_rest, (0.0, 0.0, 0.0), wind, current, coeffs)
+    d = state_derivative(at_rest, (0.0, 0.0, 0.0), wind, current, coeffs, math, hull)
     m = vessel_mass_matrix
     acc = (d[3], d[4], d[5])
     return tuple(-sum(m[i][j] * acc[j] for j in range(3)) for i in range(3))

@@ -15,7 +15,15 @@ from mooring_gym.ops import SCALAR, wrap_angle
 from mooring_gym.path import Route
 from mooring_gym.validation import require_numbers, require_range
 
-__all__ = ["SurgeProfile", "reference_horizon"]
+__all__ = ["CREEP_MODES", "NO_FLOOR", "SurgeProfile", "reference_horizon"]
+
+CREEP_MODES = ("auto", "on", "off")
+"""``SurgeProfile.creep``: "auto" floors u_d only in episodes that start within L_d of the
+berth (where eq. 14 taken literally gives u_d = 0 to a vessel at rest, which then never moves);
+"on" in every episode; "off" never (the paper's rule as printed)."""
+
+NO_FLOOR = -math.inf
+"""The floor of an episode without creep: max(u, −∞) = u, so eq. (14) is the paper's exactly."""
 
 
 @dataclass(frozen=True)
@@ -27,11 +35,17 @@ class SurgeProfile:
         deceleration_length: L_d, the remaining distance over which u_d decays to zero [m]
             (paper: 60 m).
         holding_tolerance: δ, the remaining distance below which u_d = 0 [m] (paper: 0.014 m).
+        creep_speed: The creep floor u_min [m/s]: within L_d, u_d = min(max(u, u_min), ramp)
+            where the floor applies [A: 0.25 m/s, half a knot, a berthing approach speed].
+        creep: Where the floor applies, one of :data:`CREEP_MODES` (default "auto": only in
+            episodes starting within L_d of the berth, so the paper protocol is unchanged).
     """
 
     cruise_speed: float = 2.0
     deceleration_length: float = 60.0
     holding_tolerance: float = 0.014
+    creep_speed: float = 0.25
+    creep: str = "auto"
 
     def __post_init__(self) -> None:
         require_numbers(
@@ -41,12 +55,36 @@ class SurgeProfile:
         require_range("SurgeProfile", self, {"cruise_speed": (0.0, 10.0)})
         if self.holding_tolerance >= self.deceleration_length:
             raise ValueError("SurgeProfile.holding_tolerance must be < deceleration_length")
+        require_numbers("SurgeProfile", self, ("creep_speed",), strict=False)
+        if not 0.0 <= self.creep_speed <= self.cruise_speed:
+            raise ValueError(
+                f"SurgeProfile.creep_speed must lie in [0, cruise_speed], got {self.creep_speed!r}"
+            )
+        if self.creep not in CREEP_MODES:
+            raise ValueError(
+                f"SurgeProfile.creep must be one of {list(CREEP_MODES)}, got {self.creep!r}"
+            )
 
-    def desired_surge(self, remaining: Any, surge: Any, ops: Any = SCALAR) -> Any:
+    def episode_floor(self, start_remaining: Any, ops: Any = SCALAR) -> Any:
+        """The creep floor of an episode starting ``start_remaining`` metres before the berth.
+
+        ``creep_speed`` where :attr:`creep` applies it, else NO_FLOOR (floats or arrays).
+        """
+        if self.creep == "off" or self.creep_speed == 0.0:
+            return ops.where(start_remaining < 0.0, NO_FLOOR, NO_FLOOR)
+        if self.creep == "on":
+            return ops.where(start_remaining < 0.0, self.creep_speed, self.creep_speed)
+        return ops.where(start_remaining < self.deceleration_length, self.creep_speed, NO_FLOOR)
+
+    def desired_surge(
+        self, remaining: Any, surge: Any, ops: Any = SCALAR, floor: Any = NO_FLOOR
+    ) -> Any:
         """u_d of eq. (14) for remaining distance d [m] and current surge speed u(k) [m/s].
 
-        u_d = u_c for d ≥ L_d; min(u, u_c cos(π/2 · (L_d − d)/L_d)) for δ < d < L_d; 0 for d ≤ δ.
-        (The paper prints the middle case as "δ > d > L_d"; it means δ < d < L_d.)
+        u_d = u_c for d ≥ L_d; min(max(u, u_min), u_c cos(π/2 · (L_d − d)/L_d)) for δ < d < L_d;
+        0 for d ≤ δ, with the episode's creep floor u_min (:meth:`episode_floor`; NO_FLOOR gives
+        the paper's min(u, …) exactly). (The paper prints the middle case as "δ > d > L_d"; it
+        means δ < d < L_d.)
         """
         ramp = self.cruise_speed * ops.cos(
             0.5 * math.pi * (self.deceleration_length - remaining) / self.deceleration_length
@@ -54,7 +92,11 @@ class SurgeProfile:
         return ops.where(
             remaining >= self.deceleration_length,
             self.cruise_speed,
-            ops.where(remaining <= self.holding_tolerance, 0.0, ops.minimum(surge, ramp)),
+            ops.where(
+                remaining <= self.holding_tolerance,
+                0.0,
+                ops.minimum(ops.maximum(surge, floor), ramp),
+            ),
         )
 
 
@@ -66,6 +108,7 @@ def reference_horizon(
     profile: SurgeProfile,
     dt: float,
     steps: int,
+    floor: float = NO_FLOOR,
 ) -> np.ndarray:
     """The reference x_r(k+j), j = 0 … N, of eqs. (15)–(17) rolled forward along the route.
 
@@ -82,6 +125,7 @@ def reference_horizon(
         profile: The surge profile of eq. (14).
         dt: T_s, the roll-forward step [s].
         steps: N.
+        floor: The episode's creep floor (``SurgeProfile.episode_floor``).
 
     Returns:
         (N+1, 5) array of [x_r, y_r, ψ_r, u_d, s] per step [m, m, rad, m/s, -]; v_r = r_r = 0.
@@ -95,7 +139,7 @@ def reference_horizon(
             s = min(s + u_d * dt / route.path_speed(s), 1.0)  # eq. (16), u_d of step j-1
         x, y, dx, dy, _, _ = route.evaluate(s)
         psi = psi_prev + wrap_angle(math.atan2(dy, dx) - psi_prev)  # eq. (17), unwrapped
-        u_d = profile.desired_surge(route.remaining_distance(s), surge)
+        u_d = profile.desired_surge(route.remaining_distance(s), surge, SCALAR, floor)
         out[j] = (x, y, psi, u_d, s)
         psi_prev = psi
     return out

@@ -32,32 +32,40 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import casadi
 import numpy as np
 
-from mooring_gym.dynamics import ModelCoefficients, VesselState, rk4_step, velocity_over_ground
+from mooring_gym.dynamics import (
+    ModelCoefficients,
+    VesselState,
+    control_interval,
+    velocity_over_ground,
+)
 from mooring_gym.episode import APPROACH_KPIS, EpisodeRecord, advance, approach_kpis
 from mooring_gym.observation import OBSERVATION_FIELDS, observation_terms
 from mooring_gym.ops import wrap_angle
 from mooring_gym.path import newton_terms, newton_update, search_bounds
 from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
-from mooring_gym.thrusters import ActuatorLimits, rate_limit_azimuth, scale_action
+from mooring_gym.thrusters import ActuatorLimits, lag_constants, rate_limit_azimuth, scale_action
 from mooring_gym.tracking import reference_errors, search_window
 
 if TYPE_CHECKING:
+    from mooring_gym.plant import PlantModel
     from mooring_gym.task import Task
+    from mooring_gym.vessel import VesselParams
 
-__all__ = ["CASADI", "Assessment", "PlantStep", "StepKernels", "as_record"]
+__all__ = ["CASADI", "Assessment", "PlantStep", "StepKernels", "as_record", "plant_constants"]
 
 _COEFFICIENTS = tuple(f.name for f in dataclasses.fields(ModelCoefficients))
-# state, action, azimuth angle, s* and the route point there; then the episode's wind, current
-# and coefficients
-_PLANT_STEP = 6 + 3 + 1 + 1 + 6  # the inputs written every step
-_PLANT_INPUTS = _PLANT_STEP + 2 + 2 + len(_COEFFICIENTS)
+# state, action, azimuth angle, s* and the route point there, the actual thrusts; then the
+# episode's wind, current and coefficients
+_PLANT_STEP = 6 + 3 + 1 + 1 + 6 + 2  # the inputs written every step
+_PLANT_INPUTS = _PLANT_STEP + 2 + 2 + len(_COEFFICIENTS)  # then the plant's constants
 _PLANT_OUTPUTS = 6 + 8 + 4
 _OBSERVATION_INPUTS = 6 + 7 + 2 + 2 + 2 + 3 + 3  # state, kinematics, turns, wind, current, ...
 _RECORD = len(EpisodeRecord._fields)
 # state, speeds, s*, route point, headings ahead, d before, action, previous action, azimuth,
-# record, steps, time, moorable, contact, step limit; then the episode's wind and current
+# record, steps, time, moorable, contact, step limit; then the episode's wind and current and
+# the creep floor of u_d
 _ASSESS_STEP = 6 + 2 + 1 + 4 + 2 + 1 + 3 + 3 + 1 + _RECORD + 2 + 2 + 1
-_ASSESS_INPUTS = _ASSESS_STEP + 4
+_ASSESS_INPUTS = _ASSESS_STEP + 4 + 1
 # struct writes the per-step inputs into the buffers a little faster than NumPy's slice assignment
 _PLANT_PACK, _ASSESS_PACK = struct.Struct(f"{_PLANT_STEP}d"), struct.Struct(f"{_ASSESS_STEP}d")
 _OBS = len(OBSERVATION_FIELDS)
@@ -87,6 +95,41 @@ CASADI = SimpleNamespace(
 """CasADi symbols: the ``ops`` namespace of :mod:`mooring_gym.ops` for the kernels."""
 
 
+def plant_constants(plant: PlantModel, vessel: VesselParams, dt: float) -> tuple[Any, list[float]]:
+    """The plant's hull terms and lag constants of ``vessel``, and their numbers in order.
+
+    The kernel takes these numbers as inputs, not as constants of its expression: CasADi folds
+    a product of constants into one (c₁ (c₂ x) → (c₁ c₂) x), which rounds differently from the
+    floats and arrays that compute c₂ x first.
+    """
+    tau = plant.thrust_time_constant
+    parts = (plant.hull_forces(vessel), lag_constants(tau, dt) if tau > 0.0 else None)
+    return parts, _numbers(parts)
+
+
+def _numbers(value: Any) -> list[float]:
+    """The floats of a (nested) frozen dataclass or tuple, in field order; flags are not."""
+    if isinstance(value, bool) or value is None:
+        return []
+    if isinstance(value, float):
+        return [value]
+    if isinstance(value, tuple):
+        return [n for v in value for n in _numbers(v)]
+    return [n for f in dataclasses.fields(value) for n in _numbers(getattr(value, f.name))]
+
+
+def _symbolic(value: Any, take: Callable[[int], tuple[Any, ...]]) -> Any:
+    """``value`` with each float of :func:`_numbers` replaced by the next input symbol."""
+    if isinstance(value, bool) or value is None:
+        return value
+    if isinstance(value, float):
+        return take(1)[0]
+    if isinstance(value, tuple):
+        return tuple(_symbolic(v, take) for v in value)
+    changes = {f.name: _symbolic(getattr(value, f.name), take) for f in dataclasses.fields(value)}
+    return dataclasses.replace(value, **changes)
+
+
 def _inputs(n: int) -> tuple[casadi.SX, Callable[[int], tuple[Any, ...]]]:
     """A kernel's flat input of ``n`` symbols, and a reader that takes them k at a time."""
     z = casadi.SX.sym("z", n)
@@ -99,29 +142,46 @@ def _inputs(n: int) -> tuple[casadi.SX, Callable[[int], tuple[Any, ...]]]:
 
 
 @functools.lru_cache(maxsize=8)
-def _plant(task: Task, actuators: ActuatorLimits) -> casadi.Function:
+def _plant(
+    task: Task, actuators: ActuatorLimits, plant: PlantModel, vessel: VesselParams
+) -> casadi.Function:
     """One control interval: [x⁺, u, v, window, d_quay, F_T, F_B, α_cmd, α, low, high, g′, s₁].
 
     The normalised action a (clipped to [-1, 1]) is scaled to forces and an azimuth command
     (:func:`scale_action`), the azimuth angle α moves towards it at its rate limit
-    (:func:`rate_limit_azimuth`), and :func:`rk4_step` integrates the control interval. The
+    (:func:`rate_limit_azimuth`), and :func:`control_interval` integrates the interval. The
     over-ground speeds of the new state (eq. 3) and the closest-point search window they give
     (:func:`~mooring_gym.tracking.search_window`) come with it: they are what the Newton
     iteration between the two kernels needs, with its bounds and first update; the CoG's
     distance from the quay edge is the prefilter of the hull's contact test. Inputs: the state,
-    the clipped action a, the azimuth angle α, s* and the route point there, then the episode's
-    v_a, v_c and model coefficients.
+    the clipped action a, the azimuth angle α, s* and the route point there, the actual thrusts
+    (F_T, F_B) (the state of a thrust lag), then the episode's v_a, v_c and model coefficients.
+    The plant's effects (``plant``, for ``vessel``) are built into the Function; F_T and F_B out
+    are the actual thrusts at the interval's end.
     """
-    z, take = _inputs(_PLANT_INPUTS)
+    parts, numbers = plant_constants(plant, vessel, task.plant_dt)
+    z, take = _inputs(_PLANT_INPUTS + len(numbers))
     state, (a_t, a_b, a_alpha), (azimuth,) = VesselState(*take(6)), take(3), take(1)
-    (s_prev,), at_prev = take(1), take(6)
+    (s_prev,), at_prev, thrust = take(1), take(6), take(2)
     wind, current = take(2), take(2)
     coeffs = ModelCoefficients(*take(len(_COEFFICIENTS)))
+    hull, lag = _symbolic(parts, take)
     f_t, f_b, alpha_cmd = scale_action(a_t, a_b, a_alpha, actuators)
     max_step = actuators.max_azimuth_rate * task.control_dt
     alpha = rate_limit_azimuth(azimuth, alpha_cmd, max_step, CASADI)
-    inputs = (f_t, f_b, alpha)
-    x = rk4_step(state, inputs, wind, current, coeffs, task.plant_dt, casadi, steps=task.substeps)
+    x, f_t, f_b = control_interval(
+        state,
+        (f_t, f_b, alpha),
+        thrust,
+        wind,
+        current,
+        coeffs,
+        task.plant_dt,
+        casadi,
+        task.substeps,
+        hull,
+        lag,
+    )
     surge, sway = velocity_over_ground(x.psi, x.u_r, x.v_r, current, casadi)
     window = search_window(task, surge, sway, CASADI)
     quay = task.port.quay.distance(x.x, x.y, CASADI)
@@ -187,9 +247,9 @@ def _assess(task: Task) -> casadi.Function:
     action, prev_action, (azimuth,) = take(3), take(3), take(1)
     record = EpisodeRecord(*take(_RECORD))
     steps, time, moorable, contact, step_limit = take(5)
-    wind, current = take(2), take(2)
+    wind, current, (floor,) = take(2), take(2), take(1)
 
-    kin = reference_errors(task, state, surge, sway, s, point, CASADI)
+    kin = reference_errors(task, state, surge, sway, s, point, CASADI, floor)
     berth_x, berth_y = task.berth
     berth_distance = CASADI.hypot(state.x - berth_x, state.y - berth_y)
     dense = dense_reward_terms(
@@ -266,7 +326,8 @@ class PlantStep(NamedTuple):
         surge, sway: Its velocity over ground u, v [m/s].
         window: The closest-point search window [m].
         quay_distance: The CoG's distance from the quay edge [m].
-        azimuth_force, bow_force: F_T, F_B applied [N].
+        azimuth_force, bow_force: F_T, F_B acting at the interval's end [N] (the commands, unless
+            the plant has a thrust lag).
         azimuth_command: α_cmd [rad].
         azimuth_angle: α applied (rate-limited) [rad].
         search: (low, high, g′, s₁): the closest-point search's bounds and first Newton update
@@ -328,35 +389,46 @@ class StepKernels:
 
     Args:
         task: The env's task (route, berth, bounds, weights, time steps).
+        actuators: The thrusters' limits.
+        plant: The plant's effects.
+        vessel: The vessel (the hull terms' constants).
     """
 
-    def __init__(self, task: Task, actuators: ActuatorLimits) -> None:
-        self._plant_in, self._plant_out = np.zeros(_PLANT_INPUTS), np.zeros(_PLANT_OUTPUTS)
+    def __init__(
+        self, task: Task, actuators: ActuatorLimits, plant: PlantModel, vessel: VesselParams
+    ) -> None:
+        numbers = plant_constants(plant, vessel, task.plant_dt)[1]
+        self._plant_in = np.zeros(_PLANT_INPUTS + len(numbers))
+        self._plant_in[_PLANT_INPUTS:] = numbers  # the plant's constants, after the episode's
+        self._plant_out = np.zeros(_PLANT_OUTPUTS)
         self._assess_in = np.zeros(_ASSESS_INPUTS)
         self._assess_out = np.zeros(_KPIS + 6 + len(REWARD_TERMS) + 1 + _RECORD + 2 + _OBS)
         self._obs_in, self._obs_out = np.zeros(_OBSERVATION_INPUTS), np.zeros(_OBS)
         # The buffers must live as long as their calls.
         self._buffers = [
-            _bind(_plant(task, actuators), self._plant_in, self._plant_out),
+            _bind(_plant(task, actuators, plant, vessel), self._plant_in, self._plant_out),
             _bind(_assess(task), self._assess_in, self._assess_out),
             _bind(_observation(task), self._obs_in, self._obs_out),
         ]
         (_, self._plant_call), (_, self._assess_call), (_, self._obs_call) = self._buffers
 
-    def set_episode(self, wind: Any, current: Any, coeffs: ModelCoefficients) -> None:
-        """The episode's constants: wind and current [m/s] and the model coefficients."""
+    def set_episode(self, wind: Any, current: Any, coeffs: ModelCoefficients, floor: float) -> None:
+        """The episode's constants: wind and current [m/s], model coefficients, creep floor."""
         values = [getattr(coeffs, name) for name in _COEFFICIENTS]  # astuple deep-copies: slow
-        self._plant_in[_PLANT_STEP:] = (*wind, *current, *values)
-        self._assess_in[_ASSESS_STEP:] = (*wind, *current)
+        self._plant_in[_PLANT_STEP:_PLANT_INPUTS] = (*wind, *current, *values)
+        self._assess_in[_ASSESS_STEP:] = (*wind, *current, floor)
 
     def plant(
-        self, state: Any, action: Any, azimuth: float, s_prev: float, at_prev: Any
+        self, state: Any, action: Any, azimuth: float, s_prev: float, at_prev: Any, thrust: Any
     ) -> PlantStep:
         """The :class:`PlantStep` of a clipped normalised action from a state and azimuth angle.
 
-        ``s_prev`` is s* of ``state`` and ``at_prev`` the route point there (Route.evaluate).
+        ``s_prev`` is s* of ``state``, ``at_prev`` the route point there (Route.evaluate) and
+        ``thrust`` the actual (F_T, F_B) [N].
         """
-        _PLANT_PACK.pack_into(self._plant_in.data, 0, *state, *action, azimuth, s_prev, *at_prev)
+        _PLANT_PACK.pack_into(
+            self._plant_in.data, 0, *state, *action, azimuth, s_prev, *at_prev, *thrust
+        )
         self._plant_call()
         out = self._plant_out.tolist()
         # _make: tuple.__new__, cheaper than the keyword __new__

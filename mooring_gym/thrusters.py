@@ -22,10 +22,13 @@ __all__ = [
     "REALISTIC_ACTUATORS",
     "ActuatorLimits",
     "allocate_thrust",
+    "lag_constants",
     "rate_limit_azimuth",
     "resolve_actuators",
     "scale_action",
+    "thrust_components",
     "thrust_forces",
+    "thrust_lag",
 ]
 
 
@@ -118,9 +121,35 @@ def thrust_forces(
 
     τ_u = F_T cos α, τ_v = F_B + F_T sin α, τ_r = l_T F_T sin α + l_B F_B.
     """
-    along = azimuth_force * ops.cos(azimuth_angle)
-    athwart = azimuth_force * ops.sin(azimuth_angle)
-    return along, bow_force + athwart, l_azimuth * athwart + l_bow * bow_force
+    along, athwart, bow = thrust_components(azimuth_force, bow_force, azimuth_angle, ops)
+    return along, bow + athwart, l_azimuth * athwart + l_bow * bow
+
+
+def thrust_components(
+    azimuth_force: Any, bow_force: Any, azimuth_angle: Any, ops: ModuleType = math
+) -> tuple[Any, Any, Any]:
+    """(F_T cos α, F_T sin α, F_B) [N]: the azimuth thrust along and across the hull, the bow's."""
+    return azimuth_force * ops.cos(azimuth_angle), azimuth_force * ops.sin(azimuth_angle), bow_force
+
+
+def thrust_lag(force: Any, command: Any, decay: float, mean_weight: float) -> tuple[Any, Any]:
+    """A first-order lag τ Ḟ = F_cmd − F over one step with the command held: (mean, end).
+
+    Exact: F(dt) = e^(−dt/τ) F + (1 − e^(−dt/τ)) F_cmd (``decay`` = e^(−dt/τ)), and its mean over
+    the step w F + (1 − w) F_cmd with w = (τ/dt)(1 − e^(−dt/τ)) (``mean_weight``): the thrust the
+    hull feels on average while it is integrated over the step. Written as blends, not as
+    F_cmd + w (F − F_cmd): CasADi simplifies (a + b) − a to b in a chain of such steps, which
+    would round differently from the floats and arrays.
+    """
+    return mean_weight * force + (1.0 - mean_weight) * command, decay * force + (
+        1.0 - decay
+    ) * command
+
+
+def lag_constants(time_constant: float, dt: float) -> tuple[float, float]:
+    """(``decay``, ``mean_weight``) of :func:`thrust_lag` for τ [s] and a step dt [s]."""
+    decay = math.exp(-dt / time_constant)
+    return decay, time_constant / dt * (1.0 - decay)
 
 
 def allocate_thrust(

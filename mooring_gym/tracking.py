@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 from mooring_gym.dynamics import velocity_over_ground
+from mooring_gym.governor import NO_FLOOR
 from mooring_gym.metrics import cross_track_error, heading_error
 from mooring_gym.ops import SCALAR
 
@@ -65,21 +66,27 @@ class Kinematics(NamedTuple):
 
 
 def track_route(
-    task: Task, state: Any, current: Any, s_prev: Any, ops: Any, at_prev: Any = None
+    task: Task,
+    state: Any,
+    current: Any,
+    s_prev: Any,
+    ops: Any,
+    at_prev: Any = None,
+    floor: Any = NO_FLOOR,
 ) -> Kinematics:
     """Over-ground speeds, closest point and reference, CTE, HE, d and u_d of a state.
 
     Eqs. (3), (12)–(14), (17)–(19) at the current instant; floats with ``SCALAR``, arrays with
     ``ARRAY``. The three parts are :func:`velocity_over_ground`, :func:`locate` and
     :func:`reference_errors`. ``at_prev`` is the route point at ``s_prev`` where the caller has
-    it (the previous step's ``route_point``).
+    it (the previous step's ``route_point``); ``floor`` the episode's creep floor of u_d.
     """
     x, y, psi, u_r, v_r, _ = state
     surge, sway = velocity_over_ground(psi, u_r, v_r, current, ops)
     s = locate(task, x, y, s_prev, search_window(task, surge, sway, ops), ops, at_prev)
     route = task.route
     point = route.evaluate(s) if ops is SCALAR else route.evaluate_batch(s)
-    return reference_errors(task, state, surge, sway, s, point, ops)
+    return reference_errors(task, state, surge, sway, s, point, ops, floor)
 
 
 def search_window(task: Task, surge: Any, sway: Any, ops: Any) -> Any:
@@ -101,7 +108,14 @@ def locate(
 
 
 def reference_errors(
-    task: Task, state: Any, surge: Any, sway: Any, s: Any, point: Any, ops: Any
+    task: Task,
+    state: Any,
+    surge: Any,
+    sway: Any,
+    s: Any,
+    point: Any,
+    ops: Any,
+    floor: Any = NO_FLOOR,
 ) -> Kinematics:
     """The kinematics of a VesselState at s*, given the route point there (``Route.evaluate``)."""
     x, y, psi = state.x, state.y, state.psi
@@ -117,6 +131,6 @@ def reference_errors(
         cross_track_error(x, y, xr, yr, psi_r, ops),
         heading_error(psi, psi_r),
         remaining,
-        task.surge_profile.desired_surge(remaining, surge, ops),
+        task.surge_profile.desired_surge(remaining, surge, ops, floor),
         tuple(point),
     )

@@ -14,9 +14,9 @@ from mooring_gym.berth import (
 )
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 from mooring_gym.episode import advance, approach_kpis, new_record
-from mooring_gym.governor import SurgeProfile
+from mooring_gym.governor import NO_FLOOR, SurgeProfile
 from mooring_gym.metrics import cross_track_error, heading_error
-from mooring_gym.ops import SCALAR
+from mooring_gym.ops import ARRAY, SCALAR
 
 CRIT = MooringCriterion()
 BERTH = DEFAULT_PORT.berth
@@ -116,3 +116,52 @@ def test_approach_stats_on_a_hand_made_trajectory():
 )
 def test_surge_profile_eq14(d, u, expected):
     assert SurgeProfile().desired_surge(d, u) == pytest.approx(expected)
+
+
+def test_the_paper_rule_without_a_floor_is_eq14_as_printed():
+    profile = SurgeProfile()
+    for d, u in ((30.0, 0.0), (30.0, -0.3), (30.0, -0.0), (59.0, 1.7), (10.0, 3.0)):
+        ramp = 2.0 * math.cos(0.5 * math.pi * (60.0 - d) / 60.0)
+        literal = min(u, ramp)  # eq. (14)'s middle case, taken literally
+        got = profile.desired_surge(d, u)
+        assert got == literal and math.copysign(1.0, got) == math.copysign(1.0, literal)
+
+
+def test_the_creep_floor_applies_only_where_the_literal_rule_cannot_start_the_vessel():
+    auto = SurgeProfile()
+    assert auto.episode_floor(618.0) == NO_FLOOR  # the protocol's start: the paper's rule
+    assert auto.episode_floor(43.0) == 0.25  # within L_d = 60 m: u_d = 0 at rest otherwise
+    assert SurgeProfile(creep="on").episode_floor(618.0) == 0.25
+    assert SurgeProfile(creep="off").episode_floor(17.0) == NO_FLOOR
+    np.testing.assert_array_equal(
+        auto.episode_floor(np.array([17.0, 600.0]), ARRAY), [0.25, NO_FLOOR]
+    )
+    # At rest 30 m from the berth: the floor asks for 0.25 m/s; below the ramp only.
+    assert auto.desired_surge(30.0, 0.0, floor=0.25) == 0.25
+    assert auto.desired_surge(1.0, 0.0, floor=0.25) == pytest.approx(2 * math.sin(math.pi / 120))
+    with pytest.raises(ValueError, match="creep must be one of"):
+        SurgeProfile(creep="sometimes")
+    with pytest.raises(ValueError, match="creep_speed must lie in"):
+        SurgeProfile(creep_speed=3.0)
+
+
+@pytest.mark.parametrize("creep", ["off", "auto"])
+def test_a_vessel_at_rest_near_the_berth_starts_only_with_the_creep_floor(creep):
+    # Measured before the floor existed: starts 17 m and 43 m from the berth timed out at rest.
+    import gymnasium as gym
+
+    from baselines import PDPathTracker
+
+    env = gym.make("InlineMooring-v0", surge_profile={"creep": creep})
+    route = env.unwrapped.route
+    s_start = 1.0 - 30.0 / route.length  # 30 m before the berth, on the route, at rest
+    x, y, dx, dy, _, _ = route.evaluate(s_start)
+    obs, _ = env.reset(seed=0, options={"state": [x, y, math.atan2(dy, dx), 0.0, 0.0, 0.0]})
+    pd = PDPathTracker.from_env(env)
+    for _ in range(150):
+        obs, *_ = env.step(pd.predict(obs)[0])
+    moved = (env.unwrapped.measurement().path_parameter - s_start) * route.length
+    if creep == "off":
+        assert abs(moved) < 0.5  # eq. (14) taken literally: u_d = min(0, ramp) = 0
+    else:
+        assert moved > 5.0

@@ -9,14 +9,20 @@ import numpy as np
 import pytest
 
 import mooring_gym
-from mooring_gym.dynamics import ModelCoefficients, VesselState, rk4_step, velocity_over_ground
+from mooring_gym.dynamics import (
+    ModelCoefficients,
+    VesselState,
+    control_interval,
+    velocity_over_ground,
+)
 from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, advance, approach_kpis
+from mooring_gym.governor import NO_FLOOR
 from mooring_gym.kernels import StepKernels, as_record
 from mooring_gym.observation import observation_terms
 from mooring_gym.ops import SCALAR, wrap_angle
 from mooring_gym.path import newton_terms, newton_update, search_bounds
 from mooring_gym.rewards import dense_reward_terms
-from mooring_gym.thrusters import rate_limit_azimuth, scale_action
+from mooring_gym.thrusters import lag_constants, rate_limit_azimuth, scale_action
 from mooring_gym.tracking import reference_errors, search_window
 from mooring_gym.wind import WindCoefficients
 
@@ -30,9 +36,20 @@ def _bits(values):
     return np.array(values, dtype=np.float64).view(np.uint64)
 
 
-def test_plant_kernel_has_the_bits_of_the_float_functions(env):
-    kernels = StepKernels(env.task, env.actuators)
+@pytest.mark.parametrize(
+    "plant",
+    [
+        "paper",
+        "realistic",
+        {"surge_resistance": "ittc1957", "thrust_time_constant": 0.7, "water_depth": 3.5},
+    ],
+)
+def test_plant_kernel_has_the_bits_of_the_float_functions(plant):
+    env = gym.make(mooring_gym.ENV_ID, plant=plant).unwrapped
+    kernels = StepKernels(env.task, env.actuators, env.plant, env.vessel)
     task, lim = env.task, env.actuators
+    tau = env.plant.thrust_time_constant
+    lag = lag_constants(tau, task.plant_dt) if tau > 0.0 else None
     rng = np.random.default_rng(0)
     for _ in range(300):
         coeffs = ModelCoefficients.from_params(
@@ -41,16 +58,21 @@ def test_plant_kernel_has_the_bits_of_the_float_functions(env):
         wind, current = tuple(rng.uniform(-30, 30, 2)), tuple(rng.uniform(-2, 2, 2))
         state = VesselState(*rng.uniform(-1, 1, 6) * [500, 500, 10, 5, 2, 0.1])
         action, azimuth = tuple(rng.uniform(-1, 1, 3)), rng.uniform(-4, 4)
+        thrust = tuple(rng.uniform(-1, 1, 2) * [lim.max_azimuth_force, lim.max_bow_force])
         s_prev = float(rng.uniform(0, 1))
         at_prev = task.route.evaluate(s_prev)
         if rng.random() < 0.2:  # calm water, no thrust, at rest: zeros (and signed zeros) too
             wind, current, action = (0.0, -0.0), (-0.0, 0.0), (0.0, -0.0, 0.0)
             state = VesselState(state.x, state.y, state.psi, 0.0, -0.0, 0.0)
-        kernels.set_episode(wind, current, coeffs)
+            thrust = (0.0, -0.0) if lag is not None else thrust
+        kernels.set_episode(wind, current, coeffs, NO_FLOOR)
         # The float path, function by function.
         f_t, f_b, alpha_cmd = scale_action(*action, lim)
         alpha = rate_limit_azimuth(azimuth, alpha_cmd, lim.max_azimuth_rate * task.control_dt)
-        x = rk4_step(state, (f_t, f_b, alpha), wind, current, coeffs, task.plant_dt, steps=2)
+        x, f_t, f_b = control_interval(
+            state, (f_t, f_b, alpha), thrust, wind, current, coeffs, task.plant_dt, math, 2,
+            env.hull, lag,
+        )  # fmt: skip
         surge, sway = velocity_over_ground(x.psi, x.u_r, x.v_r, current)
         window = search_window(task, surge, sway, SCALAR)
         low, high = search_bounds(s_prev, window, at_prev, SCALAR)
@@ -70,12 +92,12 @@ def test_plant_kernel_has_the_bits_of_the_float_functions(env):
             dg,
             newton_update(s_prev, g, dg, low, high, SCALAR),
         )
-        got = kernels.plant(state, action, azimuth, s_prev, at_prev)
+        got = kernels.plant(state, action, azimuth, s_prev, at_prev, thrust)
         np.testing.assert_array_equal(_bits([*got.state, *got[1:-1], *got.search]), _bits(expected))
 
 
 def test_observation_kernel_has_the_bits_of_the_float_terms_clipped_in_float32(env):
-    kernels = StepKernels(env.task, env.actuators)
+    kernels = StepKernels(env.task, env.actuators, env.plant, env.vessel)
     task = env.task
     rng = np.random.default_rng(1)
     for _ in range(200):
@@ -114,13 +136,14 @@ def test_copies_rebuild_their_kernels_and_step_alike():
 
 def test_assessment_kernel_has_the_bits_of_the_float_functions(env):
     """Errors, reward terms, bookkeeping and observation of random states and records."""
-    kernels = StepKernels(env.task, env.actuators)
+    kernels = StepKernels(env.task, env.actuators, env.plant, env.vessel)
     task, route = env.task, env.task.route
     rng = np.random.default_rng(2)
     seen = set()
     for _ in range(300):
         wind, current = tuple(rng.uniform(-30, 30, 2)), tuple(rng.uniform(-2, 2, 2))
-        kernels.set_episode(wind, current, env.model)
+        floor = NO_FLOOR if rng.random() < 0.5 else 0.25
+        kernels.set_episode(wind, current, env.model, floor)
         s = float(rng.uniform(0, 1))
         xr, yr, dxr, dyr, _, _ = route.evaluate(s)
         # Near the route, or near the berth (arrivals), with a random record and phase.
@@ -145,7 +168,7 @@ def test_assessment_kernel_has_the_bits_of_the_float_functions(env):
         contact = rng.random() < 0.1
         time, limit = steps * task.control_dt, int(rng.integers(1, 1001))
         # The float path, function by function, in the env's order.
-        kin = reference_errors(task, state, surge, sway, s, (xr, yr, dxr, dyr), SCALAR)
+        kin = reference_errors(task, state, surge, sway, s, (xr, yr, dxr, dyr), SCALAR, floor)
         berth = SCALAR.hypot(state.x - task.berth[0], state.y - task.berth[1])
         dense = dense_reward_terms(
             task.reward_weights, d_prev - kin.remaining, kin.cte, kin.he,

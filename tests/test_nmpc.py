@@ -17,13 +17,28 @@ def make_env(scenario="none", **kwargs):
     return gym.make("InlineMooring-v0", scenario=scenario, start=ZERO_START, **kwargs)
 
 
-@pytest.mark.parametrize("scenario", ["none", "heavy"])
-def test_one_step_prediction_equals_the_env_step(scenario):
-    env = make_env(scenario)
+HULL_TERMS = {  # the realistic plant's hydrodynamics and bow thruster, no thrust dynamics
+    "surge_resistance": "holtrop_mennen",
+    "cross_flow_drag": True,
+    "speed_scaled_lift": True,
+    "water_depth": 4.0,
+    "bow_half_speed": 1.25,
+}
+
+
+@pytest.mark.parametrize(
+    ("scenario", "plant"),
+    [("none", "paper"), ("heavy", "paper"), ("heavy", HULL_TERMS)],
+    ids=["none", "heavy", "heavy-hull-terms"],
+)
+def test_one_step_prediction_equals_the_env_step(scenario, plant):
+    env = make_env(scenario, plant=plant)
     env.reset(seed=3)
     base = env.unwrapped
+    model = "paper" if plant == "paper" else "plant"
     for substeps, tol in ((2, 1e-9), (1, 1e-3)):
-        policy = NMPCPolicy(env, NMPCConfig(stage_substeps=substeps, horizon=3))
+        config = NMPCConfig(stage_substeps=substeps, horizon=3, prediction_model=model)
+        policy = NMPCPolicy(env, config)
         env.reset(seed=3)
         for _ in range(5):  # get under way first
             env.step(np.array([0.05, 0.01, 0.02], dtype=np.float32))
@@ -40,6 +55,14 @@ def test_one_step_prediction_equals_the_env_step(scenario):
         *_, info = env.step(action)
         assert info["input"]["azimuth_angle"] == pytest.approx(alpha)
         np.testing.assert_allclose(predicted, base.physical_state, rtol=tol, atol=tol)
+    if plant != "paper":  # the paper's model mispredicts the plant: the test can tell them apart
+        paper_model = NMPCPolicy(env, NMPCConfig(stage_substeps=2, horizon=3))
+        mispredicted = np.array(paper_model.prediction(z, u, p)).ravel()[:6]
+        env.reset(seed=3)
+        for _ in range(5):
+            env.step(np.array([0.05, 0.01, 0.02], dtype=np.float32))
+        env.step(action)
+        assert np.max(np.abs(mispredicted - base.physical_state)) > 1e-4
 
 
 def test_reference_advances_by_desired_surge_times_step():
@@ -156,6 +179,8 @@ def test_invalid_configuration_raises():
         NMPCConfig(horizon=0)
     with pytest.raises(ValueError, match="azimuth_limit"):
         NMPCConfig(azimuth_limit=4.0)
+    with pytest.raises(ValueError, match=r"prediction_model must be one of \['paper', 'plant'\]"):
+        NMPCConfig(prediction_model="truth")
 
 
 @pytest.mark.slow

@@ -27,6 +27,7 @@ from mooring_gym import (
     WindCoefficients,
 )
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
+from mooring_gym.plant import REALISTIC_PLANT
 from mooring_gym.thrusters import REALISTIC_ACTUATORS
 
 AS_OBJECTS = {
@@ -39,6 +40,7 @@ AS_OBJECTS = {
     "surge_profile": SurgeProfile(cruise_speed=1.5),
     "reward_weights": RewardWeights(progress=0.1),
     "start": StartDistribution(along_track=20.0, from_berth=True),
+    "plant": REALISTIC_PLANT.replace(name="deeper", water_depth=5.0, dead_time_steps=2),
 }
 
 
@@ -157,6 +159,12 @@ OPTIONS = st.fixed_dictionaries(
         "reward_weights": _mapping_of(RewardWeights(), {}),
         "start": _mapping_of(StartDistribution(), {"surge": (0.0, 10.0), "heading": (0, 3)}),
         "max_duration": _number(0.8, 1000.0),
+        "plant": st.one_of(
+            st.sampled_from(["paper", "realistic", "tank"]),
+            _mapping_of(REALISTIC_PLANT, {"water_depth": (0.5, 50.0),
+                                          "thrust_time_constant": (0.0, 60.0),
+                                          "bow_half_speed": (0.1, 20.0)}),
+        ),
     },
 )  # fmt: skip
 ACTIONS = st.lists(

@@ -60,6 +60,23 @@ def test_nmpc_settings_vary_only_the_nmpc_cells():
     assert spec.cells[1].config.nmpc == {"horizon": 10} and spec.cells[2].config.nmpc == {}
 
 
+def test_plants_are_an_axis_of_presets_or_field_mappings():
+    spec = load_spec(
+        {
+            "policies": ["pd"],
+            "plants": {"paper": "paper", "lag": {"thrust_time_constant": 2.0}},
+            "episodes": 1,
+        }
+    )
+    assert [c.name for c in spec.cells] == [
+        "pd__paper__paper__loaded__default",
+        "pd__paper__lag__loaded__default",
+    ]
+    assert spec.cells[1].config.plant == {"thrust_time_constant": 2.0}
+    assert spec.cells[1].config.env_kwargs("none")["plant"] == {"thrust_time_constant": 2.0}
+    assert [c.labels["plant"] for c in load_spec({"plants": ["realistic"]}).cells] == ["realistic"]
+
+
 def test_a_process_pool_gives_the_serial_records(tmp_path):
     serial, _ = _run(tmp_path, "serial")
     pooled, _ = _run(tmp_path, "pool", "--workers", "2")
@@ -98,6 +115,9 @@ def test_resume_runs_only_the_missing_episodes_and_equals_an_uninterrupted_sweep
         ({"policies": ["nmpc"], "nmpc": [{"horizon": 0}]}, "horizon"),
         ({"episodes": 0}, "episodes must be a whole number >= 1"),
         ({"policies": ["ppo:/nowhere.zip"]}, "policy 'ppo_nowhere.zip'"),
+        ({"plants": ["harbour"]}, "plant 'harbour' is not one of ['paper', 'realistic']"),
+        ({"plants": {"x": {"water_depth": 3.0}}}, "plant 'x' with vessel 'loaded': plant: water"),
+        ({"plants": {"x": {"lag": 2.0}}}, "plant 'x': plant: unknown key(s) ['lag']"),
     ],
 )
 def test_a_bad_spec_is_one_line_before_any_episode(tmp_path, capsys, spec, message):

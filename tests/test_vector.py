@@ -212,10 +212,24 @@ def test_earlier_infos_are_not_changed_by_later_steps_or_resets():
         {"wind": (8.0, -5.0), "current": (-0.5, 1.0)},
         {"scenario": "heavy", "randomize_wind_coefficients": True},
         {"scenario": "mild", "vessel": "ballast", "actuators": "realistic"},
+        {"scenario": "heavy", "plant": "realistic"},
+        {"scenario": "mild", "plant": "realistic", "vessel": "ballast", "actuators": "realistic"},
+        {"scenario": "heavy", "plant": {"thrust_time_constant": 1.5, "dead_time_steps": 2}},
+        {"scenario": "heavy", "plant": {"cross_flow_drag": True, "water_depth": 3.5}},
     ],
-    ids=["fixed-wind-and-current", "random-wind-coefficients", "ballast-realistic"],
+    ids=[
+        "fixed-wind-and-current",
+        "random-wind-coefficients",
+        "ballast-realistic",
+        "realistic-plant",
+        "realistic-plant-ballast",
+        "thrust-lag-and-dead-time",
+        "cross-flow-shallow-water",
+    ],
 )
 def test_native_vector_env_equals_single_envs_with_other_options(options):
+    # Bit for bit, except that NumPy's vectorised exp/log/log10 (the resistance curves) differ
+    # from the C library's in the last bit for a few per cent of their arguments: hence 1e-9.
     native, sync = make_pair(3, AutoresetMode.NEXT_STEP, max_duration=24.0, **options)
     rng = np.random.default_rng(2)
     outcomes = run_pair(native, sync, lambda o, k: rng.uniform(-1.0, 1.0, (3, 3)), 70, seed=7)

@@ -42,11 +42,12 @@ from mooring_gym.episode import (
     approach_kpis,
     new_record,
 )
-from mooring_gym.governor import SurgeProfile
+from mooring_gym.governor import NO_FLOOR, SurgeProfile
 from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, OUTCOMES, step_info
 from mooring_gym.kernels import StepKernels, as_record
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS
 from mooring_gym.ops import SCALAR, wrap_angle
+from mooring_gym.plant import PlantModel, resolve_plant
 from mooring_gym.rewards import (
     REWARD_TERMS,
     RewardWeights,
@@ -88,8 +89,12 @@ class Measurement:
 
     Attributes:
         state: [x, y, ψ, u_r, v_r, r] with water-relative velocities [m, m, rad, m/s, m/s, rad/s].
-        applied_input: The input of the last step (F_T [N], F_B [N], α [rad]); α is the actual
-            azimuth angle, from which the next step's rate limit counts.
+        applied_input: The input of the last step (F_T [N], F_B [N], α [rad]): the forces as
+            commanded, α the actual azimuth angle, from which the next step's rate limit counts.
+        thrust: The actual thrusts (F_T, F_B) [N] at the step's end: the commanded ones, unless
+            the plant has a thrust lag or dead time.
+        surge_floor: The episode's creep floor of u_d [m/s] (``SurgeProfile.episode_floor``;
+            −∞: none, the paper's eq. 14).
         path_parameter: s*(k), the closest point of eq. (12) as the env tracks it.
         surge: Surge speed over ground u(k) [m/s].
         disturbance: This episode's wind, current and wind coefficients.
@@ -102,6 +107,8 @@ class Measurement:
     surge: float
     disturbance: Disturbance
     time: float
+    thrust: tuple[float, float] = (0.0, 0.0)
+    surge_floor: float = NO_FLOOR
 
 
 # Rendering needs pygame (the ``render`` extra); without it the env declares no render modes, so
@@ -181,7 +188,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Arguments
     ``scenario`` ("none" | "mild" | "heavy" | Scenario), ``vessel`` ("loaded" | "ballast" |
-    VesselParams), ``actuators`` ("paper" | "realistic" | ActuatorLimits), ``port`` (PortLayout),
+    VesselParams), ``actuators`` ("paper" | "realistic" | ActuatorLimits), ``plant`` ("paper" |
+    "realistic" | PlantModel: the physical effects beyond the paper's model, see
+    ``mooring_gym.plant``), ``port`` (PortLayout),
     ``wind`` / ``current`` (fixed (north, east) velocities in m/s overriding the scenario's draw),
     ``wind_coefficients`` (WindCoefficients), ``randomize_wind_coefficients`` (bool: draw c_x, c_y,
     c_n uniformly from their ranges per episode), ``criterion`` (MooringCriterion),
@@ -198,7 +207,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     ## Version History
     * v0: initial release. The episode-end KPIs are under ``info["episode_kpis"]`` (they were
       under ``info["episode"]``, which Gymnasium's and SB3's episode statistics own), beside
-      ``is_success``.
+      ``is_success``. Added the ``plant`` option (default "paper": the model is unchanged) and
+      the surge governor's creep floor (``SurgeProfile.creep``, "auto": only in episodes that
+      start within L_d of the berth, where eq. 14 taken literally never moves a vessel at rest;
+      the paper protocol's episodes are unchanged, curriculum starts near the berth are not).
     """
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": 10}  # noqa: RUF012 (Gymnasium's)
@@ -207,6 +219,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         "scenario",
         "vessel",
         "actuators",
+        "plant",
         "port",
         "wind",
         "current",
@@ -227,6 +240,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         scenario: str | Scenario = "none",
         vessel: str | VesselParams = "loaded",
         actuators: str | ActuatorLimits = "paper",
+        plant: str | PlantModel | Mapping[str, Any] = "paper",
         port: PortLayout | None = None,
         wind: Sequence[float] | None = None,
         current: Sequence[float] | None = None,
@@ -265,6 +279,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self.scenario = resolve_scenario(scenario)
         self.vessel = resolve_vessel(vessel)
         self.actuators = resolve_actuators(actuators)
+        self.plant = resolve_plant(plant)
+        self.plant.check_vessel(self.vessel)
+        self.hull = self.plant.hull_forces(self.vessel)  # validates the hull for the plant
         self.task = Task(
             port=DEFAULT_PORT if port is None else resolve_option("port", port, PortLayout),
             criterion=(
@@ -304,6 +321,11 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self.info_level = info
         self._full_info = info == "full"
         self._step_limit = task.step_limit
+        # Whether the thrusts act as commanded (no lag, no dead time): the command is then the
+        # kernel's thrust.
+        self._plain_thrust = (
+            self.plant.thrust_time_constant == 0.0 and self.plant.dead_time_steps == 0
+        )
         require_stable_integration(self.vessel, task.plant_dt)
         self.render_mode = render_mode
 
@@ -313,6 +335,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         self._renderer: Any = None
         self._kernels: StepKernels | None = None  # built at the first reset (buffers: per env)
+        # Commands not yet acting (the plant's dead time), oldest first, and the last command.
+        self._pending: list[tuple[float, float, float]] = []
+        self._command = (0.0, 0.0)
         # The route tracking of the current state (see Kinematics), set by every reset and step.
         self._surge = self._sway = self._s = self._route_distance = 0.0
         self._cte = self._he = self._remaining = self._u_d = 0.0
@@ -321,6 +346,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._kpis: list[float] = []  # approach KPIs (APPROACH_KPIS) and HE [deg] of the step
         self._record_values: list[Any] = list(new_record())  # EpisodeRecord's fields, untyped
         self._needs_reset = True
+        self._floor = NO_FLOOR  # the episode's creep floor of u_d (SurgeProfile.episode_floor)
         self._set_disturbance(Disturbance(coefficients=self.wind_coefficients))
 
     # ------------------------------------------------------------------ public
@@ -348,11 +374,13 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         """The full physical state and disturbance, as the paper's NMPC measures them."""
         return Measurement(
             state=self._state,
-            applied_input=(self._forces[0], self._forces[1], self._alpha),
+            applied_input=(self._command[0], self._command[1], self._alpha),
             path_parameter=self._s,
             surge=self._surge,
             disturbance=self._disturbance,
             time=self._time,
+            thrust=self._forces,
+            surge_floor=self._floor,
         )
 
     @property
@@ -418,11 +446,6 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             self.task.step_limit if outer is None else min(self.task.step_limit, outer)
         )
         disturbance, self._state, s_start = self.draw_episode(self.np_random, options)
-        self._set_disturbance(disturbance)
-        self._alpha = 0.0
-        self._alpha_cmd = 0.0
-        self._forces = (0.0, 0.0)
-        self._prev_action = (0.0, 0.0, 0.0)
         # A given state is located on the route by the global search; a drawn one knows its
         # route parameter, and the first tracking searches locally from there.
         self._s = (
@@ -430,6 +453,13 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             if s_start is None
             else s_start
         )
+        self._floor = self.surge_profile.episode_floor(self.route.remaining_distance(self._s))
+        self._set_disturbance(disturbance)
+        self._alpha = 0.0
+        self._alpha_cmd = 0.0
+        self._forces = self._command = (0.0, 0.0)
+        self._pending = [(0.0, 0.0, 0.0)] * self.plant.dead_time_steps
+        self._prev_action = (0.0, 0.0, 0.0)
         self._time = 0.0
         self._steps = 0
         self._record_values = list(new_record())
@@ -451,10 +481,14 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             raise RuntimeError("InlineMooring-v0: call reset() before step() after an episode ends")
         a0, a1, a2 = self._check_action(action)
         kernels = self._kernels or self._step_kernels()
+        acting = (a0, a1, a2)
+        if self._pending:  # the plant's dead time: the oldest pending command acts now
+            self._pending.append(acting)
+            acting = self._pending.pop(0)
         # scale_action, then the azimuth's rate limit (the paper's |Δα| ≤ 15 °/s · T_s: the angle
         # is held over the control interval, like the NMPC's inputs), then the plant.
         # (Unpacked into locals: a NamedTuple's attribute is a descriptor call each time.)
-        plant = kernels.plant(self._state, (a0, a1, a2), self._alpha, self._s, self._at_s)
+        plant = kernels.plant(self._state, acting, self._alpha, self._s, self._at_s, self._forces)
         state, surge, sway, window, quay_distance, f_t, f_b, alpha_cmd, alpha, search = plant
         x, y, psi = state.x, state.y, state.psi
         if self.render_mode is not None:
@@ -481,6 +515,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )  # fmt: skip
         self._state, self._alpha, self._alpha_cmd = state, alpha, alpha_cmd
         self._forces, self._prev_action = (f_t, f_b), (a0, a1, a2)
+        self._command = (
+            (f_t, f_b) if self._plain_thrust else scale_action(a0, a1, a2, self.actuators)[:2]
+        )
         self._steps, self._time = steps, now
         self._surge, self._sway, self._s, self._ref = surge, sway, s, Reference(xr, yr, psi_r)
         self._route_distance, self._cte, self._he = route_distance, cte, he
@@ -552,10 +589,12 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._disturbance = disturbance
         self._wind = disturbance.wind
         self._current = disturbance.current
-        self._coeffs = ModelCoefficients.from_params(self.vessel, disturbance.coefficients)
+        self._coeffs = ModelCoefficients.from_params(
+            self.vessel, disturbance.coefficients, self.plant
+        )
         self._disturbance_info = disturbance.as_dict()
         if self._kernels is not None:
-            self._kernels.set_episode(self._wind, self._current, self._coeffs)
+            self._kernels.set_episode(self._wind, self._current, self._coeffs, self._floor)
 
     def _episode_record(self) -> EpisodeRecord:
         """The episode's counters so far, typed (a bool and ints, as ``new_record``)."""
@@ -564,8 +603,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     def _step_kernels(self) -> StepKernels:
         """This env's compiled plant step and observation (see ``mooring_gym.kernels``)."""
         if self._kernels is None:
-            self._kernels = StepKernels(self.task, self.actuators)
-            self._kernels.set_episode(self._wind, self._current, self._coeffs)
+            self._kernels = StepKernels(self.task, self.actuators, self.plant, self.vessel)
+            self._kernels.set_episode(self._wind, self._current, self._coeffs, self._floor)
         return self._kernels
 
     def _check_action(self, action: Any) -> tuple[float, float, float]:
@@ -588,7 +627,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _update_kinematics(self) -> None:
         """Closest point, reference, errors and over-ground speeds of the current state."""
-        k = track_route(self.task, self._state, self._current, self._s, SCALAR)
+        k = track_route(self.task, self._state, self._current, self._s, SCALAR, None, self._floor)
         self._surge, self._sway, self._s, self._ref = k.surge, k.sway, k.path_parameter, k.reference
         self._route_distance, self._cte, self._he = k.route_distance, k.cte, k.he
         self._remaining, self._u_d = k.remaining, k.desired_surge

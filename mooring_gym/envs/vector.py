@@ -28,15 +28,16 @@ from mooring_gym.disturbances import (
     disturbance_summary,
     disturbance_vectors,
 )
-from mooring_gym.dynamics import ModelCoefficients, VesselState, rk4_step
+from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
 from mooring_gym.envs.inline_mooring import RENDER_MODES, InlineMooringEnv
 from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, advance, approach_kpis
+from mooring_gym.governor import NO_FLOOR
 from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, step_info
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, observation_terms
 from mooring_gym.ops import ARRAY, wrap_angle
 from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
 from mooring_gym.start import START_DRAWS, start_numbers, start_state
-from mooring_gym.thrusters import rate_limit_azimuth, scale_action
+from mooring_gym.thrusters import lag_constants, rate_limit_azimuth, scale_action
 from mooring_gym.tracking import Kinematics, Reference, track_route
 
 __all__ = ["InlineMooringVectorEnv"]
@@ -174,9 +175,12 @@ class InlineMooringVectorEnv(VectorEnv):
         self._disturbance_rows = np.zeros((len(_DISTURBANCE_KEYS), n))
         self._alpha = np.zeros(n)
         self._alpha_cmd = np.zeros(n)
-        self._forces = np.zeros((2, n))
+        self._forces = np.zeros((2, n))  # the actual thrusts (F_T, F_B)
+        # The plant's dead time: commands not yet acting, oldest first (k, 3, N).
+        self._pending = np.zeros((env.plant.dead_time_steps, 3, n))
         self._prev_action = np.zeros((3, n))
         self._s = np.zeros(n)
+        self._floor = np.full(n, NO_FLOOR)  # each episode's creep floor of u_d
         self._steps = np.zeros(n, dtype=np.int64)
         self._hold = np.zeros(n, dtype=bool)
         self._hold_elapsed = np.zeros(n)
@@ -211,8 +215,11 @@ class InlineMooringVectorEnv(VectorEnv):
         self._obs_high_col = self.task.observation_high[:, None]
         # The vessel's coefficients with per-vessel wind constants: rows of _q, which the episode
         # draws update in place, so this one object stays current.
-        base = ModelCoefficients.from_params(env.vessel, env.wind_coefficients)
+        base = ModelCoefficients.from_params(env.vessel, env.wind_coefficients, env.plant)
         self._model = dataclasses.replace(base, q_x=self._q[0], q_y=self._q[1], q_n=self._q[2])
+        self._hull = env.plant.hull_forces(env.vessel)
+        tau = env.plant.thrust_time_constant
+        self._lag = lag_constants(tau, env.plant_dt) if tau > 0.0 else None
 
     # ------------------------------------------------------------------ API
     def reset(
@@ -275,22 +282,28 @@ class InlineMooringVectorEnv(VectorEnv):
         a = ARRAY.clip(a, -1.0, 1.0)
         restart = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
         lim = env.actuators
-        f_t, f_b, alpha_cmd = scale_action(a[:, 0], a[:, 1], a[:, 2], lim)
+        acting = a.T
+        if len(self._pending):  # the plant's dead time: the oldest pending commands act now
+            acting = self._pending[0]
+            self._pending = np.concatenate([self._pending[1:], a.T[None]])
+        f_t, f_b, alpha_cmd = scale_action(acting[0], acting[1], acting[2], lim)
         alpha = rate_limit_azimuth(
             self._alpha, alpha_cmd, lim.max_azimuth_rate * env.control_dt, ARRAY
         )
-        self._state = np.array(
-            rk4_step(
-                VesselState(*self._state),
-                (f_t, f_b, alpha),
-                self._wind,
-                self._current,
-                self._model,
-                env.plant_dt,
-                np,
-                steps=self.task.substeps,
-            )
+        state, f_t, f_b = control_interval(
+            VesselState(*self._state),
+            (f_t, f_b, alpha),
+            (self._forces[0], self._forces[1]),
+            self._wind,
+            self._current,
+            self._model,
+            env.plant_dt,
+            np,
+            self.task.substeps,
+            self._hull,
+            self._lag,
         )
+        self._state = np.array(state)
         if self.render_mode is not None:
             self._track0.append((float(self._state[0, 0]), float(self._state[1, 0])))
         self._alpha, self._alpha_cmd = alpha, alpha_cmd
@@ -309,7 +322,9 @@ class InlineMooringVectorEnv(VectorEnv):
             for part, value in zip(at_prev, fresh, strict=True):
                 part[restart_idx] = value
         vessels = VesselState(*self._state)
-        kin = self._kin = track_route(self.task, vessels, self._current, s_prev, ARRAY, at_prev)
+        kin = self._kin = track_route(
+            self.task, vessels, self._current, s_prev, ARRAY, at_prev, self._floor
+        )
         self._s = kin.path_parameter
         surge, sway, cte, he = kin.surge, kin.sway, kin.cte, kin.he
         route_distance, remaining, u_d = kin.route_distance, kin.remaining, kin.desired_surge
@@ -459,7 +474,9 @@ class InlineMooringVectorEnv(VectorEnv):
         self._clear_episodes(idx)
         # Route tracking of the new start states, searching from their route parameters.
         starts = VesselState(*self._state[:, idx])
-        sub = track_route(self.task, starts, self._current[:, idx], s_start, ARRAY)
+        sub = track_route(
+            self.task, starts, self._current[:, idx], s_start, ARRAY, None, self._floor[idx]
+        )
         # In place: the step made these arrays afresh and has not handed them out yet.
         for old, new in zip(self._kin, sub, strict=True):
             for part, value in (
@@ -505,6 +522,8 @@ class InlineMooringVectorEnv(VectorEnv):
             self._disturbance_rows[:, idx] = [summary[key] for key in _DISTURBANCE_KEYS]
         state, s_start = start_state(self.task, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
         self._state[:, idx] = state
+        remaining = env.route.remaining_distance(s_start)
+        self._floor[idx] = env.surge_profile.episode_floor(remaining, ARRAY)
         if 0 in idx and self.render_mode is not None:
             self._track0 = [(float(self._state[0, 0]), float(self._state[1, 0]))]
         return s_start
@@ -522,6 +541,7 @@ class InlineMooringVectorEnv(VectorEnv):
         ):
             arr[idx] = 0.0
         self._forces[:, idx] = 0.0
+        self._pending[:, :, idx] = 0.0
         self._prev_action[:, idx] = 0.0
         for counter in (self._steps, self._hold_checks, self._approach_steps, self._quay_contacts):
             counter[idx] = 0

@@ -1,0 +1,481 @@
+"""Hull forces beyond the paper's linear damping: resistance, cross-flow drag, shallow water.
+
+Each effect is one sourced function, written with arithmetic operators and the namespace ``ops``
+(``math``, ``numpy`` or ``casadi``: ``sqrt``, ``log10``, ``exp``, ``log``, ``cos``, ``fabs``), so
+the single env, the batched env and the NMPC's model evaluate the same expressions:
+
+- **Surge resistance** (replaces D_L's d11 u_r): the ITTC-1957 friction line with Holtrop &
+  Mennen's (1982) form factor and correlation allowance, optionally with their wave-making
+  resistance: R(u) = ½ρ S [(1+k₁) C_F(Re) + C_A] u² + R_W(Fn).
+- **Cross-flow drag** in sway and yaw by strip theory with Hoerner's 2-D drag coefficient
+  (Fossen 2021, §6.7; the coefficient as digitised by Leite et al. 1998 in Fossen's MSS):
+  Y = −½ρ T C_D ∫ |v + x r| (v + x r) dx, N = −½ρ T C_D ∫ x |v + x r| (v + x r) dx over L_pp.
+- **Speed-scaled lift damping**: Clarke's linear sway/yaw derivatives are lift forces of the hull
+  proportional to the forward speed; the paper freezes them at U_ref = 2 m/s. Scaled with |u_r|,
+  they vanish at rest, where the cross-flow drag takes over.
+- **Shallow water**: factors on the sway/yaw damping as functions of h/T (Kijima et al. 1990,
+  tabulated for the loaded Kempenaar in the vessel data sheet; Kijima's functional form through
+  the table), 1 in deep water.
+
+:class:`HullForces` gathers the constants of one vessel and plant; ``dynamics`` calls its
+:meth:`~HullForces.damping` and :meth:`~HullForces.thrust` in the derivative.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from mooring_gym.validation import require_range
+
+__all__ = [
+    "CROSS_FLOW_STRIPS",
+    "HOERNER_2D",
+    "KEMPENAAR_HULL_FORM",
+    "SHALLOW_WATER_TABLE",
+    "HullForces",
+    "HullForm",
+    "ResistanceCoefficients",
+    "cross_flow_drag",
+    "hoerner_drag_coefficient",
+    "ittc1957_friction",
+    "shallow_water_factors",
+    "surge_resistance",
+]
+
+GRAVITY = 9.81
+"""g [m/s²]."""
+
+SPEED_FLOOR = 0.01
+"""Speeds enter the resistance and the lift scaling as √(u² + u₀²) with u₀ = 0.01 m/s [A]: the
+curves stay smooth (the NMPC differentiates them) and finite at rest (Re, Fn > 0); the force error
+is below 1e-4 relative above 1 m/s."""
+
+HOERNER_2D = np.array(
+    [
+        [0.0108623, 1.96608],
+        [0.176606, 1.96573],
+        [0.353025, 1.89756],
+        [0.451863, 1.78718],
+        [0.472838, 1.58374],
+        [0.492877, 1.27862],
+        [0.493252, 1.21082],
+        [0.558473, 1.08356],
+        [0.646401, 0.998631],
+        [0.833589, 0.87959],
+        [0.988002, 0.828415],
+        [1.30807, 0.759941],
+        [1.63918, 0.691442],
+        [1.85998, 0.657076],
+        [2.31288, 0.630693],
+        [2.59998, 0.596186],
+        [3.00877, 0.586846],
+        [3.45075, 0.585909],
+        [3.7379, 0.559877],
+        [4.00309, 0.559315],
+    ]
+)
+"""Hoerner's 2-D cross-flow drag coefficient C_D against B/(2T) [S]: Hoerner (1965) as digitised
+by Leite, Aranha, Umeda & de Conti (1998), the table of Fossen's MSS ``Hoerner.m``."""
+
+CROSS_FLOW_STRIPS = 20
+"""Strips of the cross-flow integral (midpoint rule over L_pp), as in Fossen's MSS
+``crossFlowDrag``."""
+
+SHALLOW_WATER_TABLE = {
+    # h/T: (Y_v, N_r, N_v, Y_r) factors on the deep-water derivatives [S: Kijima et al. 1990,
+    # evaluated for the loaded Kempenaar in the vessel data sheet].
+    2.0: (1.32, 1.26, 1.31, 1.04),
+    1.5: (1.91, 1.77, 1.93, 1.15),
+    1.2: (3.86, 3.45, 3.90, 1.23),
+}
+"""Shallow-water factors on the sway/yaw damping at three depths."""
+
+MIN_DEPTH_RATIO = min(SHALLOW_WATER_TABLE)
+"""The smallest h/T accepted: the table's last entry (below it the hull nearly touches bottom)."""
+
+
+@dataclass(frozen=True)
+class HullForm:
+    """Hull-form data the resistance estimate needs beyond ``VesselParams``.
+
+    Attributes:
+        midship_coefficient: C_M [-] [A: 0.99, the near-rectangular midship section of an inland
+            cargo hull].
+        waterplane_coefficient: C_WP [-] [A: 0.90, full waterlines of a C_B 0.85 hull].
+        lcb: Longitudinal centre of buoyancy, % of L forward of midship [A: 0, the CoG midship].
+        stern_shape: Holtrop's c_stern [-]: −10 V-shaped, 0 normal, 10 U-shaped [A: 0].
+        rho_water: Water density ρ [kg/m³] [S: fresh water, the data sheet's 1000].
+        kinematic_viscosity: ν [m²/s] [S: fresh water at 15 °C, 1.1386e-6 (ITTC 2011)].
+    """
+
+    midship_coefficient: float = 0.99
+    waterplane_coefficient: float = 0.90
+    lcb: float = 0.0
+    stern_shape: float = 0.0
+    rho_water: float = 1000.0
+    kinematic_viscosity: float = 1.1386e-6
+
+    def __post_init__(self) -> None:
+        require_range(
+            "HullForm",
+            self,
+            {
+                "midship_coefficient": (0.5, 1.0),
+                "waterplane_coefficient": (0.5, 1.0),
+                "lcb": (-10.0, 10.0),
+                "stern_shape": (-10.0, 10.0),
+                "rho_water": (990.0, 1030.0),  # fresh to sea water
+                "kinematic_viscosity": (0.8e-6, 1.8e-6),  # 0-30 °C
+            },
+        )
+
+
+KEMPENAAR_HULL_FORM = HullForm()
+"""The Kempenaar's hull form (see :class:`HullForm` for each value's tag)."""
+
+
+INV_LN10 = 1.0 / math.log(10.0)
+"""1 / ln 10: log₁₀ x is taken as ln x · (1/ln 10), the form CasADi evaluates its own log10 in,
+so that the floats, the arrays and the kernels perform the same operations."""
+
+
+def ittc1957_friction(reynolds: Any, ops: Any = math) -> Any:
+    """C_F = 0.075 / (log₁₀ Re − 2)², the ITTC-1957 model-ship correlation line [S]."""
+    root = ops.log(reynolds) * INV_LN10 - 2.0
+    return 0.075 / (root * root)
+
+
+FULL_FORM_FROUDE_LIMIT = 0.24
+"""Holtrop & Mennen's (1982) regression covers full-form ships (tankers, bulk carriers; C_P
+0.73-0.85) to Fn = 0.24 [S]; beyond it the Kempenaar's R_W has humps and hollows, and for the
+ballast hull falls with speed, which no resistance curve does. Above the hull's limit R_W
+continues along its tangent (value and slope at the limit, C¹), so R keeps rising [A]."""
+FINE_FORM_FROUDE_LIMIT = 0.40
+"""The limit for finer hulls (C_P < 0.73): the range of the R_W formula used (Fn < 0.4) [S]."""
+
+
+@dataclass(frozen=True)
+class ResistanceCoefficients:
+    """The constants of R(u) = ½ρ S [(1+k₁) C_F(Re) + C_A] u² + R_W(Fn) for one hull.
+
+    Holtrop & Mennen (1982), "An approximate power prediction method", Int. Shipbuilding
+    Progress 29: wetted surface S, form factor 1+k₁, correlation allowance C_A and the wave
+    resistance R_W = c₁ c₂ c₅ ∇ρg exp(m₁ Fn^d + m₂ cos(λ Fn⁻²)), m₂ = c₁₅ C_P² exp(−0.1 Fn⁻²),
+    d = −0.9 (valid to Fn ≈ 0.4). No appendages, bulb or transom for the Kempenaar (c₂ = c₅ = 1
+    unless given).
+
+    Attributes:
+        wetted_surface: S [m²].
+        half_rho_s: ½ ρ S [kg/m].
+        form_factor: 1 + k₁ [-].
+        correlation: C_A [-].
+        reynolds_per_speed: L / ν [s/m].
+        froude_per_speed: 1/√(gL) [s/m].
+        wave_scale: c₁ c₂ c₅ ∇ ρ g [N].
+        m1, m2_scale, lam: m₁, c₁₅ C_P², λ [-].
+        froude_limit: Fn above which R_W continues along its tangent: 0.24 for full forms
+            (C_P ≥ 0.73), 0.40 otherwise (see :data:`FULL_FORM_FROUDE_LIMIT`).
+        wave: Whether R_W is added (False: friction line, form factor and C_A only).
+    """
+
+    wetted_surface: float
+    half_rho_s: float
+    form_factor: float
+    correlation: float
+    reynolds_per_speed: float
+    froude_per_speed: float
+    wave_scale: float
+    m1: float
+    m2_scale: float
+    lam: float
+    froude_limit: float
+    wave: bool = True
+
+    @classmethod
+    def holtrop_mennen(
+        cls,
+        length: float,
+        beam: float,
+        draught: float,
+        volume: float,
+        form: HullForm,
+        *,
+        wave: bool = True,
+        bulb_area: float = 0.0,
+        bulb_height: float = 0.0,
+        transom_area: float = 0.0,
+    ) -> ResistanceCoefficients:
+        """The coefficients of a hull of waterline length L, beam B, draught T, volume ∇ [m, m³].
+
+        ``wave=False`` keeps the friction line with form factor and C_A only (the
+        "ittc1957" curve).
+        """
+        L, B, T = length, beam, draught
+        c_m, c_wp, lcb = form.midship_coefficient, form.waterplane_coefficient, form.lcb
+        c_b = volume / (L * B * T)
+        c_p = c_b / c_m
+        # The regression's hull forms (Holtrop & Mennen 1982 cover C_P 0.55-0.85); beyond
+        # 0.95 the form factor's (0.95 - C_P) term has no real value.
+        if not 0.4 <= c_p < 0.95:
+            raise ValueError(
+                f"plant: the resistance estimate needs a prismatic coefficient C_P = m/(ρ L B T "
+                f"C_M) in [0.4, 0.95), got {c_p:.3g} for this vessel"
+            )
+        # Length of run L_R and the wetted surface S.
+        l_r = L * (1.0 - c_p + 0.06 * c_p * lcb / (4.0 * c_p - 1.0))
+        wetted = (
+            L
+            * (2.0 * T + B)
+            * math.sqrt(c_m)
+            * (0.453 + 0.4425 * c_b - 0.2862 * c_m - 0.003467 * B / T + 0.3696 * c_wp)
+            + 2.38 * bulb_area / c_b
+        )
+        # Form factor 1 + k1.
+        t_l = T / L
+        if t_l > 0.05:
+            c12 = t_l**0.2228446
+        elif t_l > 0.02:
+            c12 = 48.20 * (t_l - 0.02) ** 2.078 + 0.479948
+        else:
+            c12 = 0.479948
+        c13 = 1.0 + 0.003 * form.stern_shape
+        form_factor = c13 * (
+            0.93
+            + c12
+            * (B / l_r) ** 0.92497
+            * (0.95 - c_p) ** -0.521448
+            * (1.0 - c_p + 0.0225 * lcb) ** 0.6906
+        )
+        # Correlation allowance C_A (T_F = T: even keel).
+        c3 = (
+            0.56 * bulb_area**1.5 / (B * T * (0.31 * math.sqrt(bulb_area) + T - bulb_height))
+            if bulb_area > 0.0
+            else 0.0
+        )
+        c2 = math.exp(-1.89 * math.sqrt(c3))
+        c4 = min(T / L, 0.04)
+        correlation = (
+            0.006 * (L + 100.0) ** -0.16
+            - 0.00205
+            + 0.003 * math.sqrt(L / 7.5) * c_b**4 * c2 * (0.04 - c4)
+        )
+        # Wave-making resistance, Fn < 0.4.
+        b_l = B / L
+        if b_l < 0.11:
+            c7 = 0.229577 * b_l ** (1.0 / 3.0)
+        else:
+            c7 = b_l if b_l < 0.25 else 0.5 - 0.0625 / b_l
+        i_e = 1.0 + 89.0 * math.exp(
+            -((L / B) ** 0.80856)
+            * (1.0 - c_wp) ** 0.30484
+            * (1.0 - c_p - 0.0225 * lcb) ** 0.6367
+            * (l_r / B) ** 0.34574
+            * (100.0 * volume / L**3) ** 0.16302
+        )
+        c1 = 2223105.0 * c7**3.78613 * (T / B) ** 1.07961 * (90.0 - i_e) ** -1.37565
+        c5 = 1.0 - 0.8 * transom_area / (B * T * c_m)
+        if c_p < 0.8:
+            c16 = 8.07981 * c_p - 13.8673 * c_p**2 + 6.984388 * c_p**3
+        else:
+            c16 = 1.73014 - 0.7067 * c_p
+        m1 = 0.0140407 * L / T - 1.75254 * volume ** (1.0 / 3.0) / L - 4.79323 * B / L - c16
+        if wave and m1 >= 0.0:  # R_W would grow without bound at low speed: not a ship hull
+            raise ValueError(
+                f"plant: Holtrop-Mennen's wave resistance does not apply to this vessel (m1 = "
+                f"{m1:.3g} >= 0; L/T = {L / T:.3g}); use surge_resistance='ittc1957'"
+            )
+        slenderness = L**3 / volume
+        if slenderness < 512.0:
+            c15 = -1.69385
+        elif slenderness < 1727.0:
+            c15 = -1.69385 + (L / volume ** (1.0 / 3.0) - 8.0) / 2.36
+        else:
+            c15 = 0.0
+        lam = 1.446 * c_p - (0.03 * L / B if L / B < 12.0 else 0.36)
+        rho = form.rho_water
+        return cls(
+            wetted_surface=wetted,
+            half_rho_s=0.5 * rho * wetted,
+            form_factor=form_factor,
+            correlation=correlation,
+            reynolds_per_speed=L / form.kinematic_viscosity,
+            froude_per_speed=1.0 / math.sqrt(GRAVITY * L),
+            wave_scale=c1 * c2 * c5 * volume * rho * GRAVITY,
+            m1=m1,
+            m2_scale=c15 * c_p * c_p,
+            lam=lam,
+            froude_limit=FULL_FORM_FROUDE_LIMIT if c_p >= 0.73 else FINE_FORM_FROUDE_LIMIT,
+            wave=wave,
+        )
+
+
+def surge_resistance(speed: Any, coeffs: ResistanceCoefficients, ops: Any = math) -> Any:
+    """R(U) [N] of :class:`ResistanceCoefficients` at a speed U > 0 through the water [m/s].
+
+    R = ½ρ S [(1+k₁) C_F(Re) + C_A] U² + R_W(Fn), with R_W continued along its tangent above
+    the hull's ``froude_limit``.
+    """
+    c_f = ittc1957_friction(coeffs.reynolds_per_speed * speed, ops)
+    total = coeffs.half_rho_s * (coeffs.form_factor * c_f + coeffs.correlation) * speed * speed
+    if not coeffs.wave:
+        return total
+    fn = coeffs.froude_per_speed * speed
+    # min(Fn, limit) with arithmetic only (the dynamics' namespaces have no ``where``).
+    limit = coeffs.froude_limit
+    fn_w = 0.5 * (fn + limit - ops.fabs(fn - limit))
+    fn2, fn3 = fn_w * fn_w, fn_w * fn_w * fn_w
+    # Divisions, not products with 1/Fn²: CasADi rewrites c (1/x) as c/x. Fn^d = exp(d ln Fn).
+    m2 = coeffs.m2_scale * ops.exp(-0.1 / fn2)
+    power = ops.exp(-0.9 * ops.log(fn_w))  # Fn^-0.9
+    phase = coeffs.lam / fn2
+    cos, sin = ops.cos(phase), ops.sin(phase)
+    wave = coeffs.wave_scale * ops.exp(coeffs.m1 * power + m2 * cos)
+    # dR_W/dFn = R_W (-0.9 m1 Fn^-1.9 + 0.2 m2 cos / Fn³ + 2 λ m2 sin / Fn³); zero below the limit
+    # (fn - fn_w = 0 there).
+    slope = wave * (
+        -0.9 * coeffs.m1 * power / fn_w + (0.2 * m2 * cos + 2.0 * coeffs.lam * m2 * sin) / fn3
+    )
+    return total + wave + slope * (fn - fn_w)
+
+
+def hoerner_drag_coefficient(beam: float, draught: float) -> float:
+    """Hoerner's 2-D cross-flow C_D at B/(2T), interpolated in :data:`HOERNER_2D`."""
+    ratio = beam / (2.0 * draught)
+    return float(np.interp(ratio, HOERNER_2D[:, 0], HOERNER_2D[:, 1]))
+
+
+def cross_flow_drag(
+    v: Any, r: Any, scale: float, positions: tuple[float, ...], width: float, ops: Any = math
+) -> tuple[Any, Any]:
+    """Sway force and yaw moment of the cross flow (Y [N], N [N·m]) by strip theory.
+
+    Y = −k Σᵢ |v + xᵢ r| (v + xᵢ r) Δx, N = −k Σᵢ xᵢ |v + xᵢ r| (v + xᵢ r) Δx with k = ½ρ T C_D
+    (``scale``), strips at ``positions`` [m] of width ``width`` [m] (the midpoint rule).
+    """
+    k = scale * width
+    if ops is np:
+        # The same sums on a (strips, vessels) array: NumPy reduces over the first axis row by
+        # row, in order, from the initial 0.0, as the loop below does, so it rounds alike.
+        xs = np.array(positions)[:, None]
+        flow = v + xs * r
+        drag = np.fabs(flow) * flow
+        total = np.add.reduce(drag, axis=0, initial=0.0)
+        return -k * total, -k * np.add.reduce(xs * drag, axis=0, initial=0.0)
+    y = 0.0
+    n = 0.0
+    for x in positions:
+        flow = v + x * r
+        drag = ops.fabs(flow) * flow
+        y = y + drag
+        n = n + x * drag
+    return -k * y, -k * n
+
+
+@functools.cache
+def _shallow_water_exponents() -> tuple[float, float, float]:
+    """Exponents n of (1 − t)^(−n) − t fitted to the table's Y_v, N_r, N_v (least squares)."""
+    ts = np.array([1.0 / k for k in SHALLOW_WATER_TABLE])
+    values = np.array(list(SHALLOW_WATER_TABLE.values()))
+    exponents = []
+    for j in range(3):
+        target = values[:, j]
+
+        def misfit(n: float, target: np.ndarray = target) -> float:
+            return float(np.sum(((1.0 - ts) ** -n - ts - target) ** 2 / target**2))
+
+        exponents.append(float(minimize_scalar(misfit, bounds=(0.01, 3.0), method="bounded").x))
+    y_v, n_r, n_v = exponents
+    return y_v, n_r, n_v
+
+
+def shallow_water_factors(depth_ratio: float) -> tuple[float, float, float, float]:
+    """(Y_v, N_r, N_v, Y_r) factors at h/T = ``depth_ratio`` (∞: deep water, all 1).
+
+    With t = T/h: Y_v, N_r and N_v take Kijima et al.'s (1990) form for Y_v, (1 − t)^(−n) − t,
+    with n fitted to the table's three depths (:data:`SHALLOW_WATER_TABLE`; within 1 % of each
+    value; for Y_v, n = 0.863 ≈ Kijima's 0.4 C_B B/T = 0.863); Y_r, which that form does not fit,
+    is interpolated linearly in t through the table. All are 1 in deep water (t = 0). Depths
+    below the table's (h/T < 1.2) raise ValueError.
+    """
+    if not depth_ratio >= MIN_DEPTH_RATIO:
+        raise ValueError(
+            f"water depth: h/T must be >= {MIN_DEPTH_RATIO} (the shallow-water table's range), "
+            f"got {depth_ratio!r}"
+        )
+    t = 1.0 / depth_ratio
+    y_v, n_r, n_v = ((1.0 - t) ** -n - t for n in _shallow_water_exponents())
+    ts = [0.0, *sorted(1.0 / k for k in SHALLOW_WATER_TABLE)]
+    y_r = float(np.interp(t, ts, [1.0, *(SHALLOW_WATER_TABLE[1.0 / x][3] for x in ts[1:])]))
+    return y_v, n_r, n_v, y_r
+
+
+@dataclass(frozen=True)
+class HullForces:
+    """The constants of the nonlinear hull and thruster terms of one vessel and plant.
+
+    Built by ``PlantModel.hull_forces``; ``None`` there means the paper's linear model.
+
+    Attributes:
+        resistance: Surge resistance constants, or None for D_L's linear d11 u_r.
+        lift_reference_speed: U_ref [m/s] at which D_L's sway/yaw entries hold; they are scaled
+            by √(u_r² + u₀²)/U_ref. None keeps them frozen (the paper).
+        cross_flow: Whether the cross-flow drag is added.
+        cross_flow_scale: ½ρ T C_D × the shallow-water factor of Y_v [kg/m²].
+        strip_positions: Strip centres of the cross-flow integral [m].
+        strip_width: Their width [m].
+        bow_half_speed: Forward speed at which the bow thruster keeps half its thrust [m/s], or
+            None for no loss.
+    """
+
+    resistance: ResistanceCoefficients | None
+    lift_reference_speed: float | None
+    cross_flow: bool
+    cross_flow_scale: float
+    strip_positions: tuple[float, ...]
+    strip_width: float
+    bow_half_speed: float | None
+
+    def damping(self, u_r: Any, v_r: Any, r: Any, coeffs: Any, ops: Any) -> tuple[Any, Any, Any]:
+        """The hydrodynamic force and moment on the hull (X, Y, N) [N, N, N·m] (negative: resists).
+
+        ``coeffs`` are the ``ModelCoefficients`` (D_L's entries, shallow-water factors applied).
+        """
+        speed = ops.sqrt(u_r * u_r + SPEED_FLOOR * SPEED_FLOOR)
+        if self.resistance is None:
+            x = -coeffs.d11 * u_r
+        else:
+            x = -surge_resistance(speed, self.resistance, ops) * u_r / speed
+        y = -coeffs.d22 * v_r - coeffs.d23 * r
+        n = -coeffs.d32 * v_r - coeffs.d33 * r
+        if self.lift_reference_speed is not None:
+            scale = speed / self.lift_reference_speed
+            y = y * scale
+            n = n * scale
+        if self.cross_flow:
+            y_cf, n_cf = cross_flow_drag(
+                v_r, r, self.cross_flow_scale, self.strip_positions, self.strip_width, ops
+            )
+            y = y + y_cf
+            n = n + n_cf
+        return x, y, n
+
+    def thrust(
+        self, components: Any, u_r: Any, l_azimuth: float, l_bow: float
+    ) -> tuple[Any, Any, Any]:
+        """τ of the thrust components (F_T cos α, F_T sin α, F_B), with the bow thruster's loss.
+
+        The tunnel thruster's effective thrust falls with forward speed as
+        F_B / (1 + (u_r/u_½)²) [A: the shape; u_½ from published curves that halve at
+        1–1.5 m/s, see ``PlantModel.bow_half_speed``].
+        """
+        along, athwart, bow = components
+        if self.bow_half_speed is not None:
+            ratio = u_r / self.bow_half_speed
+            bow = bow / (1.0 + ratio * ratio)
+        return along, bow + athwart, l_azimuth * athwart + l_bow * bow
