@@ -3,7 +3,9 @@
 Formulation (multiple shooting, stage-wise). Stage state z = [x, y, ψ, u_r, v_r, r, F_T⁻, F_B⁻,
 α⁻]: the vessel state of ``mooring_gym.dynamics`` augmented with the previous input, so that the
 input-change cost and the azimuth rate limit couple only neighbouring stages (which keeps the
-problem stage-wise for fatrop and sparse for IPOPT). Stage input u = [F_T, F_B, α].
+problem stage-wise for fatrop and sparse for IPOPT). Stage input u = [F_T, F_B, α]. Predicting
+with a plant that has a thrust lag or a dead time (``prediction_model="plant"``) appends the
+actual thrusts and the pending commands to z.
 
     min  Σ_{i=1..N} e_iᵀ Q e_i + Σ_{i=0..N-1} Δu_iᵀ S Δu_i,   e = [x − x_r, y − y_r, ψ − ψ_r]
     s.t. z_0 = [x(k), u(k−1)],  x_{i+1} = F_RK4(x_i, u_i),  |α_i − α_{i−1}| ≤ α̇_max T_s,
@@ -61,16 +63,19 @@ import casadi
 import numpy as np
 
 from baselines.batching import act_on_each
-from mooring_gym.dynamics import ModelCoefficients, VesselState, rk4_step
+from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
 from mooring_gym.governor import reference_horizon
 from mooring_gym.ops import wrap_angle
+from mooring_gym.thrusters import lag_constants
 from mooring_gym.validation import require_numbers
 
 __all__ = ["NMPCConfig", "NMPCPolicy", "cache_dir", "compiled_library"]
 
 SOLVERS = ("ipopt", "fatrop")
 PREDICTION_MODELS = ("paper", "plant")
-_NZ, _NU, _NP = 9, 3, 7  # stage state z = [x, u_prev], input u, parameters (disturbance, q)
+# Stage state z = [x (6), u_prev (3), then with the plant's thruster dynamics: the actual thrusts
+# (2) and the pending commands (3 per step of dead time)], input u, parameters (disturbance, q).
+_NX, _NU, _NP = 6, 3, 7
 
 
 @dataclass(frozen=True)
@@ -89,9 +94,9 @@ class NMPCConfig:
         tol: Solver tolerance on the scaled problem.
         know_disturbance: Whether the predictor knows wind and current (the paper: yes).
         prediction_model: "paper" (default): predict with the paper's model whatever the env's
-            ``plant`` (a study of model mismatch); "plant": with the env's plant's hull terms
-            (resistance, cross-flow drag, speed-scaled lift, shallow water, bow-thruster loss).
-            The thrust lag and dead time are not predicted in either case.
+            ``plant`` (a study of model mismatch); "plant": with the env's plant: its hull terms
+            (resistance, cross-flow drag, speed-scaled lift, shallow water, bow-thruster loss)
+            and its thrust lag and dead time (added stage states).
         force_unit: Scale of the force decision variables [N].
         cost_scale: Factor on the objective.
         warm_start_multipliers: Also shift the previous solution's multipliers (IPOPT).
@@ -318,6 +323,11 @@ class NMPCPolicy:
     # ------------------------------------------------------------------ build
     def _build(self, vessel: Any) -> None:
         """The stage model, the NLP over the horizon, and the solver (compiled if configured)."""
+        plant = self.env.plant if self.config.prediction_model == "plant" else None
+        self._lag = plant is not None and plant.thrust_time_constant > 0.0
+        self._delay = 0 if plant is None else plant.dead_time_steps
+        # z = [x, u_prev, (F_T, F_B) actual if a lag, pending commands if a dead time]
+        self._nz = _NX + _NU + (2 if self._lag else 0) + _NU * self._delay
         self.prediction = self._stage_model(vessel)
         nlp, bounds, self._equality, self._g_blocks = self._nlp(self.prediction)
         opts = self._solver_options()
@@ -327,17 +337,21 @@ class NMPCPolicy:
             del opts["expand"]
             self.solver = casadi.nlpsol("nmpc", self.config.solver, str(library), opts)
         self._lbw, self._ubw, self._lbg, self._ubg = (np.array(b) for b in bounds)
-        self._stage = _NZ + _NU
+        self._stage = self._nz + _NU
         self._nw = nlp["x"].numel()
 
     def _stage_model(self, vessel: Any) -> casadi.Function:
         """One stage z⁺ = [F_RK4(x, u, v_a, v_c), u] of the augmented state z = [x, u_prev].
 
-        The package's ``rk4_step`` on CasADi symbols; the disturbance and the wind constants
-        q_x, q_y, q_n are parameters, so episodes with other coefficients reuse the NLP.
+        The package's ``control_interval`` (``rk4_step``, with the plant's thrust lag) on CasADi
+        symbols; the disturbance and the wind constants q_x, q_y, q_n are parameters, so
+        episodes with other coefficients reuse the NLP. With the plant's model and its thruster
+        dynamics, z also carries the actual thrusts (the lag's state) and the pending commands
+        (the dead time's delay line): the input acting in a stage is the oldest pending command,
+        and u joins the line.
         """
         cfg = self.config
-        z = casadi.SX.sym("z", _NZ)
+        z = casadi.SX.sym("z", self._nz)
         u = casadi.SX.sym("u", _NU)
         env_p = casadi.SX.sym("env", _NP)  # wind (2), current (2), q_x, q_y, q_n
         plant = self.env.plant if cfg.prediction_model == "plant" else None
@@ -350,12 +364,28 @@ class NMPCPolicy:
         )
         x = VesselState(*(z[i] for i in range(6)))
         fu = cfg.force_unit
-        inputs = (u[0] * fu, u[1] * fu, u[2])
+        k = _NX + _NU
+        thrust: tuple[Any, Any] = (0.0, 0.0)
+        lag = None
+        if self._lag:
+            assert plant is not None
+            thrust = (z[k] * fu, z[k + 1] * fu)
+            lag = lag_constants(plant.thrust_time_constant, self._dt / cfg.stage_substeps)
+            k += 2
+        pending = [z[k + 3 * j : k + 3 * j + 3] for j in range(self._delay)]
+        acting = pending[0] if pending else u
+        inputs = (acting[0] * fu, acting[1] * fu, acting[2])
         wind, current = (env_p[0], env_p[1]), (env_p[2], env_p[3])
         h = self._dt / cfg.stage_substeps
         hull = None if plant is None else plant.hull_forces(vessel)
-        x_next = rk4_step(x, inputs, wind, current, coeffs, h, casadi, cfg.stage_substeps, hull)
-        return casadi.Function("stage", [z, u, env_p], [casadi.vertcat(*x_next, u)])
+        x_next, f_t, f_b = control_interval(
+            x, inputs, thrust, wind, current, coeffs, h, casadi, cfg.stage_substeps, hull, lag
+        )
+        z_next = [*x_next, u]
+        if self._lag:
+            z_next += [f_t / fu, f_b / fu]
+        z_next += [*pending[1:], u] if pending else []
+        return casadi.Function("stage", [z, u, env_p], [casadi.vertcat(*z_next)])
 
     def _nlp(
         self, step: casadi.Function
@@ -373,10 +403,11 @@ class NMPCPolicy:
         q_pos = cfg.position_weight * cfg.cost_scale
         q_psi = cfg.heading_weight * cfg.cost_scale
 
-        p_z0 = casadi.SX.sym("z0", _NZ)
+        nz = self._nz
+        p_z0 = casadi.SX.sym("z0", nz)
         p_ref = casadi.SX.sym("ref", 3, n)  # x_r, y_r, ψ_r at stages 1..N
         env_p = casadi.SX.sym("env", _NP)
-        zs = [casadi.SX.sym(f"z{k}", _NZ) for k in range(n + 1)]
+        zs = [casadi.SX.sym(f"z{k}", nz) for k in range(n + 1)]
         us = [casadi.SX.sym(f"u{k}", _NU) for k in range(n)]
         w: list[Any] = []
         g: list[Any] = []
@@ -393,18 +424,18 @@ class NMPCPolicy:
         u_high = [lim.max_azimuth_force / fu, lim.max_bow_force / fu, a_max]
         for k in range(n):
             w += [zs[k], us[k]]
-            lbw += [-np.inf] * _NZ + u_low
-            ubw += [np.inf] * _NZ + u_high
+            lbw += [-np.inf] * nz + u_low
+            ubw += [np.inf] * nz + u_high
             start = len(lbg)
             g.append(zs[k + 1] - step(zs[k], us[k], env_p))
-            lbg += [0.0] * _NZ
-            ubg += [0.0] * _NZ
-            equality += [True] * _NZ
+            lbg += [0.0] * nz
+            ubg += [0.0] * nz
+            equality += [True] * nz
             if k == 0:
                 g.append(zs[0] - p_z0)
-                lbg += [0.0] * _NZ
-                ubg += [0.0] * _NZ
-                equality += [True] * _NZ
+                lbg += [0.0] * nz
+                ubg += [0.0] * nz
+                equality += [True] * nz
             g.append(us[k][2] - zs[k][8])
             lbg.append(-max_turn)
             ubg.append(max_turn)
@@ -417,8 +448,8 @@ class NMPCPolicy:
             cost += q_pos * ((zn[0] - ref[0]) ** 2 + (zn[1] - ref[1]) ** 2)
             cost += q_psi * (zn[2] - ref[2]) ** 2
         w.append(zs[n])
-        lbw += [-np.inf] * _NZ
-        ubw += [np.inf] * _NZ
+        lbw += [-np.inf] * nz
+        ubw += [np.inf] * nz
         nlp = {
             "x": casadi.vertcat(*w),
             "p": casadi.vertcat(p_z0, casadi.vec(p_ref), env_p),
@@ -536,8 +567,7 @@ class NMPCPolicy:
             env_p = [*d.wind, *d.current, c.q_x, c.q_y, c.q_n]
         else:
             env_p = [0.0, 0.0, 0.0, 0.0, c.q_x, c.q_y, c.q_n]
-        fu = cfg.force_unit
-        z0 = np.concatenate([x0, [u_last[0] / fu, u_last[1] / fu, u_last[2]]])
+        z0 = self._initial_state(m, x0, u_last)
         p = np.concatenate([z0, ref[1:, :3].T.ravel(order="F"), env_p])
         guess = self._initial_guess(z0, ref)
         args: dict[str, Any] = {
@@ -582,6 +612,25 @@ class NMPCPolicy:
         return applied
 
     # -------------------------------------------------------------- internals
+    def _initial_state(self, m: Any, x0: np.ndarray, u_last: np.ndarray) -> np.ndarray:
+        """z_0: the state, the last command, the actual thrusts and pending commands.
+
+        The last two as the stage model has them; the pending angles are unwrapped next to the
+        last angle. With a dead time the last command is the newest pending one, not the acting
+        one.
+        """
+        fu = self.config.force_unit
+        pending = []
+        angle = u_last[2]
+        for f_t, f_b, alpha in m.pending[-self._delay :] if self._delay else []:
+            angle = angle + wrap_angle(alpha - angle)
+            pending += [f_t / fu, f_b / fu, angle]
+        last = pending[-3:] if pending else [u_last[0] / fu, u_last[1] / fu, u_last[2]]
+        z0 = [*x0, *last]
+        if self._lag:
+            z0 += [m.thrust[0] / fu, m.thrust[1] / fu]
+        return np.array(z0 + pending)
+
     def _initial_guess(self, z0: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """Shifted previous solution, or (first call) the reference with zero-change inputs."""
         if self._warm is not None:
@@ -591,15 +640,15 @@ class NMPCPolicy:
         for k in range(n + 1):
             zk = z0.copy()
             zk[0:3] = ref[k, :3]
-            w[k * st : k * st + 9] = zk
+            w[k * st : k * st + self._nz] = zk
             if k < n:
-                w[k * st + 9 : k * st + 12] = z0[6:9]
+                w[k * st + self._nz : k * st + st] = z0[6:9]
         return w
 
     def _store(self, w: np.ndarray, lam_x: np.ndarray, lam_g: np.ndarray) -> None:
         """Keep the plan and a one-stage-shifted copy of the solution for the next warm start."""
         n, st, fu = self._n, self._stage, self.config.force_unit
-        u = np.array([w[k * st + 9 : k * st + 12] for k in range(n)])
+        u = np.array([w[k * st + self._nz : k * st + st] for k in range(n)])
         self._plan = np.column_stack([u[:, 0] * fu, u[:, 1] * fu, u[:, 2]])
         self._warm = self._shifted({"w": w, "lam_x": lam_x, "lam_g": lam_g})
 
@@ -615,7 +664,8 @@ class NMPCPolicy:
         blocks = [lam_g[a:b] for a, b in self._g_blocks]
         if len(blocks) > 1:  # a one-stage horizon has nothing to shift
             first, second = blocks[0], blocks[1]
-            head = [second[:_NZ], first[:_NZ], second[_NZ:]]  # gap, initial condition, rate
+            nz = self._nz
+            head = [second[:nz], first[:nz], second[nz:]]  # gap, initial condition, rate
             lam_g = np.concatenate([*head, *blocks[2:], blocks[-1]])
         return {
             "w": np.concatenate([warm["w"][st:], warm["w"][-st:]])[: self._nw],

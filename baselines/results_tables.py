@@ -222,6 +222,51 @@ def sweep_actuators() -> str:
     return "\n".join(rows) + "\n"
 
 
+def plant_protocol() -> str:
+    """The paper protocol per plant effect, thrusters and NMPC model (results/sweep-plant)."""
+    spec = _load("sweep-plant/sweep_spec.json")
+    rows = [
+        "| thrusters | plant | NMPC predicts with | moored none / mild / heavy | "
+        "mean CTE [m] none / mild / heavy | worst max CTE [m] | other outcomes | "
+        "decision [ms] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for actuators in spec["actuators"]:
+        for plant in spec["plants"]:
+            for overrides in spec["nmpc"]:
+                model = overrides.get("prediction_model", "paper")
+                label = "default" if not overrides else f"prediction_model={model}"
+                cell = f"nmpc__{actuators}__{plant}__loaded__{label}"
+                scenarios = _load(f"sweep-plant/{cell}/summary.json")["scenarios"]
+                names = list(scenarios)
+                moored = " / ".join(str(scenarios[s]["successes"]) for s in names)
+                cte = " / ".join(_number(scenarios[s]["mean_cte_m"], 3) for s in names)
+                worst = max(
+                    (
+                        scenarios[s]["worst_max_cte_m"]
+                        for s in names
+                        if scenarios[s]["worst_max_cte_m"] is not None
+                    ),
+                    default=None,
+                )
+                others: dict[str, int] = {}
+                for s in names:
+                    for outcome, count in scenarios[s]["outcomes"].items():
+                        if outcome != "moored":
+                            others[outcome] = others.get(outcome, 0) + count
+                other = ", ".join(f"{k} {v}" for k, v in sorted(others.items())) or "–"
+                decision = max(scenarios[s]["decision_time_ms"]["median"] for s in names)
+                rows.append(
+                    f"| {actuators} | {plant} | {model} | {moored} | {cte} | "
+                    f"{_number(worst, 2)} | {other} | {decision:.1f} |"
+                )
+    return "\n".join(rows) + "\n"
+
+
+def _number(value: float | None, digits: int) -> str:
+    return "–" if value is None else f"{value:.{digits}f}"
+
+
 def _ablation(name: str) -> Callable[[], str]:
     def table() -> str:
         data = _load(name)
@@ -248,6 +293,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "bench-vector": bench_vector,
     "bench-env": bench_env,
     "sweep-actuators": sweep_actuators,
+    "plant-protocol": plant_protocol,
     "ablation-1.5M": _ablation("ablation_1.5M.json"),
     "ablation-3M": _ablation("ablation_3M.json"),
 }

@@ -26,10 +26,13 @@ HULL_TERMS = {  # the realistic plant's hydrodynamics and bow thruster, no thrus
 }
 
 
+REALISTIC = {**HULL_TERMS, "thrust_time_constant": 2.0, "dead_time_steps": 2}
+
+
 @pytest.mark.parametrize(
     ("scenario", "plant"),
-    [("none", "paper"), ("heavy", "paper"), ("heavy", HULL_TERMS)],
-    ids=["none", "heavy", "heavy-hull-terms"],
+    [("none", "paper"), ("heavy", "paper"), ("heavy", HULL_TERMS), ("heavy", REALISTIC)],
+    ids=["none", "heavy", "heavy-hull-terms", "heavy-lag-and-dead-time"],
 )
 def test_one_step_prediction_equals_the_env_step(scenario, plant):
     env = make_env(scenario, plant=plant)
@@ -48,16 +51,26 @@ def test_one_step_prediction_equals_the_env_step(scenario, plant):
         alpha = 0.05 * math.pi  # 5.4° from the current 3.6°: within the 12° rate limit
         d, c = m.disturbance, base.model
         fu = policy.config.force_unit
-        z = [*m.state, 0.0, 0.0, 0.0]
+        # z0 from the measurement: the state, the last command, and with thruster dynamics
+        # the actual thrusts and the pending commands.
+        z = policy._initial_state(m, np.array(m.state), np.array(m.applied_input))
         u = [f_t / fu, f_b / fu, alpha]
         p = [*d.wind, *d.current, c.q_x, c.q_y, c.q_n]
-        predicted = np.array(policy.prediction(z, u, p)).ravel()[:6]
+        predicted = np.array(policy.prediction(z, u, p)).ravel()
         *_, info = env.step(action)
-        assert info["input"]["azimuth_angle"] == pytest.approx(alpha)
-        np.testing.assert_allclose(predicted, base.physical_state, rtol=tol, atol=tol)
+        if base.plant.dead_time_steps == 0:
+            assert info["input"]["azimuth_angle"] == pytest.approx(alpha)
+        np.testing.assert_allclose(predicted[:6], base.physical_state, rtol=tol, atol=tol)
+        if base.plant.thrust_time_constant > 0.0 and model == "plant":  # the lag's state too
+            np.testing.assert_allclose(predicted[9:11] * fu, base.measurement().thrust, rtol=tol)
+            # ... and the delay line: the new command joins it, the acting one leaves it.
+            pending = base.measurement().pending
+            np.testing.assert_allclose(predicted[-3:], u, rtol=1e-12)
+            np.testing.assert_allclose(predicted[11:14] * [fu, fu, 1.0], pending[0], rtol=1e-9)
     if plant != "paper":  # the paper's model mispredicts the plant: the test can tell them apart
         paper_model = NMPCPolicy(env, NMPCConfig(stage_substeps=2, horizon=3))
-        mispredicted = np.array(paper_model.prediction(z, u, p)).ravel()[:6]
+        z_paper = [*z[:6], *z[6:9]]
+        mispredicted = np.array(paper_model.prediction(z_paper, u, p)).ravel()[:6]
         env.reset(seed=3)
         for _ in range(5):
             env.step(np.array([0.05, 0.01, 0.02], dtype=np.float32))

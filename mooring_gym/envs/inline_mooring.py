@@ -95,6 +95,8 @@ class Measurement:
             the plant has a thrust lag or dead time.
         surge_floor: The episode's creep floor of u_d [m/s] (``SurgeProfile.episode_floor``;
             −∞: none, the paper's eq. 14).
+        pending: The commands given but not acting yet (the plant's dead time), oldest first,
+            as (F_T [N], F_B [N], α_cmd [rad]); the newest is the last command.
         path_parameter: s*(k), the closest point of eq. (12) as the env tracks it.
         surge: Surge speed over ground u(k) [m/s].
         disturbance: This episode's wind, current and wind coefficients.
@@ -109,6 +111,7 @@ class Measurement:
     time: float
     thrust: tuple[float, float] = (0.0, 0.0)
     surge_floor: float = NO_FLOOR
+    pending: tuple[tuple[float, float, float], ...] = ()
 
 
 # Rendering needs pygame (the ``render`` extra); without it the env declares no render modes, so
@@ -381,6 +384,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             time=self._time,
             thrust=self._forces,
             surge_floor=self._floor,
+            pending=tuple(scale_action(*a, self.actuators) for a in self._pending),
         )
 
     @property
