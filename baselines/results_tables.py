@@ -175,10 +175,21 @@ def bench_vector() -> str:
     rows.append(row("native N = 1024, zero thrust", data["native_1024_zero_thrust"]))
     if "native_1024_lean_info" in data:
         rows.append(row('native N = 1024, `info="lean"`', data["native_1024_lean_info"]))
+    if "native_1024_realistic_plant" in data:
+        rows.append(
+            row('native N = 1024, `plant="realistic"`', data["native_1024_realistic_plant"])
+        )
     for key in ("sync_16", "sync_1024", "async_16", "sb3_adapter_256"):
         name, n = key.rsplit("_", 1)
         rows.append(row(f"`{name.replace('_', ' ')}` N = {n}", data[key]))
-    return "\n".join(rows) + "\n"
+    text = "\n".join(rows) + "\n"
+    if data.get("realistic_over_paper_at_1024") is not None:
+        target = data["targets"]["realistic_over_paper_at_1024"]
+        text += (
+            f"\nRealistic plant over paper plant at N = 1024: "
+            f"{data['realistic_over_paper_at_1024']:.2f} (target ≥ {target}).\n"
+        )
+    return text
 
 
 def bench_env() -> str:
@@ -192,7 +203,14 @@ def bench_env() -> str:
     for label, key, ratio in (
         ("full `info`", "inline_mooring_steps_per_s", "ratio_to_cartpole"),
         ('`info="lean"`', "inline_mooring_lean_info_steps_per_s", "lean_info_ratio_to_cartpole"),
+        (
+            '`plant="realistic"`, full `info`',
+            "realistic_plant_steps_per_s",
+            "realistic_plant_ratio_to_cartpole",
+        ),
     ):
+        if key not in d:
+            continue
         s = d[key]
         rows.append(
             f"| InlineMooring-v0 ({d['scenario']}, random actions), {label} | "
@@ -203,7 +221,14 @@ def bench_env() -> str:
         f"| CartPole-v1, same process | {c['median'] / 1e3:.0f}k | {c['min'] / 1e3:.0f}k | "
         f"{c['max'] / 1e3:.0f}k | 1 |"
     )
-    return "\n".join(rows) + f"\n\nTarget: {d['target_ratio_to_cartpole']} × CartPole.\n"
+    text = "\n".join(rows) + f"\n\nTarget: {d['target_ratio_to_cartpole']} × CartPole.\n"
+    if "realistic_plant_over_paper_plant" in d:
+        text += (
+            f"Realistic plant over paper plant (median of the paired repeats): "
+            f"{d['realistic_plant_over_paper_plant']:.2f} (target ≥ "
+            f"{d['target_realistic_over_paper']}).\n"
+        )
+    return text
 
 
 def sweep_actuators() -> str:
@@ -224,7 +249,7 @@ def sweep_actuators() -> str:
 
 def plant_protocol() -> str:
     """The paper protocol per plant effect, thrusters and NMPC model (results/sweep-plant)."""
-    spec = _load("sweep-plant/sweep_spec.json")
+    spec = _load("sweep-plant/sweep_spec.json")["spec"]
     rows = [
         "| thrusters | plant | NMPC predicts with | moored none / mild / heavy | "
         "mean CTE [m] none / mild / heavy | worst max CTE [m] | other outcomes | "
