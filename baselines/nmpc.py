@@ -258,8 +258,12 @@ def _solve_interruptibly(solver: casadi.Function, args: dict[str, Any]) -> dict[
     milliseconds) and the conversion, and the KeyboardInterrupt is raised once they are done.
     (Signal handlers belong to the main thread; elsewhere the solve runs as it is.)
     """
-    if threading.current_thread() is not threading.main_thread():
+
+    def solve() -> dict[str, np.ndarray]:
         return {k: np.array(v) for k, v in solver(**args).items()}
+
+    if threading.current_thread() is not threading.main_thread():
+        return solve()
     interrupted: list[int] = []
 
     def on_interrupt(signum: int, frame: Any) -> None:
@@ -267,7 +271,7 @@ def _solve_interruptibly(solver: casadi.Function, args: dict[str, Any]) -> dict[
 
     previous = signal.signal(signal.SIGINT, on_interrupt)
     try:
-        result = {k: np.array(v) for k, v in solver(**args).items()}
+        result = solve()
     finally:
         signal.signal(signal.SIGINT, previous)
     if interrupted:

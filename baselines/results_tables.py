@@ -249,47 +249,36 @@ def sweep_actuators() -> str:
 
 def plant_protocol() -> str:
     """The paper protocol per plant effect, thrusters and NMPC model (results/sweep-plant)."""
-    spec = _load("sweep-plant/sweep_spec.json")["spec"]
+    # The cells and their axis labels as the sweep wrote them (one row per cell and scenario).
+    cells = {r["cell"]: r for r in _load("sweep-plant/sweep.json")["rows"]}
     rows = [
         "| thrusters | plant | NMPC predicts with | moored none / mild / heavy | "
         "mean CTE [m] none / mild / heavy | worst max CTE [m] | other outcomes | "
         "decision [ms] |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    for actuators in spec["actuators"]:
-        for plant in spec["plants"]:
-            for overrides in spec["nmpc"]:
-                model = overrides.get("prediction_model", "paper")
-                label = "default" if not overrides else f"prediction_model={model}"
-                cell = f"nmpc__{actuators}__{plant}__loaded__{label}"
-                scenarios = _load(f"sweep-plant/{cell}/summary.json")["scenarios"]
-                names = list(scenarios)
-                moored = " / ".join(str(scenarios[s]["successes"]) for s in names)
-                cte = " / ".join(_number(scenarios[s]["mean_cte_m"], 3) for s in names)
-                worst = max(
-                    (
-                        scenarios[s]["worst_max_cte_m"]
-                        for s in names
-                        if scenarios[s]["worst_max_cte_m"] is not None
-                    ),
-                    default=None,
-                )
-                others: dict[str, int] = {}
-                for s in names:
-                    for outcome, count in scenarios[s]["outcomes"].items():
-                        if outcome != "moored":
-                            others[outcome] = others.get(outcome, 0) + count
-                other = ", ".join(f"{k} {v}" for k, v in sorted(others.items())) or "–"
-                decision = max(scenarios[s]["decision_time_ms"]["median"] for s in names)
-                rows.append(
-                    f"| {actuators} | {plant} | {model} | {moored} | {cte} | "
-                    f"{_number(worst, 2)} | {other} | {decision:.1f} |"
-                )
+    for cell, labels in cells.items():
+        summary = _load(f"sweep-plant/{cell}/summary.json")
+        model = summary["config"]["nmpc"].get("prediction_model", "paper")
+        results = list(summary["scenarios"].values())
+        moored = " / ".join(str(s["successes"]) for s in results)
+        cte = " / ".join(_f(s["mean_cte_m"], 3) for s in results)
+        worst = max(
+            (s["worst_max_cte_m"] for s in results if s["worst_max_cte_m"] is not None),
+            default=None,
+        )
+        others: dict[str, int] = {}
+        for s in results:
+            for outcome, count in s["outcomes"].items():
+                if outcome != "moored":
+                    others[outcome] = others.get(outcome, 0) + count
+        other = ", ".join(f"{k} {v}" for k, v in sorted(others.items())) or "–"
+        decision = max(s["decision_time_ms"]["median"] for s in results)
+        rows.append(
+            f"| {labels['actuators']} | {labels['plant']} | {model} | {moored} | {cte} | "
+            f"{_f(worst, 2)} | {other} | {decision:.1f} |"
+        )
     return "\n".join(rows) + "\n"
-
-
-def _number(value: float | None, digits: int) -> str:
-    return "–" if value is None else f"{value:.{digits}f}"
 
 
 def _ablation(name: str) -> Callable[[], str]:

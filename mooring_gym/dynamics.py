@@ -18,6 +18,7 @@ arrays of a batch (``numpy``) and on CasADi symbols (``casadi``) for the NMPC.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -103,16 +104,10 @@ class ModelCoefficients:
         A ``plant`` in shallow water multiplies D_L's sway/yaw entries by its factors
         (``PlantModel.shallow_water``); deep water and ``None`` leave them as the vessel's.
         """
-        minv = vessel.mass_matrix_inv
         q_x, q_y, q_n = cls.wind_constants(vessel, wind.c_x, wind.c_y, wind.c_n)
         if plant is not None and plant.water_depth is not None:
-            f_yv, f_nr, f_nv, f_yr = plant.shallow_water(vessel)
-            vessel = vessel.replace(
-                d22=vessel.d22 * f_yv,
-                d23=vessel.d23 * f_yr,
-                d32=vessel.d32 * f_nv,
-                d33=vessel.d33 * f_nr,
-            )
+            vessel = _in_shallow_water(vessel, plant)
+        minv = vessel.mass_matrix_inv
         return cls(
             minv11=float(minv[0, 0]),
             minv22=float(minv[1, 1]),
@@ -140,6 +135,21 @@ class ModelCoefficients:
             half_rho * c_y * vessel.area_lateral,
             half_rho * c_n * vessel.area_lateral * vessel.loa,
         )
+
+
+@functools.lru_cache(maxsize=16)
+def _in_shallow_water(vessel: VesselParams, plant: PlantModel) -> VesselParams:
+    """``vessel`` with D_L's sway/yaw entries times the plant's shallow-water factors.
+
+    Once per vessel and plant: the episodes' draws rebuild the coefficients at every reset.
+    """
+    f_yv, f_nr, f_nv, f_yr = plant.shallow_water(vessel)
+    return vessel.replace(
+        d22=vessel.d22 * f_yv,
+        d23=vessel.d23 * f_yr,
+        d32=vessel.d32 * f_nv,
+        d33=vessel.d33 * f_nr,
+    )
 
 
 def state_derivative(

@@ -70,11 +70,11 @@ class SurgeProfile:
 
         ``creep_speed`` where :attr:`creep` applies it, else NO_FLOOR (floats or arrays).
         """
-        if self.creep == "off" or self.creep_speed == 0.0:
-            return ops.where(start_remaining < 0.0, NO_FLOOR, NO_FLOOR)
-        if self.creep == "on":
-            return ops.where(start_remaining < 0.0, self.creep_speed, self.creep_speed)
-        return ops.where(start_remaining < self.deceleration_length, self.creep_speed, NO_FLOOR)
+        # The floor applies to starts nearer than this: never, always, or within L_d.
+        reach = {"off": -math.inf, "on": math.inf, "auto": self.deceleration_length}[self.creep]
+        if self.creep_speed == 0.0:
+            reach = -math.inf
+        return ops.where(start_remaining < reach, self.creep_speed, NO_FLOOR)
 
     def desired_surge(
         self, remaining: Any, surge: Any, ops: Any = SCALAR, floor: Any = NO_FLOOR

@@ -329,7 +329,8 @@ def surge_resistance(speed: Any, coeffs: ResistanceCoefficients, ops: Any = math
     # min(Fn, limit) with arithmetic only (the dynamics' namespaces have no ``where``).
     limit = coeffs.froude_limit
     fn_w = 0.5 * (fn + limit - ops.fabs(fn - limit))
-    fn2, fn3 = fn_w * fn_w, fn_w * fn_w * fn_w
+    fn2 = fn_w * fn_w
+    fn3 = fn2 * fn_w
     # Divisions, not products with 1/Fn²: CasADi rewrites c (1/x) as c/x. Fn^d = exp(d ln Fn).
     m2 = coeffs.m2_scale * ops.exp(-0.1 / fn2)
     power = ops.exp(-0.9 * ops.log(fn_w))  # Fn^-0.9

@@ -217,7 +217,7 @@ class InlineMooringVectorEnv(VectorEnv):
         # draws update in place, so this one object stays current.
         base = ModelCoefficients.from_params(env.vessel, env.wind_coefficients, env.plant)
         self._model = dataclasses.replace(base, q_x=self._q[0], q_y=self._q[1], q_n=self._q[2])
-        self._hull = env.plant.hull_forces(env.vessel)
+        self._hull = env.hull
         tau = env.plant.thrust_time_constant
         self._lag = lag_constants(tau, env.plant_dt) if tau > 0.0 else None
 
