@@ -34,9 +34,11 @@ from baselines.report import render_report, summarize
 from mooring_gym import StartDistribution
 from mooring_gym.dynamics import station_keeping_force
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
+from mooring_gym.gusts import GUST_PRESETS
 from mooring_gym.info import TRAJECTORY_COLUMNS as STEP_COLUMNS
 from mooring_gym.info import trajectory_row
 from mooring_gym.plant import PLANT_PRESETS
+from mooring_gym.sensors import SENSOR_PRESETS
 from mooring_gym.thrusters import allocate_thrust
 
 __all__ = ["TRAJECTORY_COLUMNS", "EvalConfig", "evaluate", "main", "run_episode"]
@@ -61,6 +63,8 @@ class EvalConfig:
         vessel: Vessel preset.
         plant: Plant preset ("paper" | "realistic") or a mapping of PlantModel fields (see
             ``mooring_gym.plant``).
+        gusts: Gust preset ("none" | "standard") or a mapping of GustModel fields.
+        sensors: Sensor preset ("ideal" | "rtk" | "dgps") or a mapping of SensorModel fields.
         start: "paper" (start on the route at w_0, at rest: runs differ only in the disturbance)
             or "random" (the env's default start perturbation).
         nmpc: NMPCConfig overrides (for ``--policy nmpc``).
@@ -73,6 +77,8 @@ class EvalConfig:
     actuators: str = "paper"
     vessel: str = "loaded"
     plant: str | dict[str, Any] = "paper"
+    gusts: str | dict[str, Any] = "none"
+    sensors: str | dict[str, Any] = "ideal"
     start: str = "paper"
     nmpc: dict[str, Any] = field(default_factory=dict)
 
@@ -83,6 +89,8 @@ class EvalConfig:
             "actuators": self.actuators,
             "vessel": self.vessel,
             "plant": self.plant,
+            "gusts": self.gusts,
+            "sensors": self.sensors,
         }
         if self.start == "paper":
             kwargs["start"] = StartDistribution(0.0, 0.0, 0.0, 0.0)
@@ -137,7 +145,7 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any]
     record = {
         "seed": seed,
         **{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in episode.items()},
-        "disturbance": info["disturbance"],
+        "disturbance": dist.as_dict(),  # the episode's mean (with gusts: around which it varied)
         "decision_time_ms": _stats(times),
         "solver_failures": int((getattr(policy, "last_info", {}) or {}).get("solver_failures", 0)),
         # Static force balance at the berth: can the thrusters hold this wind and current at all?
@@ -173,8 +181,21 @@ def _task_name(scenario: str, index: int) -> str:
     return f"{scenario}_{index:03d}"
 
 
+LATER_DEFAULTS = {"plant": "paper", "gusts": "none", "sensors": "ideal"}
+"""Settings added after the first runs were written, at their defaults: a run folder that does
+not name them ran with them, so its identity leaves them out."""
+
+
 def _run_identity(config: EvalConfig) -> dict[str, Any]:
-    return {"format": "mooring-gym evaluation v1", "config": plain(asdict(config))}
+    return _normalised({"format": "mooring-gym evaluation v1", "config": plain(asdict(config))})
+
+
+def _normalised(identity: Any) -> Any:
+    """A run identity without the :data:`LATER_DEFAULTS` at their defaults."""
+    if not isinstance(identity, dict) or not isinstance(identity.get("config"), dict):
+        return identity
+    config = {k: v for k, v in identity["config"].items() if LATER_DEFAULTS.get(k, object()) != v}
+    return {**identity, "config": config}
 
 
 def finished_records(out: Path, config: EvalConfig) -> dict[str, dict[str, Any]]:
@@ -191,6 +212,7 @@ def finished_records(out: Path, config: EvalConfig) -> dict[str, dict[str, Any]]
         saved = json.loads(run_file.read_text())
     except json.JSONDecodeError:
         raise ValueError(f"--resume: {run_file} is not valid JSON") from None
+    saved = _normalised(saved)
     if saved != _run_identity(config):
         theirs = saved.get("config", {}) if isinstance(saved, dict) else {}
         ours = _run_identity(config)["config"]
@@ -399,6 +421,18 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         help="paper: the paper's model; realistic: hydrodynamics and thruster dynamics",
     )
     parser.add_argument(
+        "--gusts",
+        default="none",
+        choices=sorted(GUST_PRESETS),
+        help="none: constant wind and current; standard: Harris gusts, varying current",
+    )
+    parser.add_argument(
+        "--sensors",
+        default="ideal",
+        choices=sorted(SENSOR_PRESETS),
+        help="ideal: the exact state; rtk, dgps: GNSS noise and delay",
+    )
+    parser.add_argument(
         "--start",
         default="paper",
         choices=START_CHOICES,
@@ -448,6 +482,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             actuators=args.actuators,
             vessel=args.vessel,
             plant=args.plant,
+            gusts=args.gusts,
+            sensors=args.sensors,
             start=args.start,
             nmpc=nmpc,
         )

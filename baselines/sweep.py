@@ -9,6 +9,8 @@ SPEC (YAML or JSON) names the axes; every key but ``episodes``, ``seed`` and ``s
     scenarios: [none, mild, heavy]  # inside every cell, as in baselines.evaluate
     actuators: [paper, realistic]
     plants: [paper, realistic]      # presets, or a mapping label: preset or PlantModel fields
+    gusts: [none, standard]         # presets, or a mapping label: preset or GustModel fields
+    sensors: [ideal, rtk, dgps]     # presets, or a mapping label: preset or SensorModel fields
     vessels: [loaded]
     nmpc: [{}, {horizon: 10}]       # NMPCConfig overrides (NMPC cells only)
     episodes: 10
@@ -53,13 +55,15 @@ from baselines.files import plain, write_csv, write_json, write_text
 from baselines.nmpc import NMPCConfig
 from baselines.policies import check_policy_spec
 from mooring_gym.disturbances import SCENARIOS
+from mooring_gym.gusts import GUST_PRESETS, resolve_gusts
 from mooring_gym.plant import PLANT_PRESETS, resolve_plant
+from mooring_gym.sensors import SENSOR_PRESETS, resolve_sensors
 from mooring_gym.thrusters import ACTUATOR_PRESETS
 from mooring_gym.vessel import VESSEL_PRESETS
 
 __all__ = ["Cell", "SweepSpec", "comparable_records", "load_spec", "main", "sweep"]
 
-AXES = ("policies", "actuators", "plants", "vessels", "nmpc")
+AXES = ("policies", "actuators", "plants", "gusts", "sensors", "vessels", "nmpc")
 """The keys of a spec whose combinations are the cells (scenarios are inside each cell)."""
 KEYS = (*AXES, "scenarios", "episodes", "seed", "start")
 TABLE_COLUMNS = (
@@ -67,6 +71,8 @@ TABLE_COLUMNS = (
     "policy",
     "actuators",
     "plant",
+    "gusts",
+    "sensors",
     "vessel",
     "nmpc",
     "scenario",
@@ -145,7 +151,11 @@ def load_spec(data: Any) -> SweepSpec:
         _choice("actuators", a, ACTUATOR_PRESETS) for a in _as_list(data, "actuators", ["paper"])
     ]
     vessels = [_choice("vessel", v, VESSEL_PRESETS) for v in _as_list(data, "vessels", ["loaded"])]
-    plants = _plants(data)
+    plants = _preset_axis(data, "plants", "plant", PLANT_PRESETS, resolve_plant, "PlantModel")
+    gusts = _preset_axis(data, "gusts", "gusts", GUST_PRESETS, resolve_gusts, "GustModel")
+    sensors = _preset_axis(
+        data, "sensors", "sensors", SENSOR_PRESETS, resolve_sensors, "SensorModel"
+    )
     nmpc = _as_list(data, "nmpc", [{}])
     for overrides in nmpc:
         if not isinstance(overrides, Mapping):
@@ -161,8 +171,16 @@ def load_spec(data: Any) -> SweepSpec:
     start = _choice("start", data.get("start", "paper"), START_CHOICES)
 
     cells: list[Cell] = []
-    for (label, policy), act, (plant_label, plant), vessel, overrides in itertools.product(
-        policies.items(), actuators, plants.items(), vessels, nmpc
+    for (
+        (label, policy),
+        act,
+        (plant_label, plant),
+        (gust_label, gust),
+        (sensor_label, sensor),
+        vessel,
+        overrides,
+    ) in itertools.product(
+        policies.items(), actuators, plants.items(), gusts.items(), sensors.items(), vessels, nmpc
     ):
         try:  # the plant must fit the vessel (water depth, the resistance regression's hulls)
             model = resolve_plant(plant)
@@ -179,8 +197,14 @@ def load_spec(data: Any) -> SweepSpec:
             raise cli.UsageError(f"spec: policy {label!r}: {exc}") from None
         nmpc_label = ",".join(f"{k}={v}" for k, v in sorted(options.items())) or "default"
         labels = {"policy": label, "actuators": act}
-        if "plants" in data:  # (specs without the axis keep their cells' names)
-            labels["plant"] = plant_label
+        # (specs without an axis keep their cells' names)
+        for key, column, value in (
+            ("plants", "plant", plant_label),
+            ("gusts", "gusts", gust_label),
+            ("sensors", "sensors", sensor_label),
+        ):
+            if key in data:
+                labels[column] = value
         labels |= {"vessel": vessel, "nmpc": nmpc_label}
         name = "__".join(_safe(v) for v in labels.values())
         if any(c.name == name for c in cells):
@@ -193,6 +217,8 @@ def load_spec(data: Any) -> SweepSpec:
             actuators=act,
             vessel=vessel,
             plant=plant,
+            gusts=gust,
+            sensors=sensor,
             start=start,
             nmpc=options,
         )
@@ -200,30 +226,42 @@ def load_spec(data: Any) -> SweepSpec:
     return SweepSpec(tuple(cells), dict(data))
 
 
-def _plants(data: Mapping[str, Any]) -> dict[str, Any]:
-    """The ``plants`` axis: label → preset name or PlantModel field mapping, each validated."""
-    raw = data.get("plants", ["paper"])
+def _preset_axis(
+    data: Mapping[str, Any],
+    key: str,
+    name: str,
+    presets: Mapping[str, Any],
+    resolve: Any,
+    model: str,
+) -> dict[str, Any]:
+    """An axis of presets (``plants``, ``gusts``, ``sensors``): label → preset or field mapping.
+
+    A list names presets (the first one is the default); a mapping gives each entry a label.
+    Every entry is validated by ``resolve`` before the first episode.
+    """
+    default = next(iter(presets))
+    raw = data.get(key, [default])
     if isinstance(raw, Mapping):
-        plants = {str(k): v for k, v in raw.items()}
+        values = {str(k): v for k, v in raw.items()}
     else:
-        plants = {}
-        for value in _as_list(data, "plants", ["paper"]):
-            plants[_choice("plant", value, PLANT_PRESETS)] = value
-    if not plants:
-        raise cli.UsageError("spec: plants must not be empty")
-    for label, plant in plants.items():
-        if not isinstance(plant, str | Mapping):
+        values = {}
+        for value in _as_list(data, key, [default]):
+            values[_choice(name, value, presets)] = value
+    if not values:
+        raise cli.UsageError(f"spec: {key} must not be empty")
+    for label, value in values.items():
+        if not isinstance(value, str | Mapping):
             raise cli.UsageError(
-                f"spec: plant {label!r} must be one of {sorted(PLANT_PRESETS)} or a mapping of "
-                f"PlantModel fields, got {plant!r}"
+                f"spec: {name} {label!r} must be one of {sorted(presets)} or a mapping of "
+                f"{model} fields, got {value!r}"
             )
         try:
-            resolve_plant(plant)
+            resolve(value)
         except ValueError as exc:
-            raise cli.UsageError(f"spec: plant {label!r}: {exc}") from None
-        if isinstance(plant, Mapping):
-            plants[label] = dict(plant)
-    return plants
+            raise cli.UsageError(f"spec: {name} {label!r}: {exc}") from None
+        if isinstance(value, Mapping):
+            values[label] = dict(value)
+    return values
 
 
 def comparable_records(out: Path) -> dict[str, dict[str, Any]]:
@@ -249,6 +287,8 @@ def _table_rows(spec: SweepSpec, summaries: dict[str, dict[str, Any]]) -> list[d
                 {
                     "cell": cell.name,
                     "plant": "paper",
+                    "gusts": "none",
+                    "sensors": "ideal",
                     **cell.labels,
                     "scenario": scenario,
                     "episodes": s["episodes"],
@@ -294,7 +334,7 @@ def plot_axes(rows: list[dict[str, Any]], out: Path) -> list[Path]:
 
     scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
     written = []
-    for axis in ("policy", "actuators", "plant", "vessel", "nmpc"):
+    for axis in ("policy", "actuators", "plant", "gusts", "sensors", "vessel", "nmpc"):
         values = list(dict.fromkeys(r[axis] for r in rows))
         if len(values) < 2:
             continue

@@ -418,6 +418,12 @@ class StepKernels:
         self._plant_in[_PLANT_STEP:_PLANT_INPUTS] = (*wind, *current, *values)
         self._assess_in[_ASSESS_STEP:] = (*wind, *current, floor)
 
+    def set_disturbance(self, wind: Any, current: Any) -> None:
+        """This step's wind and current [m/s] (gusts), in place of the episode's."""
+        i, j = _PLANT_STEP, _ASSESS_STEP
+        self._plant_in[i : i + 4] = (*wind, *current)
+        self._assess_in[j : j + 4] = (*wind, *current)
+
     def plant(
         self, state: Any, action: Any, azimuth: float, s_prev: float, at_prev: Any, thrust: Any
     ) -> PlantStep:

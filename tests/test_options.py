@@ -27,7 +27,9 @@ from mooring_gym import (
     WindCoefficients,
 )
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
+from mooring_gym.gusts import STANDARD_GUSTS
 from mooring_gym.plant import REALISTIC_PLANT
+from mooring_gym.sensors import SENSOR_PRESETS
 from mooring_gym.thrusters import REALISTIC_ACTUATORS
 
 AS_OBJECTS = {
@@ -41,6 +43,8 @@ AS_OBJECTS = {
     "reward_weights": RewardWeights(progress=0.1),
     "start": StartDistribution(along_track=20.0, from_berth=True),
     "plant": REALISTIC_PLANT.replace(name="deeper", water_depth=5.0, dead_time_steps=2),
+    "gusts": STANDARD_GUSTS.replace(name="gustier", turbulence_intensity=0.2),
+    "sensors": SENSOR_PRESETS["dgps"].replace(name="worse", position_sigma=1.5, delay_steps=2),
 }
 
 
@@ -164,6 +168,17 @@ OPTIONS = st.fixed_dictionaries(
             _mapping_of(REALISTIC_PLANT, {"water_depth": (0.5, 50.0),
                                           "thrust_time_constant": (0.0, 60.0),
                                           "bow_half_speed": (0.1, 20.0)}),
+        ),
+        "gusts": st.one_of(
+            st.sampled_from(["none", "standard", "storm"]),
+            _mapping_of(STANDARD_GUSTS, {"turbulence_intensity": (0.0, 0.6),
+                                         "lowest_frequency": (1e-5, 0.1),
+                                         "highest_frequency": (1e-3, 0.7)}),
+        ),
+        "sensors": st.one_of(
+            st.sampled_from(["ideal", "rtk", "dgps", "gps"]),
+            _mapping_of(SENSOR_PRESETS["dgps"], {"position_sigma": (0.0, 6.0),
+                                                 "heading_sigma": (0.0, 12.0)}),
         ),
     },
 )  # fmt: skip

@@ -216,6 +216,10 @@ def test_earlier_infos_are_not_changed_by_later_steps_or_resets():
         {"scenario": "mild", "plant": "realistic", "vessel": "ballast", "actuators": "realistic"},
         {"scenario": "heavy", "plant": {"thrust_time_constant": 1.5, "dead_time_steps": 2}},
         {"scenario": "heavy", "plant": {"cross_flow_drag": True, "water_depth": 3.5}},
+        {"scenario": "heavy", "gusts": "standard"},
+        {"scenario": "mild", "sensors": "rtk"},
+        {"scenario": "heavy", "sensors": "dgps", "gusts": {"current_time_constant": 20.0}},
+        {"scenario": "mild", "plant": "realistic", "gusts": "standard", "sensors": "dgps"},
     ],
     ids=[
         "fixed-wind-and-current",
@@ -225,6 +229,10 @@ def test_earlier_infos_are_not_changed_by_later_steps_or_resets():
         "realistic-plant-ballast",
         "thrust-lag-and-dead-time",
         "cross-flow-shallow-water",
+        "gusts",
+        "rtk-sensors",
+        "dgps-sensors-fast-current",
+        "realistic-gusts-dgps",
     ],
 )
 def test_native_vector_env_equals_single_envs_with_other_options(options):
@@ -239,6 +247,8 @@ def test_native_vector_env_equals_single_envs_with_other_options(options):
     if "wind" in options:
         assert np.all(info["disturbance"]["wind_north"] == 8.0)
         assert np.all(info["disturbance"]["current_east"] == 1.0)
+    if "gusts" in options:  # the wind varies within each episode, as the single env's
+        assert len(set(np.round(info["disturbance"]["wind_speed"], 12))) == 3
     if options.get("randomize_wind_coefficients"):
         assert len(set(np.round(info["disturbance"]["c_x"], 12))) == 3
 

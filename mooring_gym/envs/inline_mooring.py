@@ -7,7 +7,7 @@ import inspect
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -27,6 +27,7 @@ from mooring_gym.disturbances import (
     Disturbance,
     Scenario,
     as_velocity,
+    disturbance_summary,
     resolve_scenario,
     sample_disturbance,
 )
@@ -43,6 +44,7 @@ from mooring_gym.episode import (
     new_record,
 )
 from mooring_gym.governor import NO_FLOOR, SurgeProfile
+from mooring_gym.gusts import GustModel, gust_series, resolve_gusts
 from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, OUTCOMES, step_info
 from mooring_gym.kernels import StepKernels, as_record
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS
@@ -53,6 +55,7 @@ from mooring_gym.rewards import (
     RewardWeights,
     resolve_reward_weights,
 )
+from mooring_gym.sensors import SensorModel, reported_state, resolve_sensors, sensor_noise
 from mooring_gym.start import (
     START_DRAWS,
     StartDistribution,
@@ -66,7 +69,7 @@ from mooring_gym.thrusters import (
     resolve_actuators,
     scale_action,
 )
-from mooring_gym.tracking import Reference, track_route
+from mooring_gym.tracking import Kinematics, Reference, track_route
 from mooring_gym.validation import as_number, resolve_option
 from mooring_gym.vessel import VesselParams, resolve_vessel
 from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
@@ -77,6 +80,7 @@ __all__ = [
     "OBSERVATION_FIELDS",
     "OUTCOMES",
     "PLANT_DT",
+    "EpisodeSeries",
     "InlineMooringEnv",
     "Measurement",
     "StartDistribution",
@@ -112,6 +116,20 @@ class Measurement:
     thrust: tuple[float, float] = (0.0, 0.0)
     surge_floor: float = NO_FLOOR
     pending: tuple[tuple[float, float, float], ...] = ()
+
+
+class EpisodeSeries(NamedTuple):
+    """An episode's time series, one row per step from t = 0 (None where the option is off).
+
+    Attributes:
+        wind: (steps, 2) wind v_a(t_k) (north, east) [m/s] of the ``gusts`` option.
+        current: (steps, 2) current v_c(t_k) [m/s] of the ``gusts`` option.
+        sensor_noise: (6, steps) noise of the reported [x, y, ψ, u_r, v_r, r] (``sensors``).
+    """
+
+    wind: np.ndarray | None
+    current: np.ndarray | None
+    sensor_noise: np.ndarray | None
 
 
 # Rendering needs pygame (the ``render`` extra); without it the env declares no render modes, so
@@ -223,6 +241,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         "vessel",
         "actuators",
         "plant",
+        "gusts",
+        "sensors",
         "port",
         "wind",
         "current",
@@ -244,6 +264,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         vessel: str | VesselParams = "loaded",
         actuators: str | ActuatorLimits = "paper",
         plant: str | PlantModel | Mapping[str, Any] = "paper",
+        gusts: str | GustModel | Mapping[str, Any] = "none",
+        sensors: str | SensorModel | Mapping[str, Any] = "ideal",
         port: PortLayout | None = None,
         wind: Sequence[float] | None = None,
         current: Sequence[float] | None = None,
@@ -285,6 +307,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self.plant = resolve_plant(plant)
         self.plant.check_vessel(self.vessel)
         self.hull = self.plant.hull_forces(self.vessel)  # validates the hull for the plant
+        self.gusts = resolve_gusts(gusts)
+        self.sensors = resolve_sensors(sensors)
         self.task = Task(
             port=DEFAULT_PORT if port is None else resolve_option("port", port, PortLayout),
             criterion=(
@@ -350,6 +374,12 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._record_values: list[Any] = list(new_record())  # EpisodeRecord's fields, untyped
         self._needs_reset = True
         self._floor = NO_FLOOR  # the episode's creep floor of u_d (SurgeProfile.episode_floor)
+        self._series = EpisodeSeries(None, None, None)  # the gusts' and sensors' series
+        # The sensors: the true states of the delay, oldest first, and the reported state with
+        # its route tracking (what the observation and measurement() carry).
+        self._history: list[VesselState] = []
+        self._meas = VesselState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        self._meas_kin: Kinematics | None = None
         self._set_disturbance(Disturbance(coefficients=self.wind_coefficients))
 
     # ------------------------------------------------------------------ public
@@ -374,13 +404,24 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._alpha
 
     def measurement(self) -> Measurement:
-        """The full physical state and disturbance, as the paper's NMPC measures them."""
+        """The state as the sensors report it, and the disturbance acting now.
+
+        With ``sensors="ideal"`` the exact state (the paper's NMPC); otherwise the reported
+        state with its closest point and surge speed. The disturbance is the wind and current
+        of the last step (with ``gusts``, their values then; else the episode's).
+        """
+        state, s, surge = self._state, self._s, self._surge
+        if self._meas_kin is not None and self._series.sensor_noise is not None:
+            state, s, surge = self._meas, self._meas_kin.path_parameter, self._meas_kin.surge
+        disturbance = self._disturbance
+        if self._series.wind is not None:
+            disturbance = Disturbance(self._wind, self._current, disturbance.coefficients)
         return Measurement(
-            state=self._state,
+            state=state,
             applied_input=(self._command[0], self._command[1], self._alpha),
-            path_parameter=self._s,
-            surge=self._surge,
-            disturbance=self._disturbance,
+            path_parameter=s,
+            surge=surge,
+            disturbance=disturbance,
             time=self._time,
             thrust=self._forces,
             surge_floor=self._floor,
@@ -403,14 +444,15 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     # ------------------------------------------------------------- gym API
     def draw_episode(
         self, rng: np.random.Generator, options: Mapping[str, Any] | None = None
-    ) -> tuple[Disturbance, VesselState, float | None]:
-        """One episode's disturbance, start state [x, y, ψ, u_r, v_r, r] and start parameter.
+    ) -> tuple[Disturbance, VesselState, float | None, EpisodeSeries]:
+        """One episode's disturbance, start state [x, y, ψ, u_r, v_r, r], start parameter, series.
 
         The draws from ``rng`` come in a fixed order whatever the options (wind and current
-        directions, wind coefficients, then the start perturbation), so one seed gives one
-        episode; the batched env makes the same numbers with the same functions. The start
-        parameter is the route parameter of a drawn start (see :func:`start_state`), None for a
-        start state given in ``options``.
+        directions, wind coefficients, the start perturbation, then the gusts' and the sensors'
+        series where those options are on), so one seed gives one episode; the batched env
+        makes the same numbers with the same functions. The disturbance is the episode's mean;
+        the start parameter is the route parameter of a drawn start (see :func:`start_state`),
+        None for a start state given in ``options``.
         """
         options = {} if options is None else dict(options)
         unknown = sorted(set(options) - set(self.RESET_OPTIONS))
@@ -434,11 +476,37 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
                 coefficients=drawn.coefficients,
             )
         along, side, dpsi = (float(v) for v in start_numbers(rng.random(START_DRAWS)))
-        state, s_start = start_state(self.task, along, side, dpsi, disturbance.current, SCALAR)
+        series = self.draw_series(rng, disturbance)
+        # The start moves with the water at t = 0 (the gusts' current, else the mean).
+        current = disturbance.current if series.current is None else tuple(series.current[0])
+        state, s_start = start_state(self.task, along, side, dpsi, current, SCALAR)
         if "state" in options:
             state = start_state_option(options["state"], self.port.berth)
             s_start = None
-        return disturbance, state, s_start
+        return disturbance, state, s_start, series
+
+    def draw_series(self, rng: np.random.Generator, disturbance: Disturbance) -> EpisodeSeries:
+        """The gusts' wind and current and the sensors' noise of an episode, from ``rng``.
+
+        Drawn in this order, each only where its option is on (the paper's episodes draw
+        nothing here), for every step of the episode's time limit.
+        """
+        steps = self.task.step_limit + 1
+        wind = current = noise = None
+        if not self.gusts.is_steady:
+            wind, current = gust_series(
+                self.gusts,
+                disturbance.wind,
+                disturbance.current,
+                rng,
+                steps,
+                self.control_dt,
+                MAX_WIND_SPEED,
+                MAX_CURRENT_SPEED,
+            )
+        if not self.sensors.is_ideal:
+            noise = sensor_noise(self.sensors, rng, steps, self.control_dt)
+        return EpisodeSeries(wind, current, noise)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -449,7 +517,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._step_limit = (
             self.task.step_limit if outer is None else min(self.task.step_limit, outer)
         )
-        disturbance, self._state, s_start = self.draw_episode(self.np_random, options)
+        disturbance, self._state, s_start, self._series = self.draw_episode(self.np_random, options)
         # A given state is located on the route by the global search; a drawn one knows its
         # route parameter, and the first tracking searches locally from there.
         self._s = (
@@ -459,6 +527,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         self._floor = self.surge_profile.episode_floor(self.route.remaining_distance(self._s))
         self._set_disturbance(disturbance)
+        self._gust(0)
         self._alpha = 0.0
         self._alpha_cmd = 0.0
         self._forces = self._command = (0.0, 0.0)
@@ -471,6 +540,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._track = [(self._state.x, self._state.y)]
         self._needs_reset = False
         self._update_kinematics()
+        if self._series.sensor_noise is not None:
+            self._history = [self._state] * (self.sensors.delay_steps + 1)
+            self._sense(None)
         self._terms = [0.0] * len(REWARD_TERMS)
         record = self._episode_record()
         self._kpis = [*approach_kpis(record, 0.0, SCALAR).values(), math.degrees(self._he)]
@@ -485,6 +557,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             raise RuntimeError("InlineMooring-v0: call reset() before step() after an episode ends")
         a0, a1, a2 = self._check_action(action)
         kernels = self._kernels or self._step_kernels()
+        if self._series.wind is not None:
+            self._gust(self._steps)  # the wind and current of this step's interval
         acting = (a0, a1, a2)
         if self._pending:  # the plant's dead time: the oldest pending command acts now
             self._pending.append(acting)
@@ -527,6 +601,11 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._route_distance, self._cte, self._he = route_distance, cte, he
         self._remaining, self._u_d, self._kpis = remaining, u_d, kpis
         self._record_values, self._hold_check, self._terms = record, hold_check, terms
+        if self._series.sensor_noise is not None:
+            self._history.append(state)
+            del self._history[0]
+            self._sense(self._meas_kin)
+            observation = self._observation()
         outcome = OUTCOME_CODES[outcome_code] or None
         truncated = outcome == "time_limit"
         terminated = outcome is not None and not truncated
@@ -600,6 +679,36 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._kernels is not None:
             self._kernels.set_episode(self._wind, self._current, self._coeffs, self._floor)
 
+    def _gust(self, k: int) -> None:
+        """Wind and current of step ``k``'s interval from the gusts' series (if any)."""
+        series = self._series
+        if series.wind is None or series.current is None:
+            return
+        self._wind = wind = (float(series.wind[k, 0]), float(series.wind[k, 1]))
+        self._current = current = (float(series.current[k, 0]), float(series.current[k, 1]))
+        if self._kernels is not None:
+            self._kernels.set_disturbance(wind, current)
+        if self._full_info:
+            c = self._disturbance.coefficients
+            self._disturbance_info = disturbance_summary(*wind, *current, c.c_x, c.c_y, c.c_n)
+
+    def _sense(self, previous: Kinematics | None) -> None:
+        """The reported state of this step and its route tracking (``sensors``).
+
+        The closest point is searched near the previous reported one (at reset: near the true
+        one), as the truth's.
+        """
+        noise = self._series.sensor_noise
+        assert noise is not None
+        self._meas = VesselState(*reported_state(self._history[0], noise[:, self._steps].tolist()))
+        if previous is None:
+            s_prev, at_prev = self._s, None
+        else:
+            s_prev, at_prev = previous.path_parameter, previous.route_point
+        self._meas_kin = track_route(
+            self.task, self._meas, self._current, s_prev, SCALAR, at_prev, self._floor
+        )
+
     def _episode_record(self) -> EpisodeRecord:
         """The episode's counters so far, typed (a bool and ints, as ``new_record``)."""
         return as_record(self._record_values)
@@ -639,19 +748,23 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _observation(self) -> np.ndarray:
         # The inputs of observation_terms, in its order; the kernel evaluates and clips them.
-        psi_r = self._ref.psi
-        ahead_25m, ahead_50m = self.route.headings_ahead(self._s, LOOKAHEAD_DISTANCES)
+        # With sensors, the reported state and its tracking; else the truth's.
+        k = self._meas_kin
+        if k is None or self._series.sensor_noise is None:
+            state = self._state
+            tracked = (self._cte, self._he, self._remaining, self._s, self._surge, self._sway)
+            psi_r, u_d = self._ref.psi, self._u_d
+        else:
+            state = self._meas
+            tracked = (k.cte, k.he, k.remaining, k.path_parameter, k.surge, k.sway)
+            psi_r, u_d = k.reference.psi, k.desired_surge
+        ahead_25m, ahead_50m = self.route.headings_ahead(tracked[3], LOOKAHEAD_DISTANCES)
         rec = self._episode_record()
         return self._step_kernels().observe(
             (
-                *self._state,
-                self._cte,
-                self._he,
-                self._remaining,
-                self._s,
-                self._surge,
-                self._sway,
-                self._u_d,
+                *state,
+                *tracked,
+                u_d,
                 wrap_angle(ahead_25m - psi_r),
                 wrap_angle(ahead_50m - psi_r),
                 *self._wind,

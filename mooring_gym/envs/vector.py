@@ -24,6 +24,7 @@ from gymnasium.vector.utils import batch_space
 from mooring_gym.berth import hull_outline, mooring_success, quay_contact
 from mooring_gym.disturbances import (
     DISTURBANCE_DRAWS,
+    Disturbance,
     disturbance_numbers,
     disturbance_summary,
     disturbance_vectors,
@@ -36,6 +37,7 @@ from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, step_info
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, observation_terms
 from mooring_gym.ops import ARRAY, wrap_angle
 from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
+from mooring_gym.sensors import reported_state
 from mooring_gym.start import START_DRAWS, start_numbers, start_state
 from mooring_gym.thrusters import lag_constants, rate_limit_azimuth, scale_action
 from mooring_gym.tracking import Kinematics, Reference, track_route
@@ -220,6 +222,20 @@ class InlineMooringVectorEnv(VectorEnv):
         self._hull = env.hull
         tau = env.plant.thrust_time_constant
         self._lag = lag_constants(tau, env.plant_dt) if tau > 0.0 else None
+        # The episodes' series (see InlineMooringEnv.draw_series), one row per vessel: the
+        # gusts' wind and current (N, steps, 2) and the sensors' noise (N, 6, steps).
+        steps = self.task.step_limit + 1
+        self._gusty = not env.gusts.is_steady
+        self._sensed = not env.sensors.is_ideal
+        self._gust_wind = np.zeros((n, steps, 2) if self._gusty else (0, 0, 2))
+        self._gust_current = np.zeros_like(self._gust_wind)
+        self._noise = np.zeros((n, 6, steps) if self._sensed else (0, 6, 0))
+        # The sensors: the true states of the delay, oldest first (k + 1, 6, N); the reported
+        # state (6, N) and its route tracking.
+        self._history = np.zeros((env.sensors.delay_steps + 1, 6, n))
+        self._meas_state = np.zeros((6, n))
+        self._meas_kin = self._kin
+        self._all = np.arange(n)
 
     # ------------------------------------------------------------------ API
     def reset(
@@ -286,6 +302,8 @@ class InlineMooringVectorEnv(VectorEnv):
         if len(self._pending):  # the plant's dead time: the oldest pending commands act now
             acting = self._pending[0]
             self._pending = np.concatenate([self._pending[1:], a.T[None]])
+        if self._gusty:  # the wind and current of this step's interval
+            self._gust_step(self._steps)
         f_t, f_b, alpha_cmd = scale_action(acting[0], acting[1], acting[2], lim)
         alpha = rate_limit_azimuth(
             self._alpha, alpha_cmd, lim.max_azimuth_rate * env.control_dt, ARRAY
@@ -326,6 +344,20 @@ class InlineMooringVectorEnv(VectorEnv):
             self.task, vessels, self._current, s_prev, ARRAY, at_prev, self._floor
         )
         self._s = kin.path_parameter
+        if self._sensed:
+            self._history = np.concatenate([self._history[1:], self._state[None]])
+            s_meas, at_meas, index = (
+                self._meas_kin.path_parameter,
+                self._meas_kin.route_point,
+                self._steps,
+            )
+            if restart_idx is not None and restart_idx.size:
+                s_meas, index = s_meas.copy(), index.copy()
+                at_meas = tuple(a.copy() for a in at_meas)
+                s_meas[restart_idx], index[restart_idx] = s_prev[restart_idx], 0
+                for part, value in zip(at_meas, at_prev, strict=True):
+                    part[restart_idx] = value[restart_idx]
+            self._sense(self._all, index, s_meas, at_meas)
         surge, sway, cte, he = kin.surge, kin.sway, kin.cte, kin.he
         route_distance, remaining, u_d = kin.route_distance, kin.remaining, kin.desired_surge
 
@@ -477,8 +509,48 @@ class InlineMooringVectorEnv(VectorEnv):
         sub = track_route(
             self.task, starts, self._current[:, idx], s_start, ARRAY, None, self._floor[idx]
         )
+        if self._sensed:
+            self._sense(idx, np.zeros(idx.size, dtype=np.int64), s_start, None)
         # In place: the step made these arrays afresh and has not handed them out yet.
         for old, new in zip(self._kin, sub, strict=True):
+            for part, value in (
+                zip(old, new, strict=True) if isinstance(old, tuple) else ((old, new),)
+            ):
+                part[idx] = value
+
+    def _gust_step(self, steps: np.ndarray) -> None:
+        """Every vessel's wind and current of its step ``steps`` from the gusts' series."""
+        self._wind = self._gust_wind[self._all, steps].T.copy()
+        self._current = self._gust_current[self._all, steps].T.copy()
+        if self.env.info_level == "full":
+            rows = self._disturbance_rows
+            (wn, we), (cn, ce) = self._wind, self._current
+            summary = disturbance_summary(wn, we, cn, ce, rows[-3], rows[-2], rows[-1], ARRAY)
+            self._disturbance_rows = np.array([summary[key] for key in _DISTURBANCE_KEYS])
+
+    def _sense(self, idx: np.ndarray, steps: np.ndarray, s_prev: np.ndarray, at_prev: Any) -> None:
+        """The reported states of the vessels ``idx`` at their steps, and their route tracking.
+
+        ``s_prev`` and ``at_prev`` (None: evaluated) are where their closest-point searches
+        start, as for the truth.
+        """
+        noise = self._noise[idx, :, steps].T
+        measured = np.array(reported_state(self._history[0][:, idx], noise))
+        sub = track_route(
+            self.task,
+            VesselState(*measured),
+            self._current[:, idx],
+            s_prev,
+            ARRAY,
+            at_prev,
+            self._floor[idx],
+        )
+        if idx is self._all:
+            self._meas_state, self._meas_kin = measured, sub
+            return
+        self._meas_state[:, idx] = measured
+        self._meas_kin = Kinematics._make(_copied(v) for v in self._meas_kin)
+        for old, new in zip(self._meas_kin, sub, strict=True):
             for part, value in (
                 zip(old, new, strict=True) if isinstance(old, tuple) else ((old, new),)
             ):
@@ -515,6 +587,18 @@ class InlineMooringVectorEnv(VectorEnv):
         self._q[:, idx] = ModelCoefficients.wind_constants(env.vessel, cx, cy, cnn)
         self._wind[:, idx] = (wn, we)
         self._current[:, idx] = (cn, ce)
+        if self._gusty or self._sensed:  # each vessel's series from its own stream, in order
+            for j, i in enumerate(idx):
+                mean = Disturbance((wn[j], we[j]), (cn[j], ce[j]), env.wind_coefficients)
+                series = env.draw_series(self._rngs[i], mean)
+                if series.wind is not None and series.current is not None:
+                    self._gust_wind[i], self._gust_current[i] = series.wind, series.current
+                    self._wind[:, i], self._current[:, i] = series.wind[0], series.current[0]
+                if series.sensor_noise is not None:
+                    self._noise[i] = series.sensor_noise
+            # The values at t = 0: the info reports them and the start moves with the water.
+            wn, we = self._wind[0, idx], self._wind[1, idx]
+            cn, ce = self._current[0, idx], self._current[1, idx]
         if env.info_level == "full":  # only the full info reports the disturbance
             summary = disturbance_summary(wn, we, cn, ce, cx, cy, cnn, ARRAY)
             # Copy on write: earlier infos hold rows of the previous array.
@@ -522,6 +606,7 @@ class InlineMooringVectorEnv(VectorEnv):
             self._disturbance_rows[:, idx] = [summary[key] for key in _DISTURBANCE_KEYS]
         state, s_start = start_state(self.task, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
         self._state[:, idx] = state
+        self._history[:, :, idx] = self._state[:, idx]
         remaining = env.route.remaining_distance(s_start)
         self._floor[idx] = env.surge_profile.episode_floor(remaining, ARRAY)
         if 0 in idx and self.render_mode is not None:
@@ -552,13 +637,15 @@ class InlineMooringVectorEnv(VectorEnv):
             v[idx] = 0.0
 
     def _observation(self) -> np.ndarray:
-        env, k = self.env, self._kin
+        env, k, state = self.env, self._kin, self._state
+        if self._sensed:  # the reported states and their tracking
+            k, state = self._meas_kin, self._meas_state
         s, psi_r = k.path_parameter, k.reference.psi
         route = env.route
         turn_25m, turn_50m = wrap_angle(route.heading_ahead_batch(s, self._lookahead) - psi_r)
         terms = observation_terms(
             self.task,
-            VesselState(*self._state),
+            VesselState(*state),
             (k.cte, k.he, k.remaining, s, k.surge, k.sway, k.desired_surge),
             turn_25m,
             turn_50m,
