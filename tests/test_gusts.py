@@ -64,12 +64,15 @@ def test_wind_speed_series_has_the_mean_variance_and_time_scale_of_the_spectrum(
     acf /= acf[0]
     sample = DT * (acf.sum() - 0.5 * (acf[0] + acf[-1]))  # trapezoid up to τ_m
     tau_m = lags * DT
-    expected = quad(
-        lambda f: spectrum(f) * math.sin(2 * math.pi * f * tau_m) / (2 * math.pi * f),
-        lo,
-        hi,
-        limit=2000,
-    )[0] / band
+    expected = (
+        quad(
+            lambda f: spectrum(f) * math.sin(2 * math.pi * f * tau_m) / (2 * math.pi * f),
+            lo,
+            hi,
+            limit=2000,
+        )[0]
+        / band
+    )
     assert sample == pytest.approx(expected, rel=0.1)
     assert 8.0 < sample < 15.1  # below the unbounded band's T_u, the same order
 

@@ -71,27 +71,30 @@ def test_a_delay_of_k_steps_reports_the_state_of_k_steps_ago_exactly():
 
 def test_the_truth_the_reward_and_the_kpis_do_not_depend_on_the_sensors():
     rng = np.random.default_rng(5)
-    actions = (rng.uniform(-0.3, 0.3, (80, 3)) + [0.2, 0, 0]).astype(np.float32)
+    actions = (rng.uniform(-0.3, 0.3, (80, 3)) + np.array([0.2, 0, 0])).astype(np.float32)
     runs = {s: _run(s, 80, actions=actions, scenario="heavy") for s in ("ideal", "rtk", "dgps")}
     ideal = runs["ideal"]
     for name in ("rtk", "dgps"):
-        env, truth, reported, observations, rewards = runs[name]
+        env, truth, _, observations, rewards = runs[name]
         assert np.array_equal(truth, ideal[1]) and rewards == ideal[4]
         assert json.dumps(env.episode_summary()) == json.dumps(ideal[0].episode_summary())
         assert not np.array_equal(np.array(observations), np.array(ideal[3]))  # but it sees noise
 
 
 def test_the_observation_is_computed_from_the_reported_state():
-    env, truth, reported, observations, _ = _run("dgps", 40, scenario="mild")
+    env, _, reported, observations, _ = _run("dgps", 40, scenario="mild")
     fields = [name for name, _, _ in mooring_gym.OBSERVATION_FIELDS]
-    i_cte = fields.index("cross_track_error")
+    i_cte, i_he = fields.index("cross_track_error"), fields.index("heading_error")
     for m, obs in zip(reported[1:], observations[1:], strict=True):
         x, y, psi = m.state[:3]
         # CTE of eq. (18) of the reported position at its closest point (searched globally).
         s = env.route.closest_point_global(x, y)
         xr, yr, dxr, dyr = env.route.evaluate(s)[:4]
-        cte = cross_track_error(x, y, xr, yr, math.atan2(dyr, dxr), mooring_gym.ops.SCALAR)
+        psi_r = math.atan2(dyr, dxr)
+        cte = cross_track_error(x, y, xr, yr, psi_r, mooring_gym.ops.SCALAR)
         assert obs[i_cte] == pytest.approx(cte, abs=1e-4)
+        he = (psi - psi_r + math.pi) % (2 * math.pi) - math.pi
+        assert obs[i_he] == pytest.approx(he, abs=1e-6)
         assert m.path_parameter == pytest.approx(s, abs=1e-6)
 
 
