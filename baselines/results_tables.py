@@ -247,19 +247,26 @@ def sweep_actuators() -> str:
     return "\n".join(rows) + "\n"
 
 
-def plant_protocol() -> str:
-    """The paper protocol per plant effect, thrusters and NMPC model (results/sweep-plant)."""
+def _protocol(folder: str, axes: tuple[tuple[str, str], ...], model: bool) -> str:
+    """The paper protocol per cell of the sweep in ``folder``: one row per cell.
+
+    ``axes``: (column title, the sweep's label key) of the columns that name a cell; ``model``
+    adds the NMPC's prediction model.
+    """
     # The cells and their axis labels as the sweep wrote them (one row per cell and scenario).
-    cells = {r["cell"]: r for r in _load("sweep-plant/sweep.json")["rows"]}
+    cells = {r["cell"]: r for r in _load(f"{folder}/sweep.json")["rows"]}
+    titles = [title for title, _ in axes] + (["NMPC predicts with"] if model else [])
     rows = [
-        "| thrusters | plant | NMPC predicts with | moored none / mild / heavy | "
+        "| " + " | ".join(titles) + " | moored none / mild / heavy | "
         "mean CTE [m] none / mild / heavy | worst max CTE [m] | other outcomes | "
         "decision [ms] |",
-        "|---|---|---|---|---|---|---|---|",
+        "|" + "---|" * (len(titles) + 5),
     ]
     for cell, labels in cells.items():
-        summary = _load(f"sweep-plant/{cell}/summary.json")
-        model = summary["config"]["nmpc"].get("prediction_model", "paper")
+        summary = _load(f"{folder}/{cell}/summary.json")
+        names = [str(labels[key]) for _, key in axes]
+        if model:
+            names.append(summary["config"]["nmpc"].get("prediction_model", "paper"))
         results = list(summary["scenarios"].values())
         moored = " / ".join(str(s["successes"]) for s in results)
         cte = " / ".join(_f(s["mean_cte_m"], 3) for s in results)
@@ -275,10 +282,21 @@ def plant_protocol() -> str:
         other = ", ".join(f"{k} {v}" for k, v in sorted(others.items())) or "–"
         decision = max(s["decision_time_ms"]["median"] for s in results)
         rows.append(
-            f"| {labels['actuators']} | {labels['plant']} | {model} | {moored} | {cte} | "
-            f"{_f(worst, 2)} | {other} | {decision:.1f} |"
+            f"| {' | '.join(names)} | {moored} | {cte} | {_f(worst, 2)} | {other} | "
+            f"{decision:.1f} |"
         )
     return "\n".join(rows) + "\n"
+
+
+def plant_protocol() -> str:
+    """The paper protocol per plant effect, thrusters and NMPC model (results/sweep-plant)."""
+    return _protocol("sweep-plant", (("thrusters", "actuators"), ("plant", "plant")), True)
+
+
+def gusts_sensors_protocol() -> str:
+    """The paper protocol with gusts and sensors, per thrusters (results/sweep-gusts-sensors)."""
+    axes = (("thrusters", "actuators"), ("gusts", "gusts"), ("sensors", "sensors"))
+    return _protocol("sweep-gusts-sensors", axes, False)
 
 
 def _ablation(name: str) -> Callable[[], str]:
@@ -308,6 +326,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "bench-env": bench_env,
     "sweep-actuators": sweep_actuators,
     "plant-protocol": plant_protocol,
+    "gusts-sensors-protocol": gusts_sensors_protocol,
     "ablation-1.5M": _ablation("ablation_1.5M.json"),
     "ablation-3M": _ablation("ablation_3M.json"),
 }

@@ -6,7 +6,7 @@ stays the scenario's:
 
 - **wind speed** V(t) = V̄ + u′(t), u′ Gaussian with the Harris (1971) spectrum (as in Fossen
   2011, §8.1, and DNV-RP-C205, §2.3) of standard deviation σ_u = I_u V̄, realised by harmonic
-  superposition (:func:`~mooring_gym.random_processes.harmonic_superposition`);
+  superposition (Shinozuka & Deodatis 1991: :func:`wind_speed_at`);
 - **wind direction** θ̄ + θ′(t), θ′ a first-order Gauss–Markov process;
 - **current** speed V̄_c (1 + ε(t)) and direction β̄ + β′(t), ε and β′ first-order Gauss–Markov
   processes (Fossen 2021, §10.3, the current model).
@@ -28,13 +28,14 @@ equations in ν_r are unchanged.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from mooring_gym.random_processes import gauss_markov, harmonic_superposition
+from mooring_gym.random_processes import gauss_markov
 from mooring_gym.validation import as_number, require_range, require_text, resolve_preset
 
 __all__ = [
@@ -43,10 +44,14 @@ __all__ = [
     "NO_GUSTS",
     "STANDARD_GUSTS",
     "GustModel",
+    "GustSeries",
     "gust_series",
+    "gusts_at",
     "harris_integral_time_scale",
     "harris_spectrum",
     "resolve_gusts",
+    "wind_series",
+    "wind_speed_at",
 ]
 
 HARRIS_SHAPE_INTEGRAL = (
@@ -152,8 +157,17 @@ class GustModel:
 
         Log-spaced bins resolve the spectrum's three decades with few components.
         """
+        return self._band
+
+    @functools.cached_property
+    def _band(self) -> tuple[np.ndarray, np.ndarray]:
         edges = np.geomspace(self.lowest_frequency, self.highest_frequency, self.components + 1)
         return np.sqrt(edges[:-1] * edges[1:]), np.diff(edges)
+
+    @functools.cached_property
+    def angular_frequencies(self) -> np.ndarray:
+        """2π fᵢ of the harmonics [rad/s] (computed once per model)."""
+        return 2.0 * math.pi * self.band()[0]
 
     def replace(self, **changes: Any) -> GustModel:
         """Return a copy with some fields overridden (validated like the original)."""
@@ -195,6 +209,26 @@ def resolve_gusts(gusts: str | GustModel | Any) -> GustModel:
     return resolve_preset("gusts", gusts, GUST_PRESETS, GustModel)
 
 
+class GustSeries(NamedTuple):
+    """An episode's gusts (see :func:`gust_series`); ``steps`` rows from t = 0.
+
+    Attributes:
+        amplitudes: (M,) aᵢ of the wind speed's harmonics [m/s] (zeros: a steady speed).
+        phases: (M,) φᵢ [rad].
+        mean_speed: V̄ [m/s].
+        direction: (steps, 2) cos and sin of the wind's direction (towards) at each step.
+        current: (steps, 2) the current (north, east) at each step [m/s].
+        steady_wind: The mean wind (north, east) [m/s] if the wind is steady, else None.
+    """
+
+    amplitudes: np.ndarray
+    phases: np.ndarray
+    mean_speed: float
+    direction: np.ndarray
+    current: np.ndarray
+    steady_wind: tuple[float, float] | None
+
+
 def gust_series(
     model: GustModel,
     wind: tuple[float, float],
@@ -202,36 +236,37 @@ def gust_series(
     rng: np.random.Generator,
     steps: int,
     dt: float,
-    max_wind: float,
     max_current: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Wind and current (north, east) [m/s] at t = 0, Δt, … (``steps`` rows each).
+) -> GustSeries:
+    """An episode's gusts around the means ``wind`` and ``current`` (north, east) [m/s].
 
-    ``wind`` and ``current`` are the episode's means. The draws from ``rng`` are the same in
-    number whatever the means: the harmonics' phases (uniform on [0, 2π)), then standard normals
-    for the direction wander, the current's speed and its direction (``steps`` each). Speeds are
-    held within [0, ``max_wind``] and [0, ``max_current``].
+    The draws from ``rng`` are the same in number whatever the means: the harmonics' phases
+    (uniform on [0, 2π)), then standard normals for the direction wander, the current's speed and
+    its direction (``steps`` each). The direction and the current are computed for every step at
+    once; the wind speed's harmonics step by step (:func:`wind_at`), which costs less than the
+    (steps × M) table for the steps an episode does not reach. The current's speed stays within
+    [0, ``max_current``].
     """
     phases = 2.0 * math.pi * rng.random(model.components)
     noise = rng.standard_normal((3, steps))
-    times = dt * np.arange(steps)
     mean_speed = math.hypot(*wind)
-    # A steady part keeps the mean's own bits (a polar round trip would round them).
-    wind_series = np.tile(np.asarray(wind, dtype=float), (steps, 1))
-    current_series = np.tile(np.asarray(current, dtype=float), (steps, 1))
+    amplitudes = np.zeros(model.components)
+    steady_wind: tuple[float, float] | None = (float(wind[0]), float(wind[1]))
+    direction = np.zeros((steps, 2))
     if mean_speed > 0.0 and model.turbulence_intensity > 0.0:
         sigma = model.turbulence_intensity * mean_speed
         frequencies, widths = model.band()
         density = harris_spectrum(frequencies, sigma, mean_speed, model.length_scale)
         amplitudes = np.sqrt(2.0 * density * widths)
-        gusts = harmonic_superposition(amplitudes, frequencies, phases, times)
         tau = model.direction_time_constant
         if tau is None:
             tau = harris_integral_time_scale(mean_speed, model.length_scale)
         sigma_theta = model.direction_ratio * model.turbulence_intensity
         angle = math.atan2(wind[1], wind[0]) + gauss_markov(noise[0], sigma_theta, tau, dt)
-        speed = np.clip(mean_speed + gusts, 0.0, max_wind)
-        wind_series = np.stack([speed * np.cos(angle), speed * np.sin(angle)], axis=1)
+        direction = np.stack([np.cos(angle), np.sin(angle)], axis=1)
+        steady_wind = None
+    # A steady current keeps the mean's own bits (a polar round trip would round them).
+    current_series = np.tile(np.asarray(current, dtype=float), (steps, 1))
     c_mean = math.hypot(*current)
     if c_mean > 0.0 and not model.steady_current:
         tau_c = model.current_time_constant
@@ -241,4 +276,56 @@ def gust_series(
             noise[2], math.radians(model.current_direction_sigma), tau_c, dt
         )
         current_series = np.stack([c_speed * np.cos(c_angle), c_speed * np.sin(c_angle)], axis=1)
-    return wind_series, current_series
+    return GustSeries(amplitudes, phases, mean_speed, direction, current_series, steady_wind)
+
+
+def wind_speed_at(
+    model: GustModel,
+    amplitudes: np.ndarray,
+    phases: np.ndarray,
+    mean_speed: Any,
+    time: Any,
+    max_wind: float,
+) -> Any:
+    """V(t) = V̄ + Σᵢ aᵢ cos(2π fᵢ t + φᵢ), held within [0, ``max_wind``] [m/s].
+
+    One episode (``amplitudes`` of shape (M,), a float ``time``) or a batch ((N, M) and (N, 1)
+    times); the same element-wise operations and the same row sums either way, so they round
+    alike.
+    """
+    gust = np.sum(amplitudes * np.cos(model.angular_frequencies * time + phases), axis=-1)
+    return np.clip(mean_speed + gust, 0.0, max_wind)
+
+
+def gusts_at(
+    model: GustModel, series: GustSeries, step: int, dt: float, max_wind: float
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The wind and the current (north, east) [m/s] of one episode's step ``step``."""
+    wind = series.steady_wind
+    if wind is None:
+        speed = float(
+            wind_speed_at(
+                model, series.amplitudes, series.phases, series.mean_speed, step * dt, max_wind
+            )
+        )
+        cos, sin = series.direction[step]
+        wind = (speed * float(cos), speed * float(sin))
+    return wind, (float(series.current[step, 0]), float(series.current[step, 1]))
+
+
+def wind_series(model: GustModel, series: GustSeries, dt: float, max_wind: float) -> np.ndarray:
+    """The wind (north, east) [m/s] of every step of ``series`` at once (for plots, statistics).
+
+    The same values as :func:`gusts_at` step by step, to rounding (its harmonics are summed in
+    blocks of steps here).
+    """
+    steps = len(series.direction)
+    if series.steady_wind is not None:
+        return np.tile(np.asarray(series.steady_wind), (steps, 1))
+    speed = np.empty(steps)
+    for start in range(0, steps, 4096):
+        t = dt * np.arange(start, min(start + 4096, steps))[:, None]
+        speed[start : start + 4096] = wind_speed_at(
+            model, series.amplitudes, series.phases, series.mean_speed, t, max_wind
+        )
+    return speed[:, None] * series.direction

@@ -1,9 +1,9 @@
-"""Stationary random processes sampled once per episode: Gauss–Markov and harmonic superposition.
+"""First-order Gauss–Markov processes, sampled once per episode.
 
-Gusts, the slowly varying current and correlated sensor errors are time series that the envs
-draw at reset from the vessel's own generator, for the whole episode: a step then only reads
-its entry, and the single and the batched env, which call the same functions on the same
-generator, get the same bits. Both processes start in their stationary distribution, so an
+The gusts' direction wander, the slowly varying current and correlated sensor errors are time
+series that the envs draw at reset from the vessel's own generator, for the whole episode: a step
+then only reads its entry, and the single and the batched env, which call the same function on
+the same generator, get the same bits. The process starts in its stationary distribution, so an
 episode's statistics do not depend on when in the series it is looked at.
 """
 
@@ -14,7 +14,7 @@ import math
 import numpy as np
 from scipy.signal import lfilter
 
-__all__ = ["gauss_markov", "harmonic_superposition"]
+__all__ = ["gauss_markov"]
 
 
 def gauss_markov(noise: np.ndarray, sigma: float, time_constant: float, dt: float) -> np.ndarray:
@@ -33,22 +33,3 @@ def gauss_markov(noise: np.ndarray, sigma: float, time_constant: float, dt: floa
     scaled = noise.copy()
     scaled[..., 0] *= sigma / gain  # the first sample from the stationary distribution
     return np.asarray(lfilter([gain], [1.0, -phi], scaled, axis=-1))
-
-
-def harmonic_superposition(
-    amplitudes: np.ndarray, frequencies: np.ndarray, phases: np.ndarray, times: np.ndarray
-) -> np.ndarray:
-    """Σᵢ aᵢ cos(2π fᵢ t + φᵢ) at ``times`` [s] (Shinozuka & Deodatis 1991).
-
-    With aᵢ = √(2 S(fᵢ) Δfᵢ) and phases uniform on [0, 2π) this is a Gaussian process (by the
-    central limit theorem over the components) with the one-sided spectrum S(f) [unit²/Hz] over
-    the frequencies' band: its variance Σ aᵢ²/2 is the band's ∫S df. Evaluated in blocks of
-    time so that the (times × components) table stays small for long episodes.
-    """
-    out = np.empty(times.shape)
-    omega = 2.0 * math.pi * frequencies
-    block = 512
-    for start in range(0, times.size, block):
-        t = times[start : start + block, None]
-        out[start : start + block] = np.cos(omega * t + phases) @ amplitudes
-    return out

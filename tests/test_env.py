@@ -348,7 +348,7 @@ def test_a_drawn_start_is_placed_at_its_global_closest_point(start):
     # parameter is where an independent global search of the route puts the start position.
     env = InlineMooringEnv(start=start)
     for seed in range(40):
-        _, state, s_start = env.draw_episode(np.random.default_rng(seed))
+        _, state, s_start, _ = env.draw_episode(np.random.default_rng(seed))
         s_grid = np.linspace(0.0, 1.0, 200_001)
         pts = np.stack([sp(s_grid) for sp in env.route._splines], axis=1)
         d = np.hypot(pts[:, 0] - state[0], pts[:, 1] - state[1])
@@ -356,7 +356,7 @@ def test_a_drawn_start_is_placed_at_its_global_closest_point(start):
         assert s_start == pytest.approx(s_grid[k], abs=2.0 / len(s_grid))
         # No point of the dense grid is nearer than the route point at s_start.
         assert math.hypot(*(np.array(env.route.point(s_start)) - state[:2])) <= d[k] + 1e-9
-    _, _, s_given = env.draw_episode(np.random.default_rng(0), {"state": BERTH_STATE})
+    _, _, s_given, _ = env.draw_episode(np.random.default_rng(0), {"state": BERTH_STATE})
     assert s_given is None  # a given state is located by the global search at reset
 
 

@@ -10,7 +10,13 @@ from scipy.integrate import quad
 import mooring_gym
 from mooring_gym import NO_GUSTS, STANDARD_GUSTS, GustModel, StartDistribution
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
-from mooring_gym.gusts import gust_series, harris_integral_time_scale, harris_spectrum
+from mooring_gym.gusts import (
+    gust_series,
+    gusts_at,
+    harris_integral_time_scale,
+    harris_spectrum,
+    wind_series,
+)
 
 DT = 0.8
 ZERO_START = StartDistribution(0.0, 0.0, 0.0, 0.0)
@@ -37,7 +43,19 @@ def test_harris_spectrum_has_the_variance_and_integral_time_scale_of_the_publish
 
 
 def _series(model, wind, current, steps, seed=0):
-    return gust_series(model, wind, current, np.random.default_rng(seed), steps, DT, 50.0, 5.0)
+    g = gust_series(model, wind, current, np.random.default_rng(seed), steps, DT, 5.0)
+    return wind_series(model, g, DT, 50.0), g.current
+
+
+def test_the_whole_series_is_the_step_by_step_one():
+    g = gust_series(
+        STANDARD_GUSTS, (12.0, -3.0), (0.5, 1.0), np.random.default_rng(2), 300, DT, 5.0
+    )
+    whole = wind_series(STANDARD_GUSTS, g, DT, 50.0)
+    for k in range(300):
+        wind, current = gusts_at(STANDARD_GUSTS, g, k, DT, 50.0)
+        np.testing.assert_allclose(wind, whole[k], rtol=1e-13)
+        assert current == tuple(g.current[k])
 
 
 def test_wind_speed_series_has_the_mean_variance_and_time_scale_of_the_spectrum():

@@ -44,7 +44,7 @@ from mooring_gym.episode import (
     new_record,
 )
 from mooring_gym.governor import NO_FLOOR, SurgeProfile
-from mooring_gym.gusts import GustModel, gust_series, resolve_gusts
+from mooring_gym.gusts import GustModel, GustSeries, gust_series, gusts_at, resolve_gusts
 from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, OUTCOMES, step_info
 from mooring_gym.kernels import StepKernels, as_record
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS
@@ -122,13 +122,11 @@ class EpisodeSeries(NamedTuple):
     """An episode's time series, one row per step from t = 0 (None where the option is off).
 
     Attributes:
-        wind: (steps, 2) wind v_a(t_k) (north, east) [m/s] of the ``gusts`` option.
-        current: (steps, 2) current v_c(t_k) [m/s] of the ``gusts`` option.
+        gusts: The wind's harmonics and direction and the current of the ``gusts`` option.
         sensor_noise: (6, steps) noise of the reported [x, y, ψ, u_r, v_r, r] (``sensors``).
     """
 
-    wind: np.ndarray | None
-    current: np.ndarray | None
+    gusts: GustSeries | None
     sensor_noise: np.ndarray | None
 
 
@@ -374,7 +372,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._record_values: list[Any] = list(new_record())  # EpisodeRecord's fields, untyped
         self._needs_reset = True
         self._floor = NO_FLOOR  # the episode's creep floor of u_d (SurgeProfile.episode_floor)
-        self._series = EpisodeSeries(None, None, None)  # the gusts' and sensors' series
+        self._series = EpisodeSeries(None, None)  # the gusts' and sensors' series
         # The sensors: the true states of the delay, oldest first, and the reported state with
         # its route tracking (what the observation and measurement() carry).
         self._history: list[VesselState] = []
@@ -414,7 +412,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._meas_kin is not None and self._series.sensor_noise is not None:
             state, s, surge = self._meas, self._meas_kin.path_parameter, self._meas_kin.surge
         disturbance = self._disturbance
-        if self._series.wind is not None:
+        if self._series.gusts is not None:
             disturbance = Disturbance(self._wind, self._current, disturbance.coefficients)
         return Measurement(
             state=state,
@@ -478,7 +476,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         along, side, dpsi = (float(v) for v in start_numbers(rng.random(START_DRAWS)))
         series = self.draw_series(rng, disturbance)
         # The start moves with the water at t = 0 (the gusts' current, else the mean).
-        current = disturbance.current if series.current is None else tuple(series.current[0])
+        current = disturbance.current if series.gusts is None else tuple(series.gusts.current[0])
         state, s_start = start_state(self.task, along, side, dpsi, current, SCALAR)
         if "state" in options:
             state = start_state_option(options["state"], self.port.berth)
@@ -492,21 +490,20 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         nothing here), for every step of the episode's time limit.
         """
         steps = self.task.step_limit + 1
-        wind = current = noise = None
+        gusts = noise = None
         if not self.gusts.is_steady:
-            wind, current = gust_series(
+            gusts = gust_series(
                 self.gusts,
                 disturbance.wind,
                 disturbance.current,
                 rng,
                 steps,
                 self.control_dt,
-                MAX_WIND_SPEED,
                 MAX_CURRENT_SPEED,
             )
         if not self.sensors.is_ideal:
             noise = sensor_noise(self.sensors, rng, steps, self.control_dt)
-        return EpisodeSeries(wind, current, noise)
+        return EpisodeSeries(gusts, noise)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -557,7 +554,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             raise RuntimeError("InlineMooring-v0: call reset() before step() after an episode ends")
         a0, a1, a2 = self._check_action(action)
         kernels = self._kernels or self._step_kernels()
-        if self._series.wind is not None:
+        if self._series.gusts is not None:
             self._gust(self._steps)  # the wind and current of this step's interval
         acting = (a0, a1, a2)
         if self._pending:  # the plant's dead time: the oldest pending command acts now
@@ -681,11 +678,11 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _gust(self, k: int) -> None:
         """Wind and current of step ``k``'s interval from the gusts' series (if any)."""
-        series = self._series
-        if series.wind is None or series.current is None:
+        g = self._series.gusts
+        if g is None:
             return
-        self._wind = wind = (float(series.wind[k, 0]), float(series.wind[k, 1]))
-        self._current = current = (float(series.current[k, 0]), float(series.current[k, 1]))
+        wind, current = gusts_at(self.gusts, g, k, self.control_dt, MAX_WIND_SPEED)
+        self._wind, self._current = wind, current
         if self._kernels is not None:
             self._kernels.set_disturbance(wind, current)
         if self._full_info:

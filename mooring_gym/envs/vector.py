@@ -24,6 +24,7 @@ from gymnasium.vector.utils import batch_space
 from mooring_gym.berth import hull_outline, mooring_success, quay_contact
 from mooring_gym.disturbances import (
     DISTURBANCE_DRAWS,
+    MAX_WIND_SPEED,
     Disturbance,
     disturbance_numbers,
     disturbance_summary,
@@ -33,6 +34,7 @@ from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interva
 from mooring_gym.envs.inline_mooring import RENDER_MODES, InlineMooringEnv
 from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, advance, approach_kpis
 from mooring_gym.governor import NO_FLOOR
+from mooring_gym.gusts import gusts_at, wind_speed_at
 from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, step_info
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, observation_terms
 from mooring_gym.ops import ARRAY, wrap_angle
@@ -227,8 +229,12 @@ class InlineMooringVectorEnv(VectorEnv):
         steps = self.task.step_limit + 1
         self._gusty = not env.gusts.is_steady
         self._sensed = not env.sensors.is_ideal
-        self._gust_wind = np.zeros((n, steps, 2) if self._gusty else (0, 0, 2))
-        self._gust_current = np.zeros_like(self._gust_wind)
+        m = env.gusts.components if self._gusty else 0
+        self._gust_amplitudes, self._gust_phases = np.zeros((n, m)), np.zeros((n, m))
+        self._gust_mean = np.zeros(n)
+        self._gust_direction = np.zeros((n, steps, 2) if self._gusty else (0, 0, 2))
+        self._gust_current = np.zeros_like(self._gust_direction)
+        self._steady_wind = env.gusts.turbulence_intensity == 0.0
         self._noise = np.zeros((n, 6, steps) if self._sensed else (0, 6, 0))
         # The sensors: the true states of the delay, oldest first (k + 1, 6, N); the reported
         # state (6, N) and its route tracking.
@@ -520,7 +526,19 @@ class InlineMooringVectorEnv(VectorEnv):
 
     def _gust_step(self, steps: np.ndarray) -> None:
         """Every vessel's wind and current of its step ``steps`` from the gusts' series."""
-        self._wind = self._gust_wind[self._all, steps].T.copy()
+        env = self.env
+        if not self._steady_wind:
+            speed = wind_speed_at(
+                env.gusts,
+                self._gust_amplitudes,
+                self._gust_phases,
+                self._gust_mean,
+                (steps * env.control_dt)[:, None],
+                MAX_WIND_SPEED,
+            )
+            direction = self._gust_direction[self._all, steps].T
+            # A calm episode (V̄ = 0) keeps its zero wind, as the single env's steady_wind.
+            self._wind = np.where(self._gust_mean > 0.0, speed * direction, self._wind)
         self._current = self._gust_current[self._all, steps].T.copy()
         if self.env.info_level == "full":
             rows = self._disturbance_rows
@@ -591,9 +609,13 @@ class InlineMooringVectorEnv(VectorEnv):
             for j, i in enumerate(idx):
                 mean = Disturbance((wn[j], we[j]), (cn[j], ce[j]), env.wind_coefficients)
                 series = env.draw_series(self._rngs[i], mean)
-                if series.wind is not None and series.current is not None:
-                    self._gust_wind[i], self._gust_current[i] = series.wind, series.current
-                    self._wind[:, i], self._current[:, i] = series.wind[0], series.current[0]
+                g = series.gusts
+                if g is not None:
+                    self._gust_amplitudes[i], self._gust_phases[i] = g.amplitudes, g.phases
+                    self._gust_mean[i], self._gust_direction[i] = g.mean_speed, g.direction
+                    self._gust_current[i] = g.current
+                    wind, current = gusts_at(env.gusts, g, 0, env.control_dt, MAX_WIND_SPEED)
+                    self._wind[:, i], self._current[:, i] = wind, current
                 if series.sensor_noise is not None:
                     self._noise[i] = series.sensor_noise
             # The values at t = 0: the info reports them and the start moves with the water.
