@@ -17,7 +17,7 @@ import json
 import math
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -181,7 +181,9 @@ def _task_name(scenario: str, index: int) -> str:
     return f"{scenario}_{index:03d}"
 
 
-LATER_DEFAULTS = {"plant": "paper", "gusts": "none", "sensors": "ideal"}
+LATER_DEFAULTS = {
+    f.name: f.default for f in fields(EvalConfig) if f.name in ("plant", "gusts", "sensors")
+}
 """Settings added after the first runs were written, at their defaults: a run folder that does
 not name them ran with them, so its identity leaves them out."""
 

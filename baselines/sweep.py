@@ -44,6 +44,7 @@ from typing import Any
 from baselines import cli
 from baselines.engine import BACKENDS, Job, make_backend
 from baselines.evaluate import (
+    LATER_DEFAULTS,
     RUN_FILE,
     START_CHOICES,
     EvalConfig,
@@ -286,9 +287,7 @@ def _table_rows(spec: SweepSpec, summaries: dict[str, dict[str, Any]]) -> list[d
             rows.append(
                 {
                     "cell": cell.name,
-                    "plant": "paper",
-                    "gusts": "none",
-                    "sensors": "ideal",
+                    **LATER_DEFAULTS,  # the columns of axes a spec leaves out
                     **cell.labels,
                     "scenario": scenario,
                     "episodes": s["episodes"],

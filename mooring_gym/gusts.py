@@ -152,22 +152,20 @@ class GustModel:
         """Whether the current stays constant over an episode."""
         return self.current_speed_ratio == 0.0 and self.current_direction_sigma == 0.0
 
+    @functools.cached_property
     def band(self) -> tuple[np.ndarray, np.ndarray]:
         """The harmonics' frequencies [Hz] (geometric bin centres) and bin widths [Hz].
 
-        Log-spaced bins resolve the spectrum's three decades with few components.
+        Log-spaced bins resolve the spectrum's three decades with few components (computed once
+        per model).
         """
-        return self._band
-
-    @functools.cached_property
-    def _band(self) -> tuple[np.ndarray, np.ndarray]:
         edges = np.geomspace(self.lowest_frequency, self.highest_frequency, self.components + 1)
         return np.sqrt(edges[:-1] * edges[1:]), np.diff(edges)
 
     @functools.cached_property
     def angular_frequencies(self) -> np.ndarray:
         """2π fᵢ of the harmonics [rad/s] (computed once per model)."""
-        return 2.0 * math.pi * self.band()[0]
+        return 2.0 * math.pi * self.band[0]
 
     def replace(self, **changes: Any) -> GustModel:
         """Return a copy with some fields overridden (validated like the original)."""
@@ -255,7 +253,7 @@ def gust_series(
     direction = np.zeros((steps, 2))
     if mean_speed > 0.0 and model.turbulence_intensity > 0.0:
         sigma = model.turbulence_intensity * mean_speed
-        frequencies, widths = model.band()
+        frequencies, widths = model.band
         density = harris_spectrum(frequencies, sigma, mean_speed, model.length_scale)
         amplitudes = np.sqrt(2.0 * density * widths)
         tau = model.direction_time_constant

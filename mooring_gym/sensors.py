@@ -88,15 +88,7 @@ class SensorModel:
     @property
     def noisy(self) -> bool:
         """Whether any component has noise."""
-        return any(
-            v > 0.0
-            for v in (
-                self.position_sigma,
-                self.heading_sigma,
-                self.speed_sigma,
-                self.yaw_rate_sigma,
-            )
-        )
+        return any(sigma > 0.0 for sigma in self.sigmas())
 
     def sigmas(self) -> tuple[float, float, float, float, float, float]:
         """σ of [x, y, ψ, u_r, v_r, r] in the state's units [m, m, rad, m/s, m/s, rad/s]."""
@@ -155,12 +147,8 @@ def sensor_noise(model: SensorModel, rng: np.random.Generator, steps: int, dt: f
     """
     noise = rng.standard_normal((6, steps))
     taus = (model.position_time_constant,) * 2 + (0.0,) * 4
-    return np.stack(
-        [
-            gauss_markov(noise[i], sigma, tau, dt)
-            for i, (sigma, tau) in enumerate(zip(model.sigmas(), taus, strict=True))
-        ]
-    )
+    parts = zip(noise, model.sigmas(), taus, strict=True)
+    return np.stack([gauss_markov(n, sigma, tau, dt) for n, sigma, tau in parts])
 
 
 def reported_state(state: Any, noise: Any) -> tuple[Any, ...]:

@@ -148,6 +148,24 @@ def test_env_checkers_pass():
     sb3_check_env(gym.make(ENV_ID).unwrapped)
 
 
+PRESETS = [
+    *({"plant": p, "vessel": v, "scenario": "heavy"}
+      for p in ("paper", "realistic") for v in ("loaded", "ballast")),
+    *({"gusts": g, "scenario": "heavy"} for g in ("none", "standard")),
+    *({"sensors": s, "gusts": "standard", "scenario": "heavy"} for s in ("ideal", "rtk", "dgps")),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("options", PRESETS, ids=lambda o: "-".join(map(str, o.values())))
+def test_env_checkers_pass_for_each_preset(options):
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    env = gym.make(ENV_ID, **options)
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(env.unwrapped, warn=True)
+
+
 def test_deepcopy_and_pickle_after_render():
     pytest.importorskip("pygame")
     env = gym.make(ENV_ID, render_mode="rgb_array").unwrapped

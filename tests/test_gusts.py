@@ -2,12 +2,10 @@
 
 import math
 
-import gymnasium as gym
 import numpy as np
 import pytest
 from scipy.integrate import quad
 
-import mooring_gym
 from mooring_gym import NO_GUSTS, STANDARD_GUSTS, GustModel, StartDistribution
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 from mooring_gym.gusts import (
@@ -170,16 +168,6 @@ def test_gusts_move_the_vessel_differently_than_the_mean_wind():
         steady.step(a)
         gusty.step(a)
     assert steady.physical_state != gusty.physical_state
-
-
-@pytest.mark.parametrize("gusts", ["none", "standard"])
-def test_env_checkers_pass_for_each_gust_preset(gusts):
-    from gymnasium.utils.env_checker import check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    env = gym.make(mooring_gym.ENV_ID, gusts=gusts, scenario="heavy")
-    check_env(env.unwrapped, skip_render_check=True)
-    sb3_check_env(env.unwrapped, warn=True)
 
 
 def test_bad_gust_values_raise_naming_the_field():

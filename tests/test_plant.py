@@ -2,12 +2,10 @@
 
 import math
 
-import gymnasium as gym
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-import mooring_gym
 from mooring_gym import PAPER_PLANT, REALISTIC_PLANT, PlantModel, StartDistribution
 from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval, rk4_step
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
@@ -261,17 +259,6 @@ def test_control_interval_without_effects_is_rk4():
                                      math, 2)  # fmt: skip
     assert got == rk4_step(state, inputs, (5.0, -3.0), (0.4, 0.2), c, 0.4, math, 2)
     assert (f_t, f_b) == inputs[:2]
-
-
-@pytest.mark.parametrize("plant", ["paper", "realistic"])
-def test_env_checkers_pass_for_each_plant(plant):
-    from gymnasium.utils.env_checker import check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    for vessel in ("loaded", "ballast"):
-        env = gym.make(mooring_gym.ENV_ID, plant=plant, vessel=vessel, scenario="heavy")
-        check_env(env.unwrapped, skip_render_check=True)
-        sb3_check_env(env.unwrapped, warn=True)
 
 
 def test_bad_plant_values_raise_naming_the_field():

@@ -3,7 +3,6 @@
 import json
 import math
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -96,16 +95,6 @@ def test_the_observation_is_computed_from_the_reported_state():
         he = (psi - psi_r + math.pi) % (2 * math.pi) - math.pi
         assert obs[i_he] == pytest.approx(he, abs=1e-6)
         assert m.path_parameter == pytest.approx(s, abs=1e-6)
-
-
-@pytest.mark.parametrize("sensors", sorted(SENSOR_PRESETS))
-def test_env_checkers_pass_for_each_sensor_preset(sensors):
-    from gymnasium.utils.env_checker import check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    env = gym.make(mooring_gym.ENV_ID, sensors=sensors, gusts="standard", scenario="heavy")
-    check_env(env.unwrapped, skip_render_check=True)
-    sb3_check_env(env.unwrapped, warn=True)
 
 
 def test_bad_sensor_values_raise_naming_the_field():

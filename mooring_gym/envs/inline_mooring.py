@@ -409,7 +409,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         of the last step (with ``gusts``, their values then; else the episode's).
         """
         state, s, surge = self._state, self._s, self._surge
-        if self._meas_kin is not None and self._series.sensor_noise is not None:
+        if self._meas_kin is not None:  # set by every reset with sensors, never without
             state, s, surge = self._meas, self._meas_kin.path_parameter, self._meas_kin.surge
         disturbance = self._disturbance
         if self._series.gusts is not None:
@@ -747,7 +747,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         # The inputs of observation_terms, in its order; the kernel evaluates and clips them.
         # With sensors, the reported state and its tracking; else the truth's.
         k = self._meas_kin
-        if k is None or self._series.sensor_noise is None:
+        if k is None:
             state = self._state
             tracked = (self._cte, self._he, self._remaining, self._s, self._surge, self._sway)
             psi_r, u_d = self._ref.psi, self._u_d

@@ -234,7 +234,8 @@ class InlineMooringVectorEnv(VectorEnv):
         self._gust_mean = np.zeros(n)
         self._gust_direction = np.zeros((n, steps, 2) if self._gusty else (0, 0, 2))
         self._gust_current = np.zeros_like(self._gust_direction)
-        self._steady_wind = env.gusts.turbulence_intensity == 0.0
+        # Whose wind gusts this episode (GustSeries.steady_wind is None: not calm, not steady).
+        self._gust_varies = np.zeros(n, dtype=bool)
         self._noise = np.zeros((n, 6, steps) if self._sensed else (0, 6, 0))
         # The sensors: the true states of the delay, oldest first (k + 1, 6, N); the reported
         # state (6, N) and its route tracking.
@@ -518,16 +519,12 @@ class InlineMooringVectorEnv(VectorEnv):
         if self._sensed:
             self._sense(idx, np.zeros(idx.size, dtype=np.int64), s_start, None)
         # In place: the step made these arrays afresh and has not handed them out yet.
-        for old, new in zip(self._kin, sub, strict=True):
-            for part, value in (
-                zip(old, new, strict=True) if isinstance(old, tuple) else ((old, new),)
-            ):
-                part[idx] = value
+        _assign_rows(self._kin, sub, idx)
 
     def _gust_step(self, steps: np.ndarray) -> None:
         """Every vessel's wind and current of its step ``steps`` from the gusts' series."""
         env = self.env
-        if not self._steady_wind:
+        if self._gust_varies.any():
             speed = wind_speed_at(
                 env.gusts,
                 self._gust_amplitudes,
@@ -537,10 +534,10 @@ class InlineMooringVectorEnv(VectorEnv):
                 MAX_WIND_SPEED,
             )
             direction = self._gust_direction[self._all, steps].T
-            # A calm episode (V̄ = 0) keeps its zero wind, as the single env's steady_wind.
-            self._wind = np.where(self._gust_mean > 0.0, speed * direction, self._wind)
+            # A steady wind keeps its mean, as the single env's (gusts_at).
+            self._wind = np.where(self._gust_varies, speed * direction, self._wind)
         self._current = self._gust_current[self._all, steps].T.copy()
-        if self.env.info_level == "full":
+        if env.info_level == "full":
             rows = self._disturbance_rows
             (wn, we), (cn, ce) = self._wind, self._current
             summary = disturbance_summary(wn, we, cn, ce, rows[-3], rows[-2], rows[-1], ARRAY)
@@ -568,11 +565,7 @@ class InlineMooringVectorEnv(VectorEnv):
             return
         self._meas_state[:, idx] = measured
         self._meas_kin = Kinematics._make(_copied(v) for v in self._meas_kin)
-        for old, new in zip(self._meas_kin, sub, strict=True):
-            for part, value in (
-                zip(old, new, strict=True) if isinstance(old, tuple) else ((old, new),)
-            ):
-                part[idx] = value
+        _assign_rows(self._meas_kin, sub, idx)
 
     def _draw_episodes(self, idx: np.ndarray) -> np.ndarray:
         """Draw the disturbance and start state of the vessels ``idx``; their start parameters.
@@ -614,6 +607,7 @@ class InlineMooringVectorEnv(VectorEnv):
                     self._gust_amplitudes[i], self._gust_phases[i] = g.amplitudes, g.phases
                     self._gust_mean[i], self._gust_direction[i] = g.mean_speed, g.direction
                     self._gust_current[i] = g.current
+                    self._gust_varies[i] = g.steady_wind is None
                     wind, current = gusts_at(env.gusts, g, 0, env.control_dt, MAX_WIND_SPEED)
                     self._wind[:, i], self._current[:, i] = wind, current
                 if series.sensor_noise is not None:
@@ -628,7 +622,8 @@ class InlineMooringVectorEnv(VectorEnv):
             self._disturbance_rows[:, idx] = [summary[key] for key in _DISTURBANCE_KEYS]
         state, s_start = start_state(self.task, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
         self._state[:, idx] = state
-        self._history[:, :, idx] = self._state[:, idx]
+        if self._sensed:
+            self._history[:, :, idx] = self._state[:, idx]
         remaining = env.route.remaining_distance(s_start)
         self._floor[idx] = env.surge_profile.episode_floor(remaining, ARRAY)
         if 0 in idx and self.render_mode is not None:
@@ -775,6 +770,13 @@ class InlineMooringVectorEnv(VectorEnv):
                 ended.copy(),
             )
         )
+
+
+def _assign_rows(kinematics: Kinematics, sub: Kinematics, idx: np.ndarray) -> None:
+    """Write the kinematics ``sub`` of the vessels ``idx`` into ``kinematics``, in place."""
+    for old, new in zip(kinematics, sub, strict=True):
+        for part, value in zip(old, new, strict=True) if isinstance(old, tuple) else ((old, new),):
+            part[idx] = value
 
 
 def _copied(value: Any) -> Any:
