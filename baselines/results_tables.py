@@ -299,6 +299,17 @@ def gusts_sensors_protocol() -> str:
     return _protocol("sweep-gusts-sensors", axes, False)
 
 
+def all_effects_protocol() -> str:
+    """The paper protocol on every effect together, per thrusters and sensors."""
+    axes = (
+        ("thrusters", "actuators"),
+        ("plant", "plant"),
+        ("gusts", "gusts"),
+        ("sensors", "sensors"),
+    )
+    return _protocol("sweep-all-effects", axes, False)
+
+
 def _ablation(name: str) -> Callable[[], str]:
     def table() -> str:
         data = _load(name)
@@ -327,6 +338,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "sweep-actuators": sweep_actuators,
     "plant-protocol": plant_protocol,
     "gusts-sensors-protocol": gusts_sensors_protocol,
+    "all-effects-protocol": all_effects_protocol,
     "ablation-1.5M": _ablation("ablation_1.5M.json"),
     "ablation-3M": _ablation("ablation_3M.json"),
 }

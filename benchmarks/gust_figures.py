@@ -26,7 +26,7 @@ from mooring_gym.gusts import (
     harris_spectrum,
     wind_series,
 )
-from mooring_gym.task import CONTROL_DT
+from mooring_gym.task import CONTROL_DT, MAX_EPISODE_STEPS
 
 LONG_SERIES_STEPS = 250_000  # 55 h of 0.8 s steps
 
@@ -70,7 +70,8 @@ def figures() -> dict[str, Any]:
         "wind": {f"{s:g}": _wind_figures(s) for s in (10.0, 20.0)},
         "direction_sigma_deg": math.degrees(g.direction_ratio * g.turbulence_intensity),
         "current_sigma_ratio": g.current_speed_ratio,
-        "series_draws_per_episode": g.components + 3 * 1001,
+        # at the registration's time limit (steps 0 … 1000)
+        "series_draws_per_episode": g.components + 3 * (MAX_EPISODE_STEPS + 1),
     }
 
 
