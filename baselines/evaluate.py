@@ -37,7 +37,8 @@ from mooring_gym.envs.inline_mooring import InlineMooringEnv
 from mooring_gym.gusts import GUST_PRESETS
 from mooring_gym.info import TRAJECTORY_COLUMNS as STEP_COLUMNS
 from mooring_gym.info import trajectory_row
-from mooring_gym.plant import PLANT_PRESETS
+from mooring_gym.plant import PLANT_PRESETS, PlantModel, resolve_plant
+from mooring_gym.randomisation import RANDOMISATION_PRESETS
 from mooring_gym.sensors import SENSOR_PRESETS
 from mooring_gym.thrusters import allocate_thrust
 
@@ -65,6 +66,8 @@ class EvalConfig:
             ``mooring_gym.plant``).
         gusts: Gust preset ("none" | "standard") or a mapping of GustModel fields.
         sensors: Sensor preset ("ideal" | "rtk" | "dgps") or a mapping of SensorModel fields.
+        randomisation: The plant's per-episode vessel draws ("none" | "standard" | a mapping of
+            ParameterRandomisation fields), in place of the plant's own.
         start: "paper" (start on the route at w_0, at rest: runs differ only in the disturbance)
             or "random" (the env's default start perturbation).
         nmpc: NMPCConfig overrides (for ``--policy nmpc``).
@@ -79,8 +82,15 @@ class EvalConfig:
     plant: str | dict[str, Any] = "paper"
     gusts: str | dict[str, Any] = "none"
     sensors: str | dict[str, Any] = "ideal"
+    randomisation: str | dict[str, Any] = "none"
     start: str = "paper"
     nmpc: dict[str, Any] = field(default_factory=dict)
+
+    def plant_model(self) -> str | dict[str, Any] | PlantModel:
+        """The env's ``plant``: :attr:`plant`, with :attr:`randomisation` unless "none"."""
+        if self.randomisation == "none":
+            return self.plant
+        return resolve_plant(self.plant).replace(randomisation=self.randomisation)
 
     def env_kwargs(self, scenario: str) -> dict[str, Any]:
         """The kwargs of ``gymnasium.make`` for one scenario."""
@@ -88,7 +98,7 @@ class EvalConfig:
             "scenario": scenario,
             "actuators": self.actuators,
             "vessel": self.vessel,
-            "plant": self.plant,
+            "plant": self.plant_model(),
             "gusts": self.gusts,
             "sensors": self.sensors,
         }
@@ -129,16 +139,17 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any]
         if terminated or truncated:
             break
     base: InlineMooringEnv = env.unwrapped  # type: ignore[assignment]
-    dist = base.disturbance
+    dist, parameters = base.disturbance, base.episode_parameters
     tau = station_keeping_force(
         base.port.berth_heading,
         dist.wind,
         dist.current,
         base.model,
-        base.vessel.mass_matrix,
-        base.hull,
+        base.episode_vessel.mass_matrix,
+        base.episode_hull,
     )
-    hold_ft, hold_fb, _ = allocate_thrust(*tau, base.vessel.l_azimuth, base.vessel.l_bow)
+    vessel = base.episode_vessel
+    hold_ft, hold_fb, _ = allocate_thrust(*tau, vessel.l_azimuth, vessel.l_bow)
     episode = dict(info["episode_kpis"])
     if episode.get("outcome") is None:  # truncated by an outer TimeLimit only
         episode["outcome"] = "time_limit"
@@ -146,6 +157,7 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any]
         "seed": seed,
         **{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in episode.items()},
         "disturbance": dist.as_dict(),  # the episode's mean (with gusts: around which it varied)
+        **({} if parameters is None else {"vessel": parameters.as_dict()}),
         "decision_time_ms": _stats(times),
         "solver_failures": int((getattr(policy, "last_info", {}) or {}).get("solver_failures", 0)),
         # Static force balance at the berth: can the thrusters hold this wind and current at all?
@@ -182,7 +194,9 @@ def _task_name(scenario: str, index: int) -> str:
 
 
 LATER_DEFAULTS = {
-    f.name: f.default for f in fields(EvalConfig) if f.name in ("plant", "gusts", "sensors")
+    f.name: f.default
+    for f in fields(EvalConfig)
+    if f.name in ("plant", "gusts", "sensors", "randomisation")
 }
 """Settings added after the first runs were written, at their defaults: a run folder that does
 not name them ran with them, so its identity leaves them out."""
@@ -377,6 +391,8 @@ def _episode_row(r: dict[str, Any]) -> dict[str, Any]:
     row["holding_azimuth_force_N"] = hold["azimuth_force_N"]
     row["holding_bow_force_N"] = hold["bow_force_N"]
     row["holding_feasible"] = int(hold["feasible"])
+    for k, v in r.get("vessel", {}).items():  # the drawn vessel, with --randomisation only
+        row[f"vessel_{k}"] = v
     return row
 
 
@@ -435,6 +451,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         help="ideal: the exact state; rtk, dgps: GNSS noise and delay",
     )
     parser.add_argument(
+        "--randomisation",
+        default="none",
+        choices=sorted(RANDOMISATION_PRESETS),
+        help="none: the vessel preset; standard: loading and coefficients drawn per episode",
+    )
+    parser.add_argument(
         "--start",
         default="paper",
         choices=START_CHOICES,
@@ -486,6 +508,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             plant=args.plant,
             gusts=args.gusts,
             sensors=args.sensors,
+            randomisation=args.randomisation,
             start=args.start,
             nmpc=nmpc,
         )

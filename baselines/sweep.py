@@ -11,6 +11,7 @@ SPEC (YAML or JSON) names the axes; every key but ``episodes``, ``seed`` and ``s
     plants: [paper, realistic]      # presets, or a mapping label: preset or PlantModel fields
     gusts: [none, standard]         # presets, or a mapping label: preset or GustModel fields
     sensors: [ideal, rtk, dgps]     # presets, or a mapping label: preset or SensorModel fields
+    randomisation: [none, standard] # the vessel drawn per episode (ParameterRandomisation)
     vessels: [loaded]
     nmpc: [{}, {horizon: 10}]       # NMPCConfig overrides (NMPC cells only)
     episodes: 10
@@ -58,13 +59,14 @@ from baselines.policies import check_policy_spec
 from mooring_gym.disturbances import SCENARIOS
 from mooring_gym.gusts import GUST_PRESETS, resolve_gusts
 from mooring_gym.plant import PLANT_PRESETS, resolve_plant
+from mooring_gym.randomisation import RANDOMISATION_PRESETS, resolve_randomisation
 from mooring_gym.sensors import SENSOR_PRESETS, resolve_sensors
 from mooring_gym.thrusters import ACTUATOR_PRESETS
 from mooring_gym.vessel import VESSEL_PRESETS
 
 __all__ = ["Cell", "SweepSpec", "comparable_records", "load_spec", "main", "sweep"]
 
-AXES = ("policies", "actuators", "plants", "gusts", "sensors", "vessels", "nmpc")
+AXES = ("policies", "actuators", "plants", "gusts", "sensors", "randomisation", "vessels", "nmpc")
 """The keys of a spec whose combinations are the cells (scenarios are inside each cell)."""
 KEYS = (*AXES, "scenarios", "episodes", "seed", "start")
 TABLE_COLUMNS = (
@@ -74,6 +76,7 @@ TABLE_COLUMNS = (
     "plant",
     "gusts",
     "sensors",
+    "randomisation",
     "vessel",
     "nmpc",
     "scenario",
@@ -157,6 +160,14 @@ def load_spec(data: Any) -> SweepSpec:
     sensors = _preset_axis(
         data, "sensors", "sensors", SENSOR_PRESETS, resolve_sensors, "SensorModel"
     )
+    randomisations = _preset_axis(
+        data,
+        "randomisation",
+        "randomisation",
+        RANDOMISATION_PRESETS,
+        resolve_randomisation,
+        "ParameterRandomisation",
+    )
     nmpc = _as_list(data, "nmpc", [{}])
     for overrides in nmpc:
         if not isinstance(overrides, Mapping):
@@ -178,15 +189,24 @@ def load_spec(data: Any) -> SweepSpec:
         (plant_label, plant),
         (gust_label, gust),
         (sensor_label, sensor),
+        (draws_label, draws),
         vessel,
         overrides,
     ) in itertools.product(
-        policies.items(), actuators, plants.items(), gusts.items(), sensors.items(), vessels, nmpc
+        policies.items(),
+        actuators,
+        plants.items(),
+        gusts.items(),
+        sensors.items(),
+        randomisations.items(),
+        vessels,
+        nmpc,
     ):
         try:  # the plant must fit the vessel (water depth, the resistance regression's hulls)
             model = resolve_plant(plant)
-            model.check_vessel(VESSEL_PRESETS[vessel])
-            model.hull_forces(VESSEL_PRESETS[vessel])
+            if draws != "none":
+                model = model.replace(randomisation=draws)
+            model.fit_vessel(VESSEL_PRESETS[vessel])
         except ValueError as exc:
             raise cli.UsageError(
                 f"spec: plant {plant_label!r} with vessel {vessel!r}: {exc}"
@@ -203,6 +223,7 @@ def load_spec(data: Any) -> SweepSpec:
             ("plants", "plant", plant_label),
             ("gusts", "gusts", gust_label),
             ("sensors", "sensors", sensor_label),
+            ("randomisation", "randomisation", draws_label),
         ):
             if key in data:
                 labels[column] = value
@@ -220,6 +241,7 @@ def load_spec(data: Any) -> SweepSpec:
             plant=plant,
             gusts=gust,
             sensors=sensor,
+            randomisation=draws,
             start=start,
             nmpc=options,
         )
@@ -235,7 +257,7 @@ def _preset_axis(
     resolve: Any,
     model: str,
 ) -> dict[str, Any]:
-    """An axis of presets (``plants``, ``gusts``, ``sensors``): label → preset or field mapping.
+    """An axis of presets (``plants``, ``gusts``, ...): label → preset or field mapping.
 
     A list names presets (the first one is the default); a mapping gives each entry a label.
     Every entry is validated by ``resolve`` before the first episode.
@@ -333,7 +355,7 @@ def plot_axes(rows: list[dict[str, Any]], out: Path) -> list[Path]:
 
     scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
     written = []
-    for axis in ("policy", "actuators", "plant", "gusts", "sensors", "vessel", "nmpc"):
+    for axis in TABLE_COLUMNS[1 : TABLE_COLUMNS.index("scenario")]:  # the cells' axes
         values = list(dict.fromkeys(r[axis] for r in rows))
         if len(values) < 2:
             continue

@@ -51,8 +51,11 @@ class SurgeProfile:
         require_numbers(
             "SurgeProfile", self, ("cruise_speed", "deceleration_length", "holding_tolerance")
         )
-        # The cruise speed is a speed through port waters: at most 10 m/s (36 km/h).
-        require_range("SurgeProfile", self, {"cruise_speed": (0.0, 10.0)})
+        # The cruise speed is a speed through port waters: at most 10 m/s (36 km/h); the
+        # deceleration length from a decimetre to 10 km (eq. 14 divides by it).
+        require_range(
+            "SurgeProfile", self, {"cruise_speed": (0.0, 10.0), "deceleration_length": (0.1, 1.0e4)}
+        )
         if self.holding_tolerance >= self.deceleration_length:
             raise ValueError("SurgeProfile.holding_tolerance must be < deceleration_length")
         require_numbers("SurgeProfile", self, ("creep_speed",), strict=False)

@@ -47,6 +47,7 @@ from mooring_gym.thrusters import ActuatorLimits, lag_constants, rate_limit_azim
 from mooring_gym.tracking import reference_errors, search_window
 
 if TYPE_CHECKING:
+    from mooring_gym.hydrodynamics import HullForces
     from mooring_gym.plant import PlantModel
     from mooring_gym.task import Task
     from mooring_gym.vessel import VesselParams
@@ -397,7 +398,7 @@ class StepKernels:
     def __init__(
         self, task: Task, actuators: ActuatorLimits, plant: PlantModel, vessel: VesselParams
     ) -> None:
-        numbers = plant_constants(plant, vessel, task.plant_dt)[1]
+        (_, self._lag), numbers = plant_constants(plant, vessel, task.plant_dt)
         self._plant_in = np.zeros(_PLANT_INPUTS + len(numbers))
         self._plant_in[_PLANT_INPUTS:] = numbers  # the plant's constants, after the episode's
         self._plant_out = np.zeros(_PLANT_OUTPUTS)
@@ -417,6 +418,10 @@ class StepKernels:
         values = [getattr(coeffs, name) for name in _COEFFICIENTS]  # astuple deep-copies: slow
         self._plant_in[_PLANT_STEP:_PLANT_INPUTS] = (*wind, *current, *values)
         self._assess_in[_ASSESS_STEP:] = (*wind, *current, floor)
+
+    def set_hull(self, hull: HullForces | None) -> None:
+        """The hull terms' numbers of this episode's vessel (the structure is the kernel's)."""
+        self._plant_in[_PLANT_INPUTS:] = _numbers((hull, self._lag))
 
     def set_disturbance(self, wind: Any, current: Any) -> None:
         """This step's wind and current [m/s] (gusts), in place of the episode's."""

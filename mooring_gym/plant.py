@@ -13,6 +13,7 @@ lift damping scaled with speed          :class:`~mooring_gym.hydrodynamics.HullF
 shallow water (Kijima factors)          :mod:`mooring_gym.hydrodynamics` (``shallow_water_factors``)
 bow thruster loss with forward speed    :class:`~mooring_gym.hydrodynamics.HullForces` (``thrust``)
 thrust lag, dead time                   :mod:`mooring_gym.thrusters` (``thrust_lag``, ``delayed``)
+loading, coefficients drawn per episode :mod:`mooring_gym.randomisation`
 ======================================  =====================================================
 
 A :class:`PlantModel` is a frozen dataclass (or a mapping of its fields); every field switches
@@ -34,6 +35,11 @@ from mooring_gym.hydrodynamics import (
     ResistanceCoefficients,
     hoerner_drag_coefficient,
     shallow_water_factors,
+)
+from mooring_gym.randomisation import (
+    EpisodeParameters,
+    ParameterRandomisation,
+    resolve_randomisation,
 )
 from mooring_gym.validation import as_number, require_text, resolve_preset
 from mooring_gym.vessel import VesselParams
@@ -78,6 +84,9 @@ class PlantModel:
         bow_half_speed: Forward speed [m/s] at which the bow tunnel thruster keeps half its
             thrust, or None for no loss with speed.
         hull_form: Hull-form data of the resistance estimate.
+        randomisation: The loading condition and coefficient factors drawn per episode
+            ("none" | "standard" | ParameterRandomisation | mapping; stored as None or the
+            dataclass), see :mod:`mooring_gym.randomisation`.
     """
 
     name: str = "custom"
@@ -89,9 +98,15 @@ class PlantModel:
     dead_time_steps: int = 0
     bow_half_speed: float | None = None
     hull_form: HullForm = field(default=KEMPENAAR_HULL_FORM)
+    randomisation: ParameterRandomisation | None = None
 
     def __post_init__(self) -> None:
         require_text("PlantModel", self, "name")
+        try:
+            drawn = resolve_randomisation(self.randomisation)
+        except ValueError as exc:
+            raise ValueError(f"PlantModel.{exc}") from None
+        object.__setattr__(self, "randomisation", drawn)
         if self.surge_resistance not in SURGE_RESISTANCE_MODELS:
             raise ValueError(
                 f"PlantModel.surge_resistance must be one of {list(SURGE_RESISTANCE_MODELS)}, "
@@ -141,6 +156,36 @@ class PlantModel:
             and self.thrust_time_constant == 0.0
             and self.dead_time_steps == 0
             and self.bow_half_speed is None
+            and self.randomisation is None
+        )
+
+    def episode_extremes(self, vessel: VesselParams) -> list[EpisodeParameters]:
+        """The episode parameters to validate ``vessel`` with: the corners of the draws' ranges.
+
+        Without randomisation the vessel itself; M, D_L, the hull terms and the integration
+        step are checked at each (they are affine in every drawn number, so the corners cover
+        the box).
+        """
+        if self.randomisation is None:
+            return [EpisodeParameters(vessel, (1.0, 1.0, 1.0, 1.0, 1.0))]
+        return self.randomisation.corners(vessel)
+
+    def fit_vessel(self, vessel: VesselParams) -> list[EpisodeParameters]:
+        """Check that ``vessel`` fits this plant at every extreme of its draws; return them.
+
+        Raises ValueError for water too shallow at the deepest draught, or a hull the
+        resistance regression does not cover.
+        """
+        extremes = self.episode_extremes(vessel)
+        for params in extremes:
+            self.check_vessel(params.vessel)
+            self.episode_hull(params)
+        return extremes
+
+    def episode_hull(self, parameters: EpisodeParameters) -> HullForces | None:
+        """The hull terms of an episode's drawn vessel, with its resistance and drag factors."""
+        return self.hull_forces(
+            parameters.vessel, parameters.resistance, parameters.cross_flow_drag
         )
 
     def check_vessel(self, vessel: VesselParams) -> None:
@@ -160,8 +205,14 @@ class PlantModel:
         self.check_vessel(vessel)
         return shallow_water_factors(self.water_depth / vessel.draught)
 
-    def hull_forces(self, vessel: VesselParams) -> HullForces | None:
-        """The nonlinear hull and thruster terms for ``vessel``; None for the paper's model."""
+    def hull_forces(
+        self, vessel: VesselParams, resistance_factor: float = 1.0, cross_flow_factor: float = 1.0
+    ) -> HullForces | None:
+        """The nonlinear hull and thruster terms for ``vessel``; None for the paper's model.
+
+        The factors (an episode's draws, :class:`~mooring_gym.randomisation.EpisodeParameters`)
+        multiply the resistance curve and the cross-flow drag coefficient.
+        """
         if (
             self.surge_resistance == "linear"
             and not self.cross_flow_drag
@@ -179,6 +230,12 @@ class PlantModel:
                 self.hull_form,
                 wave=self.surge_resistance == "holtrop_mennen",
             )
+            if resistance_factor != 1.0:
+                resistance = dataclasses.replace(
+                    resistance,
+                    half_rho_s=resistance.half_rho_s * resistance_factor,
+                    wave_scale=resistance.wave_scale * resistance_factor,
+                )
         width = vessel.lpp / CROSS_FLOW_STRIPS
         positions = tuple(-0.5 * vessel.lpp + (i + 0.5) * width for i in range(CROSS_FLOW_STRIPS))
         scale = 0.0
@@ -192,6 +249,7 @@ class PlantModel:
                 * vessel.draught
                 * c_d
                 * self.shallow_water(vessel)[0]
+                * cross_flow_factor
             )
         return HullForces(
             resistance=resistance,

@@ -30,6 +30,8 @@ def gauss_markov(noise: np.ndarray, sigma: float, time_constant: float, dt: floa
         return sigma * noise
     phi = math.exp(-dt / time_constant)
     gain = sigma * math.sqrt(1.0 - phi * phi)
+    if gain == 0.0:  # τ ≫ Δt (φ rounds to 1): the process keeps its first value, x_k = x_0
+        return np.repeat(sigma * noise[..., :1], noise.shape[-1], axis=-1)
     scaled = noise.copy()
     scaled[..., 0] *= sigma / gain  # the first sample from the stationary distribution
     return np.asarray(lfilter([gain], [1.0, -phi], scaled, axis=-1))

@@ -153,6 +153,8 @@ PRESETS = [
       for p in ("paper", "realistic") for v in ("loaded", "ballast")),
     *({"gusts": g, "scenario": "heavy"} for g in ("none", "standard")),
     *({"sensors": s, "gusts": "standard", "scenario": "heavy"} for s in ("ideal", "rtk", "dgps")),
+    *({"plant": {"water_depth": 4.0, "randomisation": r}, "scenario": "heavy"}
+      for r in ("none", "standard")),
 ]  # fmt: skip
 
 

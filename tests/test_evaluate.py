@@ -189,3 +189,24 @@ def test_figures_of_a_run_without_a_hold_phase(tmp_path):
     assert summary["scenarios"]["none"]["successes"] == 0
     for name in ("fig1_route.png", "fig2_time.png", "fig3_mean_he.png", "fig4_hold.png"):
         assert (tmp_path / name).stat().st_size > 0, name
+
+
+def test_randomisation_records_each_episodes_drawn_vessel(tmp_path):
+    from mooring_gym.envs.inline_mooring import InlineMooringEnv
+
+    words = ["--policy", "pd", "--scenarios", "heavy", "--episodes", "2", "--no-figures"]
+    main([*words, "--randomisation", "standard", "--out", str(tmp_path / "r")])
+    rows = list(csv.DictReader(open(tmp_path / "r" / "episodes.csv")))
+    # The draught of each episode is the one a single env draws for that seed.
+    config = EvalConfig(randomisation="standard")
+    env = InlineMooringEnv(**config.env_kwargs("heavy"))
+    for row in rows:
+        env.reset(seed=int(row["seed"]))
+        assert float(row["vessel_draught"]) == env.episode_vessel.draught
+    assert rows[0]["vessel_draught"] != rows[1]["vessel_draught"]
+    record = json.loads((tmp_path / "r" / "records" / "heavy_000.json").read_text())
+    assert 1.4 <= record["vessel"]["draught"] <= 2.6
+    assert abs(record["vessel"]["lift_damping"] - 1.0) <= 0.2
+    # Without it the records are those of the vessel preset (no vessel entry, no columns).
+    main([*words, "--out", str(tmp_path / "p")])
+    assert "vessel_draught" not in next(csv.DictReader(open(tmp_path / "p" / "episodes.csv")))

@@ -29,6 +29,7 @@ from mooring_gym import (
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 from mooring_gym.gusts import STANDARD_GUSTS
 from mooring_gym.plant import REALISTIC_PLANT
+from mooring_gym.randomisation import STANDARD_RANDOMISATION
 from mooring_gym.sensors import SENSOR_PRESETS
 from mooring_gym.thrusters import REALISTIC_ACTUATORS
 
@@ -42,7 +43,12 @@ AS_OBJECTS = {
     "surge_profile": SurgeProfile(cruise_speed=1.5),
     "reward_weights": RewardWeights(progress=0.1),
     "start": StartDistribution(along_track=20.0, from_berth=True),
-    "plant": REALISTIC_PLANT.replace(name="deeper", water_depth=5.0, dead_time_steps=2),
+    "plant": REALISTIC_PLANT.replace(
+        name="deeper",
+        water_depth=5.0,
+        dead_time_steps=2,
+        randomisation=STANDARD_RANDOMISATION.replace(name="wider", lift_damping=0.3),
+    ),
     "gusts": STANDARD_GUSTS.replace(name="gustier", turbulence_intensity=0.2),
     "sensors": SENSOR_PRESETS["dgps"].replace(name="worse", position_sigma=1.5, delay_steps=2),
 }
@@ -168,6 +174,9 @@ OPTIONS = st.fixed_dictionaries(
             _mapping_of(REALISTIC_PLANT, {"water_depth": (0.5, 50.0),
                                           "thrust_time_constant": (0.0, 60.0),
                                           "bow_half_speed": (0.1, 20.0)}),
+            st.builds(lambda r, spread: {"randomisation": r if r else {"added_mass": spread}},
+                      st.sampled_from(["none", "standard", "wide", None, ""]),
+                      _number(0.0, 0.7)),
         ),
         "gusts": st.one_of(
             st.sampled_from(["none", "standard", "storm"]),

@@ -220,6 +220,14 @@ def test_earlier_infos_are_not_changed_by_later_steps_or_resets():
         {"scenario": "mild", "sensors": "rtk"},
         {"scenario": "heavy", "sensors": "dgps", "gusts": {"current_time_constant": 20.0}},
         {"scenario": "mild", "plant": "realistic", "gusts": "standard", "sensors": "dgps"},
+        {"scenario": "heavy", "plant": {"randomisation": "standard"}},
+        {
+            "scenario": "heavy",
+            "plant": mooring_gym.REALISTIC_PLANT.replace(randomisation="standard"),
+            "gusts": "standard",
+            "sensors": "dgps",
+            "randomize_wind_coefficients": True,
+        },
     ],
     ids=[
         "fixed-wind-and-current",
@@ -233,6 +241,8 @@ def test_earlier_infos_are_not_changed_by_later_steps_or_resets():
         "rtk-sensors",
         "dgps-sensors-fast-current",
         "realistic-gusts-dgps",
+        "randomised-vessel",
+        "realistic-randomised-gusts-dgps",
     ],
 )
 def test_native_vector_env_equals_single_envs_with_other_options(options):
@@ -251,6 +261,8 @@ def test_native_vector_env_equals_single_envs_with_other_options(options):
         assert len(set(np.round(info["disturbance"]["wind_speed"], 12))) == 3
     if options.get("randomize_wind_coefficients"):
         assert len(set(np.round(info["disturbance"]["c_x"], 12))) == 3
+    if "randomisation" in str(options.get("plant")):  # each vessel drew its own loading
+        assert len({v.draught for v in sync.get_attr("episode_vessel")}) == 3
 
 
 def test_sb3_adapter_attributes_and_methods_are_those_of_the_shared_configuration():

@@ -45,11 +45,13 @@ from mooring_gym.episode import (
 )
 from mooring_gym.governor import NO_FLOOR, SurgeProfile
 from mooring_gym.gusts import GustModel, GustSeries, gust_series, gusts_at, resolve_gusts
+from mooring_gym.hydrodynamics import HullForces
 from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, OUTCOMES, step_info
 from mooring_gym.kernels import StepKernels, as_record
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS
 from mooring_gym.ops import SCALAR, wrap_angle
 from mooring_gym.plant import PlantModel, resolve_plant
+from mooring_gym.randomisation import EpisodeParameters, draw_parameters
 from mooring_gym.rewards import (
     REWARD_TERMS,
     RewardWeights,
@@ -119,15 +121,19 @@ class Measurement:
 
 
 class EpisodeSeries(NamedTuple):
-    """An episode's time series, one row per step from t = 0 (None where the option is off).
+    """An episode's draws after its start: time series from t = 0, and the drawn vessel.
+
+    None where the option is off.
 
     Attributes:
         gusts: The wind's harmonics and direction and the current of the ``gusts`` option.
         sensor_noise: (6, steps) noise of the reported [x, y, ψ, u_r, v_r, r] (``sensors``).
+        parameters: The vessel and hull factors of ``plant.randomisation``.
     """
 
     gusts: GustSeries | None
     sensor_noise: np.ndarray | None
+    parameters: EpisodeParameters | None = None
 
 
 # Rendering needs pygame (the ``render`` extra); without it the env declares no render modes, so
@@ -303,8 +309,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self.vessel = resolve_vessel(vessel)
         self.actuators = resolve_actuators(actuators)
         self.plant = resolve_plant(plant)
-        self.plant.check_vessel(self.vessel)
-        self.hull = self.plant.hull_forces(self.vessel)  # validates the hull for the plant
+        # The vessel (and with randomisation every corner of its draws) must fit the plant.
+        extremes = self.plant.fit_vessel(self.vessel)
+        self.hull = self.plant.hull_forces(self.vessel)
         self.gusts = resolve_gusts(gusts)
         self.sensors = resolve_sensors(sensors)
         self.task = Task(
@@ -351,7 +358,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._plain_thrust = (
             self.plant.thrust_time_constant == 0.0 and self.plant.dead_time_steps == 0
         )
-        require_stable_integration(self.vessel, task.plant_dt)
+        for params in extremes:
+            require_stable_integration(params.vessel, task.plant_dt)
         self.render_mode = render_mode
 
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
@@ -372,7 +380,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._record_values: list[Any] = list(new_record())  # EpisodeRecord's fields, untyped
         self._needs_reset = True
         self._floor = NO_FLOOR  # the episode's creep floor of u_d (SurgeProfile.episode_floor)
-        self._series = EpisodeSeries(None, None)  # the gusts' and sensors' series
+        self._series = EpisodeSeries(None, None, None)  # the gusts', sensors' and vessel's draws
+        # The episode's vessel and hull terms (plant.randomisation draws them; else the env's).
+        self._vessel, self._hull = self.vessel, self.hull
         # The sensors: the true states of the delay, oldest first, and the reported state with
         # its route tracking (what the observation and measurement() carry).
         self._history: list[VesselState] = []
@@ -390,6 +400,21 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     def model(self) -> ModelCoefficients:
         """The dynamics coefficients of this episode (vessel + wind coefficients)."""
         return self._coeffs
+
+    @property
+    def episode_vessel(self) -> VesselParams:
+        """This episode's vessel: ``vessel``, or the draw of ``plant.randomisation``."""
+        return self._vessel
+
+    @property
+    def episode_parameters(self) -> EpisodeParameters | None:
+        """This episode's draws of ``plant.randomisation`` (None without it)."""
+        return self._series.parameters
+
+    @property
+    def episode_hull(self) -> HullForces | None:
+        """This episode's nonlinear hull terms (None: the paper's linear model)."""
+        return self._hull
 
     @property
     def physical_state(self) -> VesselState:
@@ -447,10 +472,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
         The draws from ``rng`` come in a fixed order whatever the options (wind and current
         directions, wind coefficients, the start perturbation, then the gusts' and the sensors'
-        series where those options are on), so one seed gives one episode; the batched env
-        makes the same numbers with the same functions. The disturbance is the episode's mean;
-        the start parameter is the route parameter of a drawn start (see :func:`start_state`),
-        None for a start state given in ``options``.
+        series and the vessel of ``plant.randomisation`` where those options are on), so one
+        seed gives one episode; the batched env makes the same numbers with the same functions.
+        The disturbance is the episode's mean; the start parameter is the route parameter of a
+        drawn start (see :func:`start_state`), None for a start state given in ``options``.
         """
         options = {} if options is None else dict(options)
         unknown = sorted(set(options) - set(self.RESET_OPTIONS))
@@ -484,10 +509,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         return disturbance, state, s_start, series
 
     def draw_series(self, rng: np.random.Generator, disturbance: Disturbance) -> EpisodeSeries:
-        """The gusts' wind and current and the sensors' noise of an episode, from ``rng``.
+        """The gusts' wind and current, the sensors' noise and the vessel of an episode.
 
-        Drawn in this order, each only where its option is on (the paper's episodes draw
-        nothing here), for every step of the episode's time limit.
+        Drawn from ``rng`` in this order, each only where its option is on (the paper's
+        episodes draw nothing here); the series for every step of the episode's time limit.
         """
         steps = self.task.step_limit + 1
         gusts = noise = None
@@ -503,7 +528,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         if not self.sensors.is_ideal:
             noise = sensor_noise(self.sensors, rng, steps, self.control_dt)
-        return EpisodeSeries(gusts, noise)
+        drawn = self.plant.randomisation
+        parameters = None if drawn is None else draw_parameters(drawn, self.vessel, rng)
+        return EpisodeSeries(gusts, noise, parameters)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -523,6 +550,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             else s_start
         )
         self._floor = self.surge_profile.episode_floor(self.route.remaining_distance(self._s))
+        if self._series.parameters is not None:
+            self._set_vessel(self._series.parameters)
         self._set_disturbance(disturbance)
         self._gust(0)
         self._alpha = 0.0
@@ -670,11 +699,18 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._wind = disturbance.wind
         self._current = disturbance.current
         self._coeffs = ModelCoefficients.from_params(
-            self.vessel, disturbance.coefficients, self.plant
+            self._vessel, disturbance.coefficients, self.plant
         )
         self._disturbance_info = disturbance.as_dict()
         if self._kernels is not None:
             self._kernels.set_episode(self._wind, self._current, self._coeffs, self._floor)
+
+    def _set_vessel(self, parameters: EpisodeParameters) -> None:
+        """The episode's drawn vessel and hull terms (``plant.randomisation``)."""
+        self._vessel = parameters.vessel
+        self._hull = self.plant.episode_hull(parameters)
+        if self._kernels is not None:
+            self._kernels.set_hull(self._hull)
 
     def _gust(self, k: int) -> None:
         """Wind and current of step ``k``'s interval from the gusts' series (if any)."""
@@ -713,7 +749,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     def _step_kernels(self) -> StepKernels:
         """This env's compiled plant step and observation (see ``mooring_gym.kernels``)."""
         if self._kernels is None:
+            # Built for the env's vessel (the kernel's structure); the episode's numbers follow.
             self._kernels = StepKernels(self.task, self.actuators, self.plant, self.vessel)
+            self._kernels.set_hull(self._hull)
             self._kernels.set_episode(self._wind, self._current, self._coeffs, self._floor)
         return self._kernels
 

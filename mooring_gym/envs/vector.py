@@ -43,6 +43,7 @@ from mooring_gym.sensors import reported_state
 from mooring_gym.start import START_DRAWS, start_numbers, start_state
 from mooring_gym.thrusters import lag_constants, rate_limit_azimuth, scale_action
 from mooring_gym.tracking import Kinematics, Reference, track_route
+from mooring_gym.wind import WindCoefficients
 
 __all__ = ["InlineMooringVectorEnv"]
 
@@ -222,6 +223,12 @@ class InlineMooringVectorEnv(VectorEnv):
         base = ModelCoefficients.from_params(env.vessel, env.wind_coefficients, env.plant)
         self._model = dataclasses.replace(base, q_x=self._q[0], q_y=self._q[1], q_n=self._q[2])
         self._hull = env.hull
+        # plant.randomisation: every vessel's coefficients and hull terms, one array entry per
+        # vessel, which its episode draws overwrite in place.
+        self._randomised = env.plant.randomisation is not None
+        if self._randomised:
+            self._model = _per_vessel(base, n)
+            self._hull = _per_vessel(env.hull, n)
         tau = env.plant.thrust_time_constant
         self._lag = lag_constants(tau, env.plant_dt) if tau > 0.0 else None
         # The episodes' series (see InlineMooringEnv.draw_series), one row per vessel: the
@@ -595,13 +602,21 @@ class InlineMooringVectorEnv(VectorEnv):
         else:
             wc = env.wind_coefficients
             cx, cy, cnn = np.full(k, wc.c_x), np.full(k, wc.c_y), np.full(k, wc.c_n)
-        self._q[:, idx] = ModelCoefficients.wind_constants(env.vessel, cx, cy, cnn)
+        if not self._randomised:
+            self._q[:, idx] = ModelCoefficients.wind_constants(env.vessel, cx, cy, cnn)
         self._wind[:, idx] = (wn, we)
         self._current[:, idx] = (cn, ce)
-        if self._gusty or self._sensed:  # each vessel's series from its own stream, in order
+        if self._gusty or self._sensed or self._randomised:  # each vessel's own stream, in order
             for j, i in enumerate(idx):
                 mean = Disturbance((wn[j], we[j]), (cn[j], ce[j]), env.wind_coefficients)
                 series = env.draw_series(self._rngs[i], mean)
+                if series.parameters is not None:  # the single env's numbers of this vessel
+                    wc = WindCoefficients(float(cx[j]), float(cy[j]), float(cnn[j]))
+                    vessel = series.parameters.vessel
+                    _write_vessel(
+                        self._model, ModelCoefficients.from_params(vessel, wc, env.plant), i
+                    )
+                    _write_vessel(self._hull, env.plant.episode_hull(series.parameters), i)
                 g = series.gusts
                 if g is not None:
                     self._gust_amplitudes[i], self._gust_phases[i] = g.amplitudes, g.phases
@@ -818,3 +833,32 @@ def _mask_info(info: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
         else:
             out[key] = _blank(value, mask & info.get(f"_{key}", mask))
     return out
+
+
+def _per_vessel(value: Any, n: int) -> Any:
+    """``value`` (a frozen dataclass) with each float an array of ``n`` copies, nested too.
+
+    Tuples (the strip positions: the hull's geometry, which no draw changes) and flags stay.
+    """
+    if value is None:
+        return None
+    changes: dict[str, Any] = {}
+    for f in dataclasses.fields(value):
+        item = getattr(value, f.name)
+        if isinstance(item, float):
+            changes[f.name] = np.full(n, item)
+        elif dataclasses.is_dataclass(item):
+            changes[f.name] = _per_vessel(item, n)
+    return dataclasses.replace(value, **changes)
+
+
+def _write_vessel(arrays: Any, value: Any, i: int) -> None:
+    """Write the floats of ``value`` into entry ``i`` of :func:`_per_vessel`'s ``arrays``."""
+    if value is None:
+        return
+    for f in dataclasses.fields(value):
+        item = getattr(value, f.name)
+        if isinstance(item, float):
+            getattr(arrays, f.name)[i] = item
+        elif dataclasses.is_dataclass(item):
+            _write_vessel(getattr(arrays, f.name), item, i)
