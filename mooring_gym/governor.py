@@ -18,9 +18,11 @@ from mooring_gym.validation import require_numbers, require_range
 __all__ = ["CREEP_MODES", "NO_FLOOR", "SurgeProfile", "reference_horizon"]
 
 CREEP_MODES = ("auto", "on", "off")
-"""``SurgeProfile.creep``: "auto" floors u_d only in episodes that start within L_d of the
-berth (where eq. 14 taken literally gives u_d = 0 to a vessel at rest, which then never moves);
-"on" in every episode; "off" never (the paper's rule as printed)."""
+"""``SurgeProfile.creep``: "auto" floors u_d where eq. (14) taken literally cannot start a
+vessel at rest: in episodes that start within L_d of the berth, and from the step a vessel has
+stalled within L_d (its surge below ``stall_speed`` while the ramp still asks for more than the
+creep speed: min(u, …) then follows it down to rest and holds it there); "on" in every episode;
+"off" never (the paper's rule as printed)."""
 
 NO_FLOOR = -math.inf
 """The floor of an episode without creep: max(u, −∞) = u, so eq. (14) is the paper's exactly."""
@@ -38,7 +40,11 @@ class SurgeProfile:
         creep_speed: The creep floor u_min [m/s]: within L_d, u_d = min(max(u, u_min), ramp)
             where the floor applies [A: 0.25 m/s, half a knot, a berthing approach speed].
         creep: Where the floor applies, one of :data:`CREEP_MODES` (default "auto": only in
-            episodes starting within L_d of the berth, so the paper protocol is unchanged).
+            episodes starting within L_d of the berth and from a stall within L_d, so the paper
+            protocol is unchanged).
+        stall_speed: The surge over ground [m/s] below which "auto" counts a vessel within L_d
+            as stalled [A: 0.05 m/s, a tenth of a knot: at rest for a berthing approach; the
+            paper protocol's slowest surge there is five times that].
     """
 
     cruise_speed: float = 2.0
@@ -46,6 +52,7 @@ class SurgeProfile:
     holding_tolerance: float = 0.014
     creep_speed: float = 0.25
     creep: str = "auto"
+    stall_speed: float = 0.05
 
     def __post_init__(self) -> None:
         require_numbers(
@@ -63,6 +70,11 @@ class SurgeProfile:
             raise ValueError(
                 f"SurgeProfile.creep_speed must lie in [0, cruise_speed], got {self.creep_speed!r}"
             )
+        require_numbers("SurgeProfile", self, ("stall_speed",), strict=False)
+        if not self.stall_speed <= self.creep_speed:
+            raise ValueError(
+                f"SurgeProfile.stall_speed must lie in [0, creep_speed], got {self.stall_speed!r}"
+            )
         if self.creep not in CREEP_MODES:
             raise ValueError(
                 f"SurgeProfile.creep must be one of {list(CREEP_MODES)}, got {self.creep!r}"
@@ -79,6 +91,30 @@ class SurgeProfile:
             reach = -math.inf
         return ops.where(start_remaining < reach, self.creep_speed, NO_FLOOR)
 
+    @property
+    def watches_stalls(self) -> bool:
+        """Whether a stall within L_d switches the floor on (``creep="auto"``, a floor > 0)."""
+        return self.creep == "auto" and self.creep_speed > 0.0 and self.stall_speed > 0.0
+
+    def stalled(self, remaining: Any, surge: Any, ops: Any = SCALAR) -> Any:
+        """Whether a vessel ``remaining`` metres out with surge ``surge`` [m/s] has stalled.
+
+        Within L_d (and beyond δ), slower than ``stall_speed`` while eq. (14)'s ramp asks for
+        more than the creep speed: the literal min(u, ramp) would hold it there at rest.
+        """
+        return (
+            (surge < self.stall_speed)
+            & (remaining < self.deceleration_length)
+            & (remaining > self.holding_tolerance)
+            & (self.ramp(remaining, ops) > self.creep_speed)
+        )
+
+    def ramp(self, remaining: Any, ops: Any = SCALAR) -> Any:
+        """u_c cos(π/2 · (L_d − d)/L_d): eq. (14)'s deceleration ramp at d = ``remaining`` [m]."""
+        return self.cruise_speed * ops.cos(
+            0.5 * math.pi * (self.deceleration_length - remaining) / self.deceleration_length
+        )
+
     def desired_surge(
         self, remaining: Any, surge: Any, ops: Any = SCALAR, floor: Any = NO_FLOOR
     ) -> Any:
@@ -89,9 +125,7 @@ class SurgeProfile:
         the paper's min(u, …) exactly). (The paper prints the middle case as "δ > d > L_d"; it
         means δ < d < L_d.)
         """
-        ramp = self.cruise_speed * ops.cos(
-            0.5 * math.pi * (self.deceleration_length - remaining) / self.deceleration_length
-        )
+        ramp = self.ramp(remaining, ops)
         return ops.where(
             remaining >= self.deceleration_length,
             self.cruise_speed,

@@ -419,6 +419,10 @@ class StepKernels:
         self._plant_in[_PLANT_STEP:_PLANT_INPUTS] = (*wind, *current, *values)
         self._assess_in[_ASSESS_STEP:] = (*wind, *current, floor)
 
+    def set_floor(self, floor: float) -> None:
+        """The creep floor of u_d from now on (a stall switched it on)."""
+        self._assess_in[-1] = floor
+
     def set_hull(self, hull: HullForces | None) -> None:
         """The hull terms' numbers of this episode's vessel (the structure is the kernel's)."""
         self._plant_in[_PLANT_INPUTS:] = _numbers((hull, self._lag))

@@ -165,3 +165,52 @@ def test_a_vessel_at_rest_near_the_berth_starts_only_with_the_creep_floor(creep)
         assert abs(moved) < 0.5  # eq. (14) taken literally: u_d = min(0, ramp) = 0
     else:
         assert moved > 5.0
+
+
+def test_a_stall_within_the_deceleration_length_switches_the_floor_on():
+    # Hand-computed cases of SurgeProfile.stalled: within L_d = 60 m, slower than 0.05 m/s,
+    # while the ramp 2 cos(π/2 (60 − d)/60) asks for more than 0.25 m/s (d > 4.8 m).
+    auto = SurgeProfile()
+    assert auto.stalled(57.0, 0.02) and auto.stalled(30.0, -0.5)
+    assert not auto.stalled(61.0, 0.0)  # beyond L_d: u_d = u_c, no stall
+    assert not auto.stalled(57.0, 0.06)  # still moving
+    assert not auto.stalled(4.0, 0.0)  # ramp 2 cos(π/2 · 56/60) = 0.209 < 0.25: the berth
+    assert not SurgeProfile(creep="off").watches_stalls
+    np.testing.assert_array_equal(
+        auto.stalled(np.array([57.0, 57.0]), np.array([0.0, 1.0]), ARRAY), [True, False]
+    )
+    with pytest.raises(ValueError, match="stall_speed must lie in"):
+        SurgeProfile(stall_speed=0.3)
+
+
+@pytest.mark.parametrize("creep", ["off", "auto"])
+def test_a_vessel_stalled_by_a_head_current_gets_the_floor_from_the_next_step(creep):
+    # Starting 68.5 m out at 0.8 m/s with no thrust against a 1 m/s head current, the vessel
+    # stops within L_d and drifts back; eq. (14) taken literally gives it u_d = u (≤ 0). The
+    # stall is read from the state a step starts from, as the env reads it.
+    base = InlineMooringEnv()
+    bh = base.port.berth_heading
+    start = {"along_track": 75.0, "cross_track": 0.0, "heading": 0.0, "surge": 0.8,
+             "from_berth": True}  # fmt: skip
+    env = InlineMooringEnv(current=(-math.cos(bh), -math.sin(bh)), wind=(0.0, 0.0), start=start,
+                           surge_profile={"creep": creep})  # fmt: skip
+    env.reset(seed=0)
+    # The start is beyond L_d: no floor at reset.
+    assert env.route.remaining_distance(env.measurement().path_parameter) > 60.0
+    assert env.measurement().surge_floor == NO_FLOOR
+    stall = None
+    for k in range(60):
+        m = env.measurement()
+        remaining = env.route.remaining_distance(m.path_parameter)
+        obs, *_ = env.step(np.zeros(3, dtype=np.float32))
+        if stall is None and SurgeProfile().stalled(remaining, m.surge):
+            stall = k
+        if stall is not None and creep == "auto":
+            # From the step that starts stalled: u_d = min(max(u, 0.25), ramp) = 0.25 in the ramp.
+            assert env.measurement().surge_floor == 0.25
+            d = env.route.remaining_distance(env.measurement().path_parameter)
+            if d < 60.0:
+                assert obs[7] == np.float32(0.25)
+    assert stall is not None
+    if creep == "off":
+        assert env.measurement().surge_floor == NO_FLOOR

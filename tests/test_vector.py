@@ -276,3 +276,32 @@ def test_sb3_adapter_attributes_and_methods_are_those_of_the_shared_configuratio
     assert venv.env_is_wrapped(gym.Wrapper) == [False, False, False]
     with pytest.raises(AttributeError, match="share one configuration"):
         venv.set_attr("scenario", "heavy")
+
+
+def test_native_vector_env_equals_single_envs_when_vessels_stall_within_the_ramp():
+    # No thrust against a 1 m/s head current from starts up to 75 m out at 0.8 m/s: vessels stop
+    # within L_d and the creep floor switches on mid-episode, in each env as in the single env.
+    heading = gym.make("InlineMooring-v0").unwrapped.port.berth_heading
+    options = {
+        "current": (-math.cos(heading), -math.sin(heading)),
+        "wind": (0.0, 0.0),
+        "start": {"along_track": 75.0, "cross_track": 0.0, "heading": 0.0, "surge": 0.8,
+                  "from_berth": True},
+        "max_duration": 48.0,
+    }  # fmt: skip
+    native, sync = make_pair(6, AutoresetMode.NEXT_STEP, **options)
+    floors = []
+    for k in range(70):
+        if k == 0:
+            run_pair(native, sync, lambda o, j: np.zeros((6, 3)), 1, seed=0)
+        else:
+            actions = np.zeros((6, 3))
+            r1, r2 = native.step(actions), sync.step(actions)
+            np.testing.assert_allclose(r1[0], r2[0], rtol=1e-6, atol=1e-5, err_msg=f"step {k}")
+            np.testing.assert_array_equal(r1[1], r2[1])
+            assert_same(r1[4], r2[4], f"step {k}")
+        floors.append([m.surge_floor for m in sync.call("measurement")])
+    floors = np.array(floors)
+    # Some vessels started beyond L_d without a floor and got it mid-episode.
+    late = [(floors[:, i] == 0.25).argmax() for i in range(6) if floors[0, i] != 0.25]
+    assert any(k > 0 for k in late) and np.any(floors[-1] == 0.25)

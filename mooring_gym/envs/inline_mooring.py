@@ -99,8 +99,8 @@ class Measurement:
             commanded, α the actual azimuth angle, from which the next step's rate limit counts.
         thrust: The actual thrusts (F_T, F_B) [N] at the step's end: the commanded ones, unless
             the plant has a thrust lag or dead time.
-        surge_floor: The episode's creep floor of u_d [m/s] (``SurgeProfile.episode_floor``;
-            −∞: none, the paper's eq. 14).
+        surge_floor: The creep floor of u_d [m/s] now (``SurgeProfile.episode_floor``, or
+            ``creep_speed`` once a stall within L_d switched it on; −∞: none, the paper's eq. 14).
         pending: The commands given but not acting yet (the plant's dead time), oldest first,
             as (F_T [N], F_B [N], α_cmd [rad]); the newest is the last command.
         path_parameter: s*(k), the closest point of eq. (12) as the env tracks it.
@@ -380,6 +380,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._record_values: list[Any] = list(new_record())  # EpisodeRecord's fields, untyped
         self._needs_reset = True
         self._floor = NO_FLOOR  # the episode's creep floor of u_d (SurgeProfile.episode_floor)
+        self._watch_stalls = self.surge_profile.watches_stalls
         self._series = EpisodeSeries(None, None, None)  # the gusts', sensors' and vessel's draws
         # The episode's vessel and hull terms (plant.randomisation draws them; else the env's).
         self._vessel, self._hull = self.vessel, self.hull
@@ -585,6 +586,13 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         kernels = self._kernels or self._step_kernels()
         if self._series.gusts is not None:
             self._gust(self._steps)  # the wind and current of this step's interval
+        if (
+            self._floor == NO_FLOOR
+            and self._watch_stalls
+            and self.surge_profile.stalled(self._remaining, self._surge)
+        ):  # eq. (14) has stalled the vessel within L_d: the creep floor from this step on
+            self._floor = self.surge_profile.creep_speed
+            kernels.set_floor(self._floor)
         acting = (a0, a1, a2)
         if self._pending:  # the plant's dead time: the oldest pending command acts now
             self._pending.append(acting)

@@ -186,6 +186,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._prev_action = np.zeros((3, n))
         self._s = np.zeros(n)
         self._floor = np.full(n, NO_FLOOR)  # each episode's creep floor of u_d
+        self._watch_stalls = env.surge_profile.watches_stalls
         self._steps = np.zeros(n, dtype=np.int64)
         self._hold = np.zeros(n, dtype=bool)
         self._hold_elapsed = np.zeros(n)
@@ -318,6 +319,12 @@ class InlineMooringVectorEnv(VectorEnv):
             self._pending = np.concatenate([self._pending[1:], a.T[None]])
         if self._gusty:  # the wind and current of this step's interval
             self._gust_step(self._steps)
+        if self._watch_stalls:  # eq. (14) stalled these vessels within L_d: the creep floor on
+            profile = env.surge_profile
+            kin = self._kin
+            stalled = (self._floor == NO_FLOOR) & profile.stalled(kin.remaining, kin.surge, ARRAY)
+            if stalled.any():  # (vessels restarting this step draw their own floor below)
+                self._floor = np.where(stalled, profile.creep_speed, self._floor)
         f_t, f_b, alpha_cmd = scale_action(acting[0], acting[1], acting[2], lim)
         alpha = rate_limit_azimuth(
             self._alpha, alpha_cmd, lim.max_azimuth_rate * env.control_dt, ARRAY
