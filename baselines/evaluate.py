@@ -44,7 +44,23 @@ from mooring_gym.thrusters import allocate_thrust
 
 __all__ = ["TRAJECTORY_COLUMNS", "EvalConfig", "evaluate", "main", "run_episode"]
 
-TRAJECTORY_COLUMNS = (*STEP_COLUMNS, "decision_time_ms", "solver_status", "solver_iterations")
+ESTIMATE_COLUMNS = (
+    "estimate_current_north_mps",
+    "estimate_current_east_mps",
+    "estimate_force_x_N",
+    "estimate_force_y_N",
+    "estimate_moment_N_m",
+    "estimate_covariance_trace",
+    "estimator_resets",
+)
+"""The NMPC's estimator per step (``NMPCConfig(estimator="ekf")``; empty without one)."""
+TRAJECTORY_COLUMNS = (
+    *STEP_COLUMNS,
+    "decision_time_ms",
+    "solver_status",
+    "solver_iterations",
+    *ESTIMATE_COLUMNS,
+)
 """Columns of a trajectory file: the env's trajectory row (``mooring_gym.info.trajectory_row``),
 then the policy's decision time and, for the NMPC, its solver's status and iterations."""
 
@@ -107,6 +123,23 @@ class EvalConfig:
         return kwargs
 
 
+def _estimator_record(info: dict[str, Any]) -> dict[str, Any]:
+    """The estimator's restarts in the episode (NMPC with ``estimator="ekf"`` only)."""
+    return {"estimator_resets": info["estimator_resets"]} if "estimator_resets" in info else {}
+
+
+def _estimate_cells(info: dict[str, Any]) -> list[Any]:
+    """The :data:`ESTIMATE_COLUMNS` of a policy's ``last_info`` (blanks without an estimator)."""
+    if "estimate_current" not in info:
+        return [""] * len(ESTIMATE_COLUMNS)
+    return [
+        *info["estimate_current"],
+        *info["estimate_force"],
+        info["covariance_trace"],
+        info["estimator_resets"],
+    ]
+
+
 def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any], list[list[Any]]]:
     """Run one episode; returns the episode record and its trajectory rows."""
     obs, info = env.reset(seed=seed)
@@ -134,6 +167,7 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any]
                 elapsed,
                 solver.get("solver_status", ""),
                 solver.get("solver_iterations", ""),
+                *_estimate_cells(solver),
             ]
         )
         if terminated or truncated:
@@ -160,6 +194,7 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any]
         **({} if parameters is None else {"vessel": parameters.as_dict()}),
         "decision_time_ms": _stats(times),
         "solver_failures": int((getattr(policy, "last_info", {}) or {}).get("solver_failures", 0)),
+        **_estimator_record(getattr(policy, "last_info", {}) or {}),
         # Static force balance at the berth: can the thrusters hold this wind and current at all?
         "station_keeping": {
             "azimuth_force_N": hold_ft,

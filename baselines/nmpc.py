@@ -40,6 +40,15 @@ What the policy reads beside the observation (``env.unwrapped.measurement()``): 
 state, the last applied input, the env's closest-point parameter s*, and the episode's wind,
 current and wind coefficients: the paper's ideal measurements, with the disturbance known to the
 predictor (``know_disturbance=False`` hides it: the predictor then assumes still air and water).
+
+Without the oracle (``estimator="ekf"``): an extended Kalman filter on the same model
+(``baselines.estimator``) estimates the state, the current and a lumped body force and moment
+from the sensors' position, heading and yaw rate; the predictor starts from the estimated state,
+moves the vessel in the estimated current and adds the estimated force over the horizon (an
+offset-free NMPC: a constant disturbance the model lacks is integrated into the force, so the
+steady tracking error goes to zero). The wind enters the model from an anemometer
+(``anemometer=True``) or through the lumped force; the wind coefficients are the env's nominal
+ones, not the episode's draws.
 """
 
 from __future__ import annotations
@@ -63,6 +72,7 @@ import casadi
 import numpy as np
 
 from baselines.batching import act_on_each
+from baselines.estimator import DisturbanceEKF
 from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
 from mooring_gym.governor import reference_horizon
 from mooring_gym.ops import wrap_angle
@@ -73,6 +83,7 @@ __all__ = ["NMPCConfig", "NMPCPolicy", "cache_dir", "compiled_library"]
 
 SOLVERS = ("ipopt", "fatrop")
 PREDICTION_MODELS = ("paper", "plant")
+ESTIMATORS = ("none", "ekf")
 # Stage state z = [x (6), u_prev (3), then with the plant's thruster dynamics: the actual thrusts
 # (2) and the pending commands (3 per step of dead time)], input u, parameters (disturbance, q).
 _NX, _NU, _NP = 6, 3, 7
@@ -102,6 +113,11 @@ class NMPCConfig:
         warm_start_multipliers: Also shift the previous solution's multipliers (IPOPT).
         azimuth_limit: |α| ≤ this [rad] (the paper: π), or None for a continuous angle (default;
             see the module docstring).
+        estimator: "none" (the paper: the measured state and the episode's disturbance) or
+            "ekf": the state, current and a lumped disturbance force from an extended Kalman
+            filter on the sensors (``baselines.estimator``): the offset-free NMPC.
+        anemometer: With the estimator: the measured wind enters the model (else the wind is
+            part of the lumped force).
         compiled: Generate C code of the NLP's functions, compile it with the system's C compiler
             (``$CC``, default ``gcc``; about 20 s) and cache the library on disk under
             ``$MOORING_GYM_CACHE`` (default ``~/.cache/mooring-gym``), keyed by a hash of the
@@ -123,9 +139,19 @@ class NMPCConfig:
     cost_scale: float = 1e-6
     warm_start_multipliers: bool = True
     azimuth_limit: float | None = None
+    estimator: str = "none"
+    anemometer: bool = True
     compiled: bool = False
 
     def __post_init__(self) -> None:
+        if self.estimator not in ESTIMATORS:
+            raise ValueError(
+                f"NMPCConfig.estimator must be one of {list(ESTIMATORS)}, got {self.estimator!r}"
+            )
+        if not isinstance(self.anemometer, bool):
+            raise ValueError(
+                f"NMPCConfig.anemometer must be True or False, got {self.anemometer!r}"
+            )
         if self.azimuth_limit is not None and not 0.0 < self.azimuth_limit <= math.pi:
             raise ValueError(
                 f"NMPCConfig.azimuth_limit must lie in (0, π], got {self.azimuth_limit!r}"
@@ -323,6 +349,15 @@ class NMPCPolicy:
         self._last_time = -math.inf
         self.last_applied: np.ndarray | None = None
         self._last_alpha = 0.0  # the continuous azimuth angle of the last applied input [rad]
+        self.estimator: DisturbanceEKF | None = None
+        if config.estimator == "ekf":
+            plant = self.env.plant if config.prediction_model == "plant" else None
+            self.estimator = DisturbanceEKF(
+                self.env, plant, config.anemometer, substeps=config.stage_substeps
+            )
+        self._previous: Any = None  # the last measurement the estimator saw
+        nominal = ModelCoefficients.from_params(self.env.vessel, self.env.wind_coefficients)
+        self._q_nominal = (nominal.q_x, nominal.q_y, nominal.q_n)
 
     # ------------------------------------------------------------------ build
     def _build(self, vessel: Any) -> None:
@@ -332,6 +367,8 @@ class NMPCPolicy:
         self._delay = 0 if plant is None else plant.dead_time_steps
         # z = [x, u_prev, (F_T, F_B) actual if a lag, pending commands if a dead time]
         self._nz = _NX + _NU + (2 if self._lag else 0) + _NU * self._delay
+        # The parameters: the disturbance and q, and the estimator's lumped force if it runs.
+        self._np = _NP + (3 if self.config.estimator == "ekf" else 0)
         self.prediction = self._stage_model(vessel)
         nlp, bounds, self._equality, self._g_blocks = self._nlp(self.prediction)
         opts = self._solver_options()
@@ -357,7 +394,7 @@ class NMPCPolicy:
         cfg = self.config
         z = casadi.SX.sym("z", self._nz)
         u = casadi.SX.sym("u", _NU)
-        env_p = casadi.SX.sym("env", _NP)  # wind (2), current (2), q_x, q_y, q_n
+        env_p = casadi.SX.sym("env", self._np)  # wind (2), current (2), q_x, q_y, q_n[, d (3)]
         plant = self.env.plant if cfg.prediction_model == "plant" else None
         base = ModelCoefficients.from_params(vessel, self.env.disturbance.coefficients, plant)
         coeffs = dataclasses.replace(
@@ -382,8 +419,20 @@ class NMPCPolicy:
         wind, current = (env_p[0], env_p[1]), (env_p[2], env_p[3])
         h = self._dt / cfg.stage_substeps
         hull = None if plant is None else plant.hull_forces(vessel)
+        extra = (env_p[7], env_p[8], env_p[9]) if self._np > _NP else None
         x_next, f_t, f_b = control_interval(
-            x, inputs, thrust, wind, current, coeffs, h, casadi, cfg.stage_substeps, hull, lag
+            x,
+            inputs,
+            thrust,
+            wind,
+            current,
+            coeffs,
+            h,
+            casadi,
+            cfg.stage_substeps,
+            hull,
+            lag,
+            extra,
         )
         z_next = [*x_next, u]
         if self._lag:
@@ -410,7 +459,7 @@ class NMPCPolicy:
         nz = self._nz
         p_z0 = casadi.SX.sym("z0", nz)
         p_ref = casadi.SX.sym("ref", 3, n)  # x_r, y_r, ψ_r at stages 1..N
-        env_p = casadi.SX.sym("env", _NP)
+        env_p = casadi.SX.sym("env", self._np)
         zs = [casadi.SX.sym(f"z{k}", nz) for k in range(n + 1)]
         us = [casadi.SX.sym(f"u{k}", _NU) for k in range(n)]
         w: list[Any] = []
@@ -496,6 +545,7 @@ class NMPCPolicy:
         self.stats = SolveStats()
         self.last_info = {}
         self.last_applied = None
+        self._previous = None  # the estimator restarts from the next measurement
 
     def predict(
         self,
@@ -550,7 +600,8 @@ class NMPCPolicy:
         if m.time <= self._last_time:
             self.reset()  # a new episode: the previous plan means nothing
         self._last_time = m.time
-        x0 = np.array(m.state, dtype=float)
+        estimate = self._estimate(m)
+        x0 = np.array(m.state if estimate is None else estimate.state, dtype=float)
         u_last = np.array(m.applied_input, dtype=float)
         if self._plan is not None:
             # The env wraps α; continue the plan's continuous angle instead.
@@ -566,11 +617,16 @@ class NMPCPolicy:
             m.surge_floor,
         )
         d = m.disturbance
-        c = ModelCoefficients.from_params(self.env.vessel, d.coefficients)
-        if cfg.know_disturbance:
-            env_p = [*d.wind, *d.current, c.q_x, c.q_y, c.q_n]
+        if estimate is not None:  # the anemometer's wind, the estimated current and force
+            q = self._nominal_wind_constants()
+            wind = d.wind if cfg.anemometer else (0.0, 0.0)
+            env_p = [*wind, *estimate.current, *q, *estimate.force]
         else:
-            env_p = [0.0, 0.0, 0.0, 0.0, c.q_x, c.q_y, c.q_n]
+            c = ModelCoefficients.from_params(self.env.vessel, d.coefficients)
+            if cfg.know_disturbance:
+                env_p = [*d.wind, *d.current, c.q_x, c.q_y, c.q_n]
+            else:
+                env_p = [0.0, 0.0, 0.0, 0.0, c.q_x, c.q_y, c.q_n]
         z0 = self._initial_state(m, x0, u_last)
         p = np.concatenate([z0, ref[1:, :3].T.ravel(order="F"), env_p])
         guess = self._initial_guess(z0, ref)
@@ -613,7 +669,46 @@ class NMPCPolicy:
             "solves": self.stats.solves,
             "reference": ref,
         }
+        if estimate is not None:
+            assert self.estimator is not None
+            self.last_info.update(
+                estimate_state=estimate.state,
+                estimate_current=estimate.current,
+                estimate_force=estimate.force,
+                covariance_trace=estimate.covariance_trace,
+                nis=estimate.nis,
+                estimator_diverged=estimate.diverged,
+                estimator_resets=self.estimator.resets,
+            )
         return applied
+
+    def _estimate(self, m: Any) -> Any:
+        """The estimator's update for the measurement ``m`` (None without an estimator).
+
+        The input that acted over the last interval: the oldest pending command of the previous
+        measurement with a dead time, else the last commanded forces, with the actual azimuth
+        angle; the thrust lag starts from the previous measurement's actual thrusts.
+        """
+        ekf = self.estimator
+        if ekf is None:
+            return None
+        prev = self._previous
+        self._previous = m
+        if prev is None:  # a new episode: the filter starts from the measurement
+            ekf.resets = 0
+            ekf.reset(m.state)
+            return ekf.update(
+                m.state, (0.0, 0.0, m.applied_input[2]), m.thrust, m.disturbance.wind,
+                self._nominal_wind_constants(), predict=False,
+            )  # fmt: skip
+        forces = prev.pending[0][:2] if prev.pending else m.applied_input[:2]
+        acting = (forces[0], forces[1], m.applied_input[2])
+        q = self._nominal_wind_constants()
+        return ekf.update(m.state, acting, prev.thrust, m.disturbance.wind, q)
+
+    def _nominal_wind_constants(self) -> tuple[float, float, float]:
+        """q_x, q_y, q_n of the env's vessel with its nominal wind coefficients."""
+        return self._q_nominal
 
     # -------------------------------------------------------------- internals
     def _initial_state(self, m: Any, x0: np.ndarray, u_last: np.ndarray) -> np.ndarray:

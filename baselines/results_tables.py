@@ -310,6 +310,11 @@ def all_effects_protocol() -> str:
     return _protocol("sweep-all-effects", axes, False)
 
 
+def randomisation_protocol() -> str:
+    """The paper protocol with the vessel drawn per episode, per plant and NMPC model."""
+    return _protocol("sweep-randomisation", (("plant", "plant"),), True)
+
+
 def _ablation(name: str) -> Callable[[], str]:
     def table() -> str:
         data = _load(name)
@@ -339,6 +344,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "plant-protocol": plant_protocol,
     "gusts-sensors-protocol": gusts_sensors_protocol,
     "all-effects-protocol": all_effects_protocol,
+    "randomisation-protocol": randomisation_protocol,
     "ablation-1.5M": _ablation("ablation_1.5M.json"),
     "ablation-3M": _ablation("ablation_3M.json"),
 }

@@ -12,6 +12,9 @@ SPEC (YAML or JSON) names the axes; every key but ``episodes``, ``seed`` and ``s
     gusts: [none, standard]         # presets, or a mapping label: preset or GustModel fields
     sensors: [ideal, rtk, dgps]     # presets, or a mapping label: preset or SensorModel fields
     randomisation: [none, standard] # the vessel drawn per episode (ParameterRandomisation)
+    effects:                        # instead of those four axes: named bundles of them
+      paper: {}
+      all-rtk: {plant: realistic, gusts: standard, sensors: rtk}
     vessels: [loaded]
     nmpc: [{}, {horizon: 10}]       # NMPCConfig overrides (NMPC cells only)
     episodes: 10
@@ -66,13 +69,24 @@ from mooring_gym.vessel import VESSEL_PRESETS
 
 __all__ = ["Cell", "SweepSpec", "comparable_records", "load_spec", "main", "sweep"]
 
-AXES = ("policies", "actuators", "plants", "gusts", "sensors", "randomisation", "vessels", "nmpc")
+AXES = (
+    "policies",
+    "actuators",
+    "effects",
+    "plants",
+    "gusts",
+    "sensors",
+    "randomisation",
+    "vessels",
+    "nmpc",
+)
 """The keys of a spec whose combinations are the cells (scenarios are inside each cell)."""
 KEYS = (*AXES, "scenarios", "episodes", "seed", "start")
 TABLE_COLUMNS = (
     "cell",
     "policy",
     "actuators",
+    "effects",
     "plant",
     "gusts",
     "sensors",
@@ -155,19 +169,7 @@ def load_spec(data: Any) -> SweepSpec:
         _choice("actuators", a, ACTUATOR_PRESETS) for a in _as_list(data, "actuators", ["paper"])
     ]
     vessels = [_choice("vessel", v, VESSEL_PRESETS) for v in _as_list(data, "vessels", ["loaded"])]
-    plants = _preset_axis(data, "plants", "plant", PLANT_PRESETS, resolve_plant, "PlantModel")
-    gusts = _preset_axis(data, "gusts", "gusts", GUST_PRESETS, resolve_gusts, "GustModel")
-    sensors = _preset_axis(
-        data, "sensors", "sensors", SENSOR_PRESETS, resolve_sensors, "SensorModel"
-    )
-    randomisations = _preset_axis(
-        data,
-        "randomisation",
-        "randomisation",
-        RANDOMISATION_PRESETS,
-        resolve_randomisation,
-        "ParameterRandomisation",
-    )
+    worlds = _worlds(data)
     nmpc = _as_list(data, "nmpc", [{}])
     for overrides in nmpc:
         if not isinstance(overrides, Mapping):
@@ -183,25 +185,10 @@ def load_spec(data: Any) -> SweepSpec:
     start = _choice("start", data.get("start", "paper"), START_CHOICES)
 
     cells: list[Cell] = []
-    for (
-        (label, policy),
-        act,
-        (plant_label, plant),
-        (gust_label, gust),
-        (sensor_label, sensor),
-        (draws_label, draws),
-        vessel,
-        overrides,
-    ) in itertools.product(
-        policies.items(),
-        actuators,
-        plants.items(),
-        gusts.items(),
-        sensors.items(),
-        randomisations.items(),
-        vessels,
-        nmpc,
+    for (label, policy), act, world, vessel, overrides in itertools.product(
+        policies.items(), actuators, worlds, vessels, nmpc
     ):
+        plant, gust, sensor, draws = world.plant, world.gusts, world.sensors, world.randomisation
         try:  # the plant must fit the vessel (water depth, the resistance regression's hulls)
             model = resolve_plant(plant)
             if draws != "none":
@@ -209,7 +196,7 @@ def load_spec(data: Any) -> SweepSpec:
             model.fit_vessel(VESSEL_PRESETS[vessel])
         except ValueError as exc:
             raise cli.UsageError(
-                f"spec: plant {plant_label!r} with vessel {vessel!r}: {exc}"
+                f"spec: plant {world.plant_label!r} with vessel {vessel!r}: {exc}"
             ) from None
         options = dict(overrides) if policy == "nmpc" else {}  # they vary the NMPC's cells only
         try:
@@ -217,18 +204,9 @@ def load_spec(data: Any) -> SweepSpec:
         except ValueError as exc:
             raise cli.UsageError(f"spec: policy {label!r}: {exc}") from None
         nmpc_label = ",".join(f"{k}={v}" for k, v in sorted(options.items())) or "default"
-        labels = {"policy": label, "actuators": act}
-        # (specs without an axis keep their cells' names)
-        for key, column, value in (
-            ("plants", "plant", plant_label),
-            ("gusts", "gusts", gust_label),
-            ("sensors", "sensors", sensor_label),
-            ("randomisation", "randomisation", draws_label),
-        ):
-            if key in data:
-                labels[column] = value
+        labels = {"policy": label, "actuators": act, **world.labels}
         labels |= {"vessel": vessel, "nmpc": nmpc_label}
-        name = "__".join(_safe(v) for v in labels.values())
+        name = "__".join(_safe(v) for k, v in labels.items() if k not in world.unnamed)
         if any(c.name == name for c in cells):
             continue  # a policy other than the NMPC, once whatever the NMPC settings
         config = EvalConfig(
@@ -247,6 +225,98 @@ def load_spec(data: Any) -> SweepSpec:
         )
         cells.append(Cell(name, labels, config))
     return SweepSpec(tuple(cells), dict(data))
+
+
+@dataclass(frozen=True)
+class World:
+    """What a cell's env simulates beside the thrusters and the vessel.
+
+    One entry of ``effects``, or one combination of the ``plants``, ``gusts``, ``sensors`` and
+    ``randomisation`` axes.
+
+    Attributes:
+        plant, gusts, sensors, randomisation: The env's options (preset names or mappings).
+        labels: The cell's labels of the axes the spec names (``effects`` and what each entry
+            sets, or those axes).
+        plant_label: The plant's label (for messages).
+        unnamed: Labels left out of the cell's name (an effect's options: its label names it).
+    """
+
+    plant: Any
+    gusts: Any
+    sensors: Any
+    randomisation: Any
+    labels: dict[str, str]
+    plant_label: str
+    unnamed: tuple[str, ...] = ()
+
+
+WORLD_KEYS = ("plant", "gusts", "sensors", "randomisation")
+"""The keys of an ``effects`` entry: the options it sets (the rest stay at their defaults)."""
+
+
+def _worlds(data: Mapping[str, Any]) -> list[World]:
+    """The worlds of a spec: its ``effects`` entries, or the product of the four preset axes."""
+    axes: dict[str, tuple[str, Mapping[str, Any], Any, str]] = {
+        "plants": ("plant", PLANT_PRESETS, resolve_plant, "PlantModel"),
+        "gusts": ("gusts", GUST_PRESETS, resolve_gusts, "GustModel"),
+        "sensors": ("sensors", SENSOR_PRESETS, resolve_sensors, "SensorModel"),
+        "randomisation": (
+            "randomisation",
+            RANDOMISATION_PRESETS,
+            resolve_randomisation,
+            "ParameterRandomisation",
+        ),
+    }
+    if "effects" in data:
+        both = sorted(k for k in axes if k in data)
+        if both:
+            raise cli.UsageError(
+                f"spec: 'effects' bundles the plant, gusts, sensors and randomisation of each "
+                f"entry; give either it or the axes {both}"
+            )
+        effects = data["effects"]
+        if not isinstance(effects, Mapping) or not effects:
+            raise cli.UsageError(
+                f"spec: effects must be a non-empty mapping label: {{{', '.join(WORLD_KEYS)}}}, "
+                f"got {effects!r}"
+            )
+        worlds = []
+        for label, entry in effects.items():
+            if not isinstance(entry, Mapping) or set(entry) - set(WORLD_KEYS):
+                raise cli.UsageError(
+                    f"spec: effects {label!r} must be a mapping of {list(WORLD_KEYS)}, "
+                    f"got {entry!r}"
+                )
+            values: dict[str, Any] = {}
+            for (key, (name, presets, resolve, model)), option in zip(
+                axes.items(), WORLD_KEYS, strict=True
+            ):
+                value = entry.get(option, next(iter(presets)))
+                values[option] = _preset_axis(
+                    {key: {str(label): value}}, key, name, presets, resolve, model
+                )[str(label)]
+            shown = {k: v if isinstance(v, str) else "custom" for k, v in values.items()}
+            worlds.append(
+                World(
+                    **values,
+                    labels={"effects": str(label), **shown},
+                    plant_label=str(label),
+                    unnamed=WORLD_KEYS,
+                )
+            )
+        return worlds
+    found = {key: _preset_axis(data, key, *spec) for key, spec in axes.items()}
+    worlds = []
+    for (p_label, plant), (g_label, gust), (s_label, sensor), (r_label, draws) in itertools.product(
+        *(found[k].items() for k in axes)
+    ):
+        # (specs without an axis keep their cells' names)
+        named = zip(axes, ("plant", "gusts", "sensors", "randomisation"),
+                    (p_label, g_label, s_label, r_label), strict=True)  # fmt: skip
+        labels = {column: value for key, column, value in named if key in data}
+        worlds.append(World(plant, gust, sensor, draws, labels, p_label))
+    return worlds
 
 
 def _preset_axis(
@@ -309,6 +379,7 @@ def _table_rows(spec: SweepSpec, summaries: dict[str, dict[str, Any]]) -> list[d
             rows.append(
                 {
                     "cell": cell.name,
+                    "effects": "",
                     **LATER_DEFAULTS,  # the columns of axes a spec leaves out
                     **cell.labels,
                     "scenario": scenario,

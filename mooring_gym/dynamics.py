@@ -193,12 +193,15 @@ def _derivative(
     coeffs: ModelCoefficients,
     ops: ModuleType,
     hull: HullForces | None = None,
+    extra: Any = None,
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
     """:func:`state_derivative` with τ = [τ_u, τ_v, τ_r] and ``air`` = v_a − v_c already formed.
 
     Both are constant over a step: the thrust [N, N, N·m] and the air's velocity relative to the
     water in the earth frame [m/s]. With ``hull``, ``tau`` holds the thrust components
-    (F_T cos α, F_T sin α, F_B) instead, and the hull terms replace D_L ν_r.
+    (F_T cos α, F_T sin α, F_B) instead, and the hull terms replace D_L ν_r. ``extra`` is a body
+    force and moment (X, Y, N) [N, N, N·m] added to eq. (2): an estimator's lumped disturbance
+    (the envs never pass one).
     """
     _, _, psi, u_r, v_r, r = state
     c = ops.cos(psi)
@@ -225,6 +228,8 @@ def _derivative(
         f_u = t_u + x_wind + h_u
         f_v = t_v + y_wind + h_v
         f_r = t_r + n_wind + h_r
+    if extra is not None:
+        f_u, f_v, f_r = f_u + extra[0], f_v + extra[1], f_r + extra[2]
     return (
         x_dot + current[0],
         y_dot + current[1],
@@ -245,16 +250,17 @@ def rk4_step(
     ops: ModuleType = math,
     steps: int = 1,
     hull: HullForces | None = None,
+    extra: Any = None,
 ) -> VesselState:
     """``steps`` classical Runge–Kutta steps of ``dt`` [s] of :func:`state_derivative`.
 
     The inputs and the disturbance are held over all of them, so the thrust and v_a − v_c are
-    formed once.
+    formed once. ``extra``: a body force (X, Y, N) held over the steps (see :func:`_derivative`).
     """
     tau = _thrust(inputs, coeffs, ops, hull)
     air = (wind[0] - current[0], wind[1] - current[1])
     for _ in range(steps):
-        state = _rk4(state, tau, air, current, coeffs, dt, ops, hull)
+        state = _rk4(state, tau, air, current, coeffs, dt, ops, hull, extra)
     return VesselState(*state)
 
 
@@ -270,17 +276,19 @@ def control_interval(
     steps: int = 1,
     hull: HullForces | None = None,
     lag: tuple[float, float] | None = None,
+    extra: Any = None,
 ) -> tuple[VesselState, Any, Any]:
     """One control interval of ``steps`` plant steps: (state, F_T, F_B) at its end.
 
     Without ``lag`` the commanded thrusts act at once (the paper) and this is :func:`rk4_step`.
     With ``lag`` (``thrusters.lag_constants`` of τ and ``dt``) the actual thrusts ``thrust``
     (F_T, F_B) [N] follow the commands of ``inputs`` by :func:`~mooring_gym.thrusters.thrust_lag`;
-    each plant step integrates the hull under their mean over the step.
+    each plant step integrates the hull under their mean over the step. ``extra``: a body force
+    (X, Y, N) held over the interval (an estimator's lumped disturbance; see :func:`_derivative`).
     """
     if lag is None:
         return (
-            rk4_step(state, inputs, wind, current, coeffs, dt, ops, steps, hull),
+            rk4_step(state, inputs, wind, current, coeffs, dt, ops, steps, hull, extra),
             inputs[0],
             inputs[1],
         )
@@ -290,7 +298,7 @@ def control_interval(
         mean_t, f_t = thrust_lag(f_t, inputs[0], decay, weight)
         mean_b, f_b = thrust_lag(f_b, inputs[1], decay, weight)
         state = rk4_step(
-            state, (mean_t, mean_b, inputs[2]), wind, current, coeffs, dt, ops, 1, hull
+            state, (mean_t, mean_b, inputs[2]), wind, current, coeffs, dt, ops, 1, hull, extra
         )
     return VesselState(*state), f_t, f_b
 
@@ -321,12 +329,13 @@ def _rk4(
     dt: float,
     ops: ModuleType,
     hull: HullForces | None = None,
+    extra: Any = None,
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
     """One RK4 step of :func:`_derivative`."""
     # Unrolled over the six states: this is the env's hot path, and it stays backend-agnostic.
     x0, x1, x2, x3, x4, x5 = state
     h = 0.5 * dt
-    a0, a1, a2, a3, a4, a5 = _derivative(state, tau, air, current, coeffs, ops, hull)
+    a0, a1, a2, a3, a4, a5 = _derivative(state, tau, air, current, coeffs, ops, hull, extra)
     b0, b1, b2, b3, b4, b5 = _derivative(
         (x0 + h * a0, x1 + h * a1, x2 + h * a2, x3 + h * a3, x4 + h * a4, x5 + h * a5),
         tau,
@@ -335,6 +344,7 @@ def _rk4(
         coeffs,
         ops,
         hull,
+        extra,
     )
     c0, c1, c2, c3, c4, c5 = _derivative(
         (x0 + h * b0, x1 + h * b1, x2 + h * b2, x3 + h * b3, x4 + h * b4, x5 + h * b5),
@@ -344,6 +354,7 @@ def _rk4(
         coeffs,
         ops,
         hull,
+        extra,
     )
     d0, d1, d2, d3, d4, d5 = _derivative(
         (x0 + dt * c0, x1 + dt * c1, x2 + dt * c2, x3 + dt * c3, x4 + dt * c4, x5 + dt * c5),
@@ -353,6 +364,7 @@ def _rk4(
         coeffs,
         ops,
         hull,
+        extra,
     )
     k = dt / 6.0
     return (

@@ -44,7 +44,7 @@ class SurgeProfile:
             protocol is unchanged).
         stall_speed: The surge over ground [m/s] below which "auto" counts a vessel within L_d
             as stalled [A: 0.05 m/s, a tenth of a knot: at rest for a berthing approach; the
-            paper protocol's slowest surge there is five times that].
+            paper protocol's vessel stays above the creep speed there].
     """
 
     cruise_speed: float = 2.0

@@ -118,6 +118,9 @@ def test_resume_runs_only_the_missing_episodes_and_equals_an_uninterrupted_sweep
         ({"plants": ["harbour"]}, "plant 'harbour' is not one of ['paper', 'realistic']"),
         ({"plants": {"x": {"water_depth": 3.0}}}, "plant 'x' with vessel 'loaded': plant: water"),
         ({"plants": {"x": {"lag": 2.0}}}, "plant 'x': plant: unknown key(s) ['lag']"),
+        ({"effects": {"x": {}}, "sensors": ["rtk"]}, "give either it or the axes ['sensors']"),
+        ({"effects": {"x": {"sensor": "rtk"}}}, "effects 'x' must be a mapping of ['plant'"),
+        ({"effects": {"x": {"sensors": "gps"}}}, "sensors 'x': sensors must be one of ['dgps'"),
     ],
 )
 def test_a_bad_spec_is_one_line_before_any_episode(tmp_path, capsys, spec, message):
@@ -244,3 +247,42 @@ def test_a_figure_per_varied_axis(tmp_path):
     written = plot_axes(rows, out)
     assert [p.name for p in written] == ["sweep_policy.png"]  # the only axis with two values
     assert written[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_effects_bundle_the_options_of_a_cell_and_name_it():
+    spec = load_spec(
+        {
+            "effects": {"calm": {}, "world": {"plant": "realistic", "sensors": "dgps",
+                                              "gusts": {"turbulence_intensity": 0.1}}},
+            "policies": ["pd"],
+        }
+    )  # fmt: skip
+    assert [c.name for c in spec.cells] == ["pd__paper__calm__loaded__default",
+                                            "pd__paper__world__loaded__default"]  # fmt: skip
+    world = spec.cells[1]
+    assert world.config.plant == "realistic" and world.config.sensors == "dgps"
+    assert world.config.gusts == {"turbulence_intensity": 0.1}
+    assert world.labels["gusts"] == "custom" and world.labels["effects"] == "world"
+    assert spec.cells[0].config.sensors == "ideal"  # what an entry leaves out: the default
+
+
+def test_the_robustness_study_spec_in_miniature(tmp_path):
+    # The shipped study's spec, cut to two cells of one episode: the NMPC with the EKF on the
+    # paper world and with RTK sensors; the estimator's figures reach the trajectories.
+    import yaml
+
+    root = Path(__file__).resolve().parents[1]
+    data = yaml.safe_load((root / "examples/sweeps/robustness.yaml").read_text())
+    full = load_spec(data)
+    assert len(full.cells) == 80  # 3 NMPC settings + PD + PPO, 8 effects, 2 thruster sets
+    data.update(policies={"nmpc": "nmpc"}, nmpc=[{"estimator": "ekf"}], actuators=["paper"],
+                effects={k: data["effects"][k] for k in ("paper", "rtk")}, scenarios=["none"],
+                episodes=1)  # fmt: skip
+    path = tmp_path / "mini.yaml"
+    path.write_text(yaml.safe_dump(data))
+    rows = main([str(path), "--out", str(tmp_path / "mini"), "--no-figures"])
+    assert [r["effects"] for r in rows] == ["paper", "rtk"]
+    assert all(r["successes"] == 1 for r in rows)
+    trajectory = tmp_path / "mini/nmpc__paper__rtk__loaded__estimator=ekf/trajectories/none_000.csv"
+    header = trajectory.read_text().splitlines()[0].split(",")
+    assert "estimate_current_north_mps" in header

@@ -1,0 +1,305 @@
+"""An extended Kalman filter of the vessel's state, the current and a lumped disturbance force.
+
+What a real vessel has instead of the env's oracle: GNSS position, a dual-antenna heading and a
+gyro's yaw rate (the reported state of the env's ``sensors``), the thrust it commanded, and
+optionally an anemometer. It cannot measure the current under its hull, nor the forces its
+model leaves out. The filter's state is
+
+    ξ = [x, y, ψ, u_r, v_r, r,  v_cN, v_cE,  d_X, d_Y, d_N]
+
+the vessel state of ``mooring_gym.dynamics`` (water-relative velocities), the current in the
+earth frame [m/s] and a body force and moment [N, N, N·m] that lumps the wind (without an
+anemometer) and whatever the model misses; both as random walks (Fossen 2021, §13.3: the
+bias states of an observer). The prediction is the package's ``control_interval`` on CasADi
+symbols, the same function the NMPC's stage model and the envs step with, and its Jacobian
+comes from CasADi (no second copy of the model); the filter runs once per control interval.
+
+Measurements: y = [x, y, ψ, r] with the sensors' σ (floored, so that ideal sensors keep the
+covariance well conditioned). The DGPS error is correlated in time and delayed by a step; the
+filter treats it as white and current (a known mismatch, reported as measured).
+
+Divergence: the normalised innovation squared (NIS) of each update is compared with the
+χ²(4) 99.9 % quantile; ``divergence_steps`` in a row above it, or a non-finite estimate, count as
+a divergence: the filter restarts from the measurement (``resets``), the episode goes on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import casadi
+import numpy as np
+from scipy.stats import chi2
+
+from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
+from mooring_gym.ops import wrap_angle
+from mooring_gym.thrusters import lag_constants
+from mooring_gym.validation import require_numbers
+
+__all__ = ["DisturbanceEKF", "Estimate", "EstimatorConfig"]
+
+NX = 11
+"""Length of ξ: vessel state (6), current (2), lumped force and moment (3)."""
+NY = 4
+"""Measured: x, y, ψ, r."""
+
+MIN_SIGMAS = (0.01, math.radians(0.05), math.radians(0.01))
+"""Floors of the measurement σ (position [m], heading [rad], yaw rate [rad/s]) [A]: a filter
+with zero measurement noise would have a singular innovation covariance."""
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    """The filter's noise model (random-walk intensities per √s) and its divergence test.
+
+    Attributes:
+        position_walk: Process noise on x, y [m/√s] (model error of the kinematics) [A].
+        heading_walk: On ψ [rad/√s] [A].
+        speed_walk: On u_r, v_r [m/s/√s] [A: the model's force error over its mass].
+        yaw_rate_walk: On r [rad/s/√s] [A].
+        current_walk: On the current [m/s/√s] [A: 0.005, about 0.3 m/s in an hour].
+        force_walk: On d_X, d_Y [N/√s] [A: 1 kN, a gust's change on the hull within seconds].
+        moment_walk: On d_N [N·m/√s] [A: the force walk times a quarter of L].
+        initial_current_sigma: Prior σ of each current component [m/s] [A: the heavy scenario's
+            2 m/s].
+        initial_force_sigma: Prior σ of d_X, d_Y [N] [A: the heavy wind's beam force, 20 kN].
+        initial_moment_sigma: Prior σ of d_N [N·m] [A].
+        initial_speed_sigma: Prior σ of u_r, v_r [m/s] [A: unknown, as the current].
+        divergence_steps: Consecutive updates with NIS above the χ²(4) 99.9 % quantile that count
+            as a divergence.
+    """
+
+    position_walk: float = 0.01
+    heading_walk: float = math.radians(0.05)
+    speed_walk: float = 0.01
+    yaw_rate_walk: float = math.radians(0.01)
+    current_walk: float = 0.005
+    force_walk: float = 1.0e3
+    moment_walk: float = 1.35e4
+    initial_current_sigma: float = 2.0
+    initial_force_sigma: float = 2.0e4
+    initial_moment_sigma: float = 2.7e5
+    initial_speed_sigma: float = 2.0
+    divergence_steps: int = 5
+
+    def __post_init__(self) -> None:
+        names = [f.name for f in dataclasses.fields(self) if f.name != "divergence_steps"]
+        require_numbers("EstimatorConfig", self, names)
+        k = self.divergence_steps
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise ValueError(f"EstimatorConfig.divergence_steps must be an integer >= 1, got {k!r}")
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """One update's result.
+
+    Attributes:
+        state: x̂ [x, y, ψ, u_r, v_r, r].
+        current: v̂_c (north, east) [m/s].
+        force: d̂ (X, Y, N) [N, N, N·m].
+        covariance_trace: tr P of the vessel-state block (position, heading, speeds; SI units).
+        nis: The update's normalised innovation squared (dof 4).
+        diverged: Whether this update detected a divergence (and restarted the filter).
+    """
+
+    state: tuple[float, ...]
+    current: tuple[float, float]
+    force: tuple[float, float, float]
+    covariance_trace: float
+    nis: float
+    diverged: bool
+
+
+class DisturbanceEKF:
+    """The filter for one env, predicting with the NMPC's model (see the module docstring).
+
+    Args:
+        env: The (unwrapped) env: its task, vessel, sensors and wind coefficients.
+        plant: The prediction model's plant (``PlantModel``), or None for the paper's model.
+        anemometer: Whether the measured wind enters the model (else the wind is in d).
+        config: Noise model and divergence test.
+        substeps: RK4 steps per control interval (the NMPC's ``stage_substeps``).
+    """
+
+    def __init__(
+        self,
+        env: Any,
+        plant: Any = None,
+        anemometer: bool = True,
+        config: EstimatorConfig | None = None,
+        substeps: int = 1,
+    ) -> None:
+        self.env = env
+        self.config = cfg = EstimatorConfig() if config is None else config
+        self.anemometer = anemometer
+        self._dt = env.task.control_dt
+        self._lag = plant is not None and plant.thrust_time_constant > 0.0
+        sensors = env.sensors
+        sigmas = (
+            max(sensors.position_sigma, MIN_SIGMAS[0]),
+            max(math.radians(sensors.heading_sigma), MIN_SIGMAS[1]),
+            max(math.radians(sensors.yaw_rate_sigma), MIN_SIGMAS[2]),
+        )
+        self._r = np.diag([sigmas[0] ** 2, sigmas[0] ** 2, sigmas[1] ** 2, sigmas[2] ** 2])
+        walks = [
+            cfg.position_walk,
+            cfg.position_walk,
+            cfg.heading_walk,
+            cfg.speed_walk,
+            cfg.speed_walk,
+            cfg.yaw_rate_walk,
+            cfg.current_walk,
+            cfg.current_walk,
+            cfg.force_walk,
+            cfg.force_walk,
+            cfg.moment_walk,
+        ]
+        self._q = np.diag(np.square(walks) * self._dt)
+        self._h = np.zeros((NY, NX))
+        self._h[0, 0] = self._h[1, 1] = self._h[2, 2] = self._h[3, 5] = 1.0
+        self._nis_limit = float(chi2.ppf(0.999, NY))
+        self._step = self._transition(env, plant, substeps)
+        self.resets = 0
+        self._xi = np.zeros(NX)
+        self._p = np.eye(NX)
+        self._above = 0
+
+    def _transition(self, env: Any, plant: Any, substeps: int) -> casadi.Function:
+        """ξ⁺ = f(ξ, u, thrust, wind, q) and ∂ξ⁺/∂ξ, from the package's control_interval."""
+        xi = casadi.SX.sym("xi", NX)
+        u = casadi.SX.sym("u", 3)  # the command acting over the interval (F_T, F_B, α)
+        thrust = casadi.SX.sym("thrust", 2)  # the actual thrusts at its start (a lag's state)
+        wind = casadi.SX.sym("wind", 2)
+        q = casadi.SX.sym("q", 3)
+        vessel = env.vessel
+        base = ModelCoefficients.from_params(vessel, env.wind_coefficients, plant)
+        coeffs = dataclasses.replace(base, q_x=q[0], q_y=q[1], q_n=q[2])  # type: ignore[arg-type]
+        h = self._dt / substeps
+        hull = None if plant is None else plant.hull_forces(vessel)
+        lag = lag_constants(plant.thrust_time_constant, h) if self._lag else None
+        state = VesselState(*(xi[i] for i in range(6)))
+        current = (xi[6], xi[7])
+        extra = (xi[8], xi[9], xi[10])
+        nxt, _, _ = control_interval(
+            state,
+            (u[0], u[1], u[2]),
+            (thrust[0], thrust[1]),
+            (wind[0], wind[1]),
+            current,
+            coeffs,
+            h,
+            casadi,
+            substeps,
+            hull,
+            lag,
+            extra,
+        )
+        out = casadi.vertcat(*nxt, xi[6:])
+        return casadi.Function(
+            "ekf_step", [xi, u, thrust, wind, q], [out, casadi.jacobian(out, xi)]
+        )
+
+    @property
+    def covariance(self) -> np.ndarray:
+        """P (11 × 11)."""
+        return self._p.copy()
+
+    @property
+    def estimate(self) -> np.ndarray:
+        """ξ̂ (11,)."""
+        return self._xi.copy()
+
+    def reset(self, measured: Any) -> None:
+        """Start from a reported state [x, y, ψ, u_r, v_r, r]: pose measured, the rest prior."""
+        cfg = self.config
+        self._xi = np.zeros(NX)
+        self._xi[:3] = measured[:3]
+        self._xi[5] = measured[5]
+        r = self._r
+        self._p = np.diag(
+            [
+                r[0, 0],
+                r[1, 1],
+                r[2, 2],
+                cfg.initial_speed_sigma**2,
+                cfg.initial_speed_sigma**2,
+                r[3, 3],
+                cfg.initial_current_sigma**2,
+                cfg.initial_current_sigma**2,
+                cfg.initial_force_sigma**2,
+                cfg.initial_force_sigma**2,
+                cfg.initial_moment_sigma**2,
+            ]
+        )
+        self._above = 0
+
+    def update(
+        self,
+        measured: Any,
+        acting: tuple[float, float, float],
+        thrust: tuple[float, float],
+        wind: tuple[float, float],
+        q: tuple[float, float, float],
+        predict: bool = True,
+    ) -> Estimate:
+        """Predict over the last interval with the input that acted, then correct with ``measured``.
+
+        Args:
+            measured: The reported state [x, y, ψ, u_r, v_r, r] at the interval's end (x, y, ψ
+                and r are used).
+            acting: (F_T [N], F_B [N], α [rad]) that acted over the interval.
+            thrust: The actual thrusts at the interval's start (the lag's state) [N].
+            wind: The anemometer's wind (north, east) [m/s] (ignored without one).
+            q: The wind constants q_x, q_y, q_n of eq. (4).
+            predict: False: correct only (the first measurement of an episode).
+        """
+        if predict:
+            w = wind if self.anemometer else (0.0, 0.0)
+            xi_next, jac = self._step(self._xi, acting, thrust, w, q)
+            xi_pred = np.asarray(xi_next).ravel()
+            f = np.asarray(jac)
+            p_pred = f @ self._p @ f.T + self._q
+        else:
+            xi_pred, p_pred = self._xi, self._p
+        y = np.array([measured[0], measured[1], measured[2], measured[5]])
+        innovation = y - self._h @ xi_pred
+        innovation[2] = wrap_angle(float(innovation[2]))
+        s = self._h @ p_pred @ self._h.T + self._r
+        s_inv = np.linalg.inv(s)
+        gain = p_pred @ self._h.T @ s_inv
+        xi = xi_pred + gain @ innovation
+        xi[2] = xi_pred[2] + wrap_angle(float(xi[2] - xi_pred[2]))
+        joseph = np.eye(NX) - gain @ self._h
+        p = joseph @ p_pred @ joseph.T + gain @ self._r @ gain.T  # Joseph form: stays symmetric
+        nis = float(innovation @ s_inv @ innovation)
+        self._above = self._above + 1 if nis > self._nis_limit else 0
+        diverged = (
+            self._above >= self.config.divergence_steps
+            or not np.all(np.isfinite(xi))
+            or not np.all(np.isfinite(p))
+        )
+        if diverged:
+            self.resets += 1
+            self.reset(measured)
+        else:
+            self._xi, self._p = xi, 0.5 * (p + p.T)
+        return self._result(nis, diverged)
+
+    def force_estimate(self, xi: np.ndarray) -> None:
+        """Overwrite ξ̂ (to test the divergence detection); P is kept."""
+        self._xi = np.asarray(xi, dtype=float).copy()
+
+    def _result(self, nis: float, diverged: bool) -> Estimate:
+        xi = self._xi
+        return Estimate(
+            state=tuple(float(v) for v in xi[:6]),
+            current=(float(xi[6]), float(xi[7])),
+            force=(float(xi[8]), float(xi[9]), float(xi[10])),
+            covariance_trace=float(np.trace(self._p[:6, :6])),
+            nis=nis,
+            diverged=diverged,
+        )

@@ -1,0 +1,114 @@
+"""The EKF and the offset-free NMPC against the truth the env keeps."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.stats import chi2
+
+from baselines.estimator import DisturbanceEKF, EstimatorConfig
+from baselines.nmpc import NMPCConfig, NMPCPolicy
+from mooring_gym.dynamics import ModelCoefficients
+from mooring_gym.envs.inline_mooring import InlineMooringEnv
+
+AT_REST = {"along_track": 0.0, "cross_track": 0.0, "heading": 0.0, "surge": 0.0}
+CURRENT = (0.5, 0.3)
+
+
+def _open_loop(sensors, steps, seed=3):
+    """Constant thrust and a turn in a constant current; the filter on the sensors' reports."""
+    env = InlineMooringEnv(sensors=sensors, current=CURRENT, wind=(0.0, 0.0), start=AT_REST)
+    env.reset(seed=seed)
+    ekf = DisturbanceEKF(env)
+    c = ModelCoefficients.from_params(env.vessel, env.wind_coefficients)
+    m = env.measurement()
+    ekf.reset(m.state)
+    action = np.array([0.03, 0.05, 0.3], dtype=np.float32)
+    errors, covariances = [], []
+    for k in range(steps):
+        if k == 100:  # the other way round: the vessel stays within the corridor to step 290
+            action = np.array([0.05, -0.05, -0.2], dtype=np.float32)
+        previous = m
+        *_, terminated, truncated, _ = env.step(action)
+        m = env.measurement()
+        ekf.update(m.state, m.applied_input, previous.thrust, (0.0, 0.0), (c.q_x, c.q_y, c.q_n))
+        truth = np.array([*env.physical_state, *CURRENT, 0.0, 0.0, 0.0])
+        error = truth - ekf.estimate
+        error[2] = math.remainder(error[2], 2.0 * math.pi)
+        errors.append(error)
+        covariances.append(ekf.covariance)
+        assert not (terminated or truncated)
+    return np.array(errors), np.array(covariances)
+
+
+def test_ekf_current_converges_and_its_error_stays_within_the_chi_square_bound():
+    errors, covariances = _open_loop("rtk", 250)
+    # The current (unknown at the start: prior 0 ± 2 m/s) within 5 cm/s after 80 s, to the end.
+    assert np.all(np.abs(errors[100:, 6:8]) < 0.05)
+    # NEES of the vessel state and the current (8 dof) against χ²(8): the filter is never
+    # over-confident (99 % quantile at 99 % of the steps after the first 16 s) ...
+    pairs = zip(errors, covariances, strict=True)
+    nees = np.array([e[:8] @ np.linalg.solve(p[:8, :8], e[:8]) for e, p in pairs])
+    assert np.mean(nees[20:] <= chi2.ppf(0.99, 8)) >= 0.99
+    # ... and its time-averaged NEES stays below the upper bound of a consistent filter's.
+    t = len(nees[20:])
+    assert nees[20:].mean() <= chi2.ppf(0.975, 8 * t) / t
+
+
+def test_offset_free_nmpc_removes_the_offset_a_blind_predictor_keeps():
+    # A 0.67 m/s current the predictor is not told of: without an estimator the NMPC tracks
+    # with a steady offset; with the EKF's current and lumped force it goes to (near) zero.
+    steady = {}
+    for name, config in (("blind", NMPCConfig(know_disturbance=False)),
+                         ("ekf", NMPCConfig(estimator="ekf"))):  # fmt: skip
+        env = InlineMooringEnv(current=(0.3, 0.6), wind=(0.0, 0.0), start=AT_REST, sensors="rtk")
+        policy = NMPCPolicy(env, config)
+        obs, _ = env.reset(seed=0)
+        ctes = []
+        for _ in range(300):
+            obs, *_ = env.step(policy.predict(obs)[0])
+            ctes.append(abs(env.observe()[0]))  # the observation's CTE (of the RTK report)
+        steady[name] = float(np.mean(ctes[250:]))
+    assert steady["blind"] > 1.0
+    assert steady["ekf"] < 0.05
+
+
+def test_estimator_restarts_each_episode_and_a_forced_divergence_is_detected():
+    env = InlineMooringEnv(scenario="mild", sensors="rtk")
+    policy = NMPCPolicy(env, NMPCConfig(estimator="ekf"))
+    obs, _ = env.reset(seed=1)
+    for _ in range(5):
+        obs, *_ = env.step(policy.predict(obs)[0])
+    assert policy.last_info["estimator_resets"] == 0
+    # A new episode: the filter starts again from the new measurement, nothing carried over.
+    obs, _ = env.reset(seed=2)
+    first = policy.predict(obs)[0]
+    m = env.measurement()
+    np.testing.assert_allclose(policy.last_info["estimate_state"][:2], m.state[:2], atol=0.1)
+    assert policy.last_info["estimate_current"] == pytest.approx((0.0, 0.0), abs=1e-9)
+    obs, *_ = env.step(first)
+    # Forced: the estimate 50 m off. The innovations exceed χ²(4) and the filter restarts within
+    # divergence_steps updates; the episode goes on with finite actions.
+    xi = policy.estimator.estimate
+    xi[0] += 50.0
+    policy.estimator.force_estimate(xi)
+    flagged = []
+    for _ in range(EstimatorConfig().divergence_steps + 2):
+        action = policy.predict(obs)[0]
+        assert np.all(np.isfinite(action))
+        obs, *_ = env.step(action)
+        flagged.append(policy.last_info["estimator_diverged"])
+    assert any(flagged) and policy.last_info["estimator_resets"] == 1
+    # Restarted from a measurement: the estimate is back within a step's travel of the truth.
+    assert abs(policy.last_info["estimate_state"][0] - env.physical_state.x) < 3.0
+
+
+def test_bad_estimator_settings_raise_naming_the_field():
+    with pytest.raises(ValueError, match=r"estimator must be one of \['none', 'ekf'\]"):
+        NMPCConfig(estimator="kalman")
+    with pytest.raises(ValueError, match="anemometer must be True or False"):
+        NMPCConfig(estimator="ekf", anemometer="yes")
+    with pytest.raises(ValueError, match=r"EstimatorConfig\.current_walk"):
+        EstimatorConfig(current_walk=-1.0)
+    with pytest.raises(ValueError, match="divergence_steps"):
+        EstimatorConfig(divergence_steps=0)
