@@ -508,6 +508,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         choices=["paper", "plant"],
         help="NMPC prediction model: the paper's, or the env's plant's hull terms",
     )
+    parser.add_argument(
+        "--estimator",
+        default=None,
+        choices=["none", "ekf"],
+        help="NMPC state: the measurement and the episode's disturbance, or an EKF's estimate",
+    )
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     args = parser.parse_args(argv)
     nmpc = {
@@ -517,6 +523,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             ("solver", args.solver),
             ("stage_substeps", args.substeps),
             ("prediction_model", args.prediction_model),
+            ("estimator", args.estimator),
         )
         if v is not None
     }
@@ -526,7 +533,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     def plan() -> tuple[EvalConfig, str]:
         if nmpc and args.policy != "nmpc":
             raise cli.UsageError(
-                "--horizon, --solver, --substeps and --prediction-model apply to --policy nmpc only"
+                "--horizon, --solver, --substeps, --prediction-model and --estimator apply to "
+                "--policy nmpc only"
             )
         check_policy_spec(args.policy, nmpc)
         if not args.no_figures:
