@@ -315,6 +315,13 @@ def randomisation_protocol() -> str:
     return _protocol("sweep-randomisation", (("plant", "plant"),), True)
 
 
+def robustness_targets() -> str:
+    """The estimator issue's target cells: the NMPC with the EKF per effect bundle."""
+    return _protocol(
+        "robustness-targets", (("effects", "effects"), ("NMPC settings", "nmpc")), False
+    )
+
+
 def _ablation(name: str) -> Callable[[], str]:
     def table() -> str:
         data = _load(name)
@@ -345,6 +352,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "gusts-sensors-protocol": gusts_sensors_protocol,
     "all-effects-protocol": all_effects_protocol,
     "randomisation-protocol": randomisation_protocol,
+    "robustness-targets": robustness_targets,
     "ablation-1.5M": _ablation("ablation_1.5M.json"),
     "ablation-3M": _ablation("ablation_3M.json"),
 }
