@@ -35,7 +35,7 @@ from mooring_gym.ops import wrap_angle
 from mooring_gym.task import CONTROL_DT
 from mooring_gym.thrusters import ACTUATOR_PRESETS
 
-__all__ = ["METRICS", "compare", "episode_metrics", "main"]
+__all__ = ["METRICS", "compare", "episode_metrics", "main", "run_rows"]
 
 METRICS: dict[str, str] = {
     "success_rate": "mooring success: share of episodes that held eq. (21) for the whole hold",
@@ -94,7 +94,8 @@ def _mean(values: list[Any]) -> float | None:
     return float(np.mean(finite)) if finite else None
 
 
-def _agent_rows(label: str, run: Path) -> list[dict[str, Any]]:
+def run_rows(label: str, run: Path) -> list[dict[str, Any]]:
+    """One row per scenario of an evaluation folder with trajectories (see :data:`METRICS`)."""
     summary = json.loads((run / "summary.json").read_text())
     actuators = summary.get("config", {}).get("actuators", "paper")
     with open(run / "episodes.csv", newline="") as fh:
@@ -330,7 +331,7 @@ def compare(
         evaluate(config, folder, workers=workers, figures=False, resume=resume and folder.is_dir())
         evaluated[label] = folder
     folders = {**folders, **evaluated}  # reused runs first, then the agents in order
-    rows = [row for label, run in folders.items() for row in _agent_rows(label, run)]
+    rows = [row for label, run in folders.items() for row in run_rows(label, run)]
     write_json(
         out / "comparison.json",
         {"metrics": METRICS, "rows": rows, "runs": {k: str(v) for k, v in folders.items()}},

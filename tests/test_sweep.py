@@ -286,3 +286,19 @@ def test_the_robustness_study_spec_in_miniature(tmp_path):
     trajectory = tmp_path / "mini/nmpc__paper__rtk__loaded__estimator=ekf/trajectories/none_000.csv"
     header = trajectory.read_text().splitlines()[0].split(",")
     assert "estimate_current_north_mps" in header
+    # The study's report from it: the thrust impulse is the trajectory's sum of |F_T| + |F_B|
+    # times 0.8 s; a moored episode's hooks stay within reach and outside the safety distance,
+    # and the berth itself leaves them 1 m outside it (7 m from the quay against 6 m).
+    import csv
+
+    from baselines.robustness import main as report
+
+    rows = report([str(tmp_path / "mini"), "--out", str(tmp_path / "report"), "--no-figures"])
+    rtk = next(r for r in rows if r["effects"] == "rtk")
+    with open(trajectory, newline="") as fh:
+        steps = list(csv.DictReader(fh))
+    impulse = sum(abs(float(r["azimuth_force_N"])) + abs(float(r["bow_force_N"])) for r in steps)
+    assert rtk["thrust_impulse_MNs"] == pytest.approx(impulse * 0.8 / 1e6, rel=1e-12)
+    assert rtk["held_episodes"] == 1 and 0.0 <= rtk["reach_margin_m"] <= 15.0
+    assert 0.0 <= rtk["safety_margin_m"] <= 1.0 + 0.05
+    assert (tmp_path / "report" / "robustness.csv").exists()
