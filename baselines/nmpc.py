@@ -357,7 +357,7 @@ class NMPCPolicy:
             )
         self._previous: Any = None  # the last measurement the estimator saw
         nominal = ModelCoefficients.from_params(self.env.vessel, self.env.wind_coefficients)
-        self._q_nominal = (nominal.q_x, nominal.q_y, nominal.q_n)
+        self._q_nominal = (nominal.q_x, nominal.q_y, nominal.q_n)  # the estimator's wind model
 
     # ------------------------------------------------------------------ build
     def _build(self, vessel: Any) -> None:
@@ -618,9 +618,8 @@ class NMPCPolicy:
         )
         d = m.disturbance
         if estimate is not None:  # the anemometer's wind, the estimated current and force
-            q = self._nominal_wind_constants()
             wind = d.wind if cfg.anemometer else (0.0, 0.0)
-            env_p = [*wind, *estimate.current, *q, *estimate.force]
+            env_p = [*wind, *estimate.current, *self._q_nominal, *estimate.force]
         else:
             c = ModelCoefficients.from_params(self.env.vessel, d.coefficients)
             if cfg.know_disturbance:
@@ -699,16 +698,11 @@ class NMPCPolicy:
             ekf.reset(m.state)
             return ekf.update(
                 m.state, (0.0, 0.0, m.applied_input[2]), m.thrust, m.disturbance.wind,
-                self._nominal_wind_constants(), predict=False,
+                self._q_nominal, predict=False,
             )  # fmt: skip
         forces = prev.pending[0][:2] if prev.pending else m.applied_input[:2]
         acting = (forces[0], forces[1], m.applied_input[2])
-        q = self._nominal_wind_constants()
-        return ekf.update(m.state, acting, prev.thrust, m.disturbance.wind, q)
-
-    def _nominal_wind_constants(self) -> tuple[float, float, float]:
-        """q_x, q_y, q_n of the env's vessel with its nominal wind coefficients."""
-        return self._q_nominal
+        return ekf.update(m.state, acting, prev.thrust, m.disturbance.wind, self._q_nominal)
 
     # -------------------------------------------------------------- internals
     def _initial_state(self, m: Any, x0: np.ndarray, u_last: np.ndarray) -> np.ndarray:
