@@ -3,8 +3,8 @@
     python -m baselines.distill --out DIR [--iterations 6] [--episodes 20] [--epochs 40]
         [--scenarios none mild heavy] [--start paper|random] [--actuators ...] [--plant ...]
         [--gusts ...] [--sensors ...] [--estimator ekf] [--beta 0] [--hidden 128 128]
-        [--seed 1000] [--backend local|ray] [--workers N] [--address HOST:PORT]
-        [--resume | --overwrite]
+        [--features near-berth|none] [--seed 1000] [--backend local|ray] [--workers N]
+        [--address HOST:PORT] [--resume | --overwrite]
 
 Iteration 0 is behaviour cloning: the NMPC drives and each visited observation is stored with the
 NMPC's action. Every later iteration is one of DAgger (Ross, Gordon & Bagnell 2011, "A reduction
@@ -17,7 +17,8 @@ label is computed where the state is: each episode is one job on the episode eng
 pool or Ray, ``--backend``/``--address`` as in ``baselines.sweep``), in a single env whose step
 costs about 1 % of one label. The learner acts from the observation alone.
 
-The learner (:class:`~baselines.distilled_policy.DistilledPolicy`) is an MLP fitted by Adam on
+The learner (:class:`~baselines.distilled_policy.DistilledPolicy`) is an MLP of the observation
+and, by default, its near-berth symlog features (``--features``), fitted by Adam on
 the squared error of the normalised thrusts and of the cos and sin of the azimuth command, each
 standardised (1 − R²), from scratch at every iteration with a fixed seed (repeatable). After
 every iteration ``DIR`` gets:
@@ -56,7 +57,14 @@ import numpy as np
 
 import mooring_gym
 from baselines import cli
-from baselines.distilled_policy import OUTPUTS, STD_FLOOR, DistilledPolicy, as_targets
+from baselines.distilled_policy import (
+    NEAR_BERTH_FEATURES,
+    OUTPUTS,
+    STD_FLOOR,
+    DistilledPolicy,
+    as_targets,
+    policy_inputs,
+)
 from baselines.engine import BACKENDS, make_backend, worker_env
 from baselines.evaluate import EvalConfig, add_world_arguments, world_options
 from baselines.files import write_bytes, write_json
@@ -66,8 +74,14 @@ from mooring_gym.observation import OBSERVATION_FIELDS
 
 __all__ = ["DistillConfig", "LabelJob", "LabelResult", "distill", "fit", "label_episode", "main"]
 
-FIT_OPTIONS = ("hidden", "epochs", "batch_size", "learning_rate")
+FIT_OPTIONS = ("hidden", "epochs", "batch_size", "learning_rate", "features")
 """The options of the fit, which a resumed run may change (the data's options may not)."""
+FEATURES: dict[str, tuple[tuple[str, float], ...]] = {
+    "near-berth": NEAR_BERTH_FEATURES,
+    "none": (),
+}
+"""The learner's input features (``--features``): the symlog near-berth fields, or none (the
+observation alone, as the runs before the features were added)."""
 SEED_STRIDE = 10_000
 """Episode seeds of iteration i start at ``seed + SEED_STRIDE i``."""
 
@@ -85,6 +99,7 @@ class DistillConfig:
         epochs: Passes over the aggregated data per fit.
         batch_size: States per Adam step.
         learning_rate: Adam's step size.
+        features: The learner's input features, a key of ``FEATURES``.
     """
 
     world: EvalConfig = field(default_factory=lambda: EvalConfig(seed=1000, episodes=10))
@@ -94,6 +109,7 @@ class DistillConfig:
     epochs: int = 40
     batch_size: int = 256
     learning_rate: float = 1e-3
+    features: str = "near-berth"
 
     def __post_init__(self) -> None:
         if self.world.policy != "nmpc":
@@ -107,6 +123,7 @@ class DistillConfig:
             ("epochs", self.epochs >= 1, ">= 1"),
             ("batch_size", self.batch_size >= 1, ">= 1"),
             ("learning_rate", 0.0 < self.learning_rate <= 1.0, "in (0, 1]"),
+            ("features", self.features in FEATURES, f"one of {sorted(FEATURES)}"),
         )
         for name, ok, accepted in checks:
             if not ok:
@@ -186,19 +203,21 @@ def fit(
     batch_size: int,
     learning_rate: float,
     seed: int,
+    features: Sequence[tuple[str, float]] = (),
 ) -> tuple[DistilledPolicy, list[float]]:
     """An MLP fitted to the labels from scratch (Adam); the loss of each epoch.
 
     The network is fitted to the targets (:func:`as_targets`) standardised per output, so that
     the small forces of the hold count as much as the azimuth's cos and sin; the loss is
     :func:`imitation_loss`'s (1 − R² of the four, averaged). The standardisation is folded into
-    the last layer of the returned policy.
+    the last layer of the returned policy. ``features`` are the policy's symlog inputs beside the
+    observation.
     """
     import torch
 
     torch.manual_seed(seed)
     torch.set_num_threads(1)
-    x = np.asarray(observations, dtype=np.float64)
+    x = policy_inputs(observations, features)
     mean, std = x.mean(axis=0), np.maximum(x.std(axis=0), STD_FLOOR)  # the policy's floor
     inputs = torch.as_tensor((x - mean) / std, dtype=torch.float32)
     targets = as_targets(labels)
@@ -229,7 +248,7 @@ def fit(
     weights = [m.weight.detach().double().numpy() for m in linear]
     biases = [m.bias.detach().double().numpy() for m in linear]
     weights[-1], biases[-1] = t_std[:, None] * weights[-1], t_std * biases[-1] + t_mean
-    return DistilledPolicy(mean, std, weights, biases), losses
+    return DistilledPolicy(mean, std, weights, biases, features), losses
 
 
 TARGET_STD_FLOOR = 1e-3
@@ -259,6 +278,7 @@ def _fit(
         config.batch_size,
         config.learning_rate,
         config.world.seed + iteration,
+        FEATURES[config.features],
     )
 
 
@@ -435,6 +455,9 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     parser.add_argument("--epochs", type=cli.positive_int, default=40)
     parser.add_argument("--batch-size", type=cli.positive_int, default=256)
     parser.add_argument("--learning-rate", type=float, default=1e-3)
+    parser.add_argument(
+        "--features", choices=sorted(FEATURES), default="near-berth", help="the learner's inputs"
+    )
     add_world_arguments(parser)
     parser.add_argument("--backend", choices=BACKENDS, default=None, help="local or ray")
     parser.add_argument("--workers", type=cli.positive_int, default=1, help="local workers")
@@ -463,6 +486,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
                 epochs=args.epochs,
                 batch_size=args.batch_size,
                 learning_rate=args.learning_rate,
+                features=args.features,
             )
         except ValueError as exc:
             raise cli.UsageError(str(exc)) from None

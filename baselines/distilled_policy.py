@@ -1,19 +1,22 @@
 """A policy distilled from the NMPC: a small MLP evaluated in NumPy, stored without pickle.
 
-The network maps the observation alone (``OBSERVATION_FIELDS``, normalised by the training
-data's mean and standard deviation) through ReLU layers to four linear outputs
-``(F̂_T, F̂_B, c, s) = W_L relu(… relu(W₁ x̂ + b₁) …) + b_L``, and the normalised action is
-``(clip(F̂_T), clip(F̂_B), atan2(s, c) / π)``, clipped to [-1, 1]. The azimuth command is an
-angle: as cos and sin it has no jump at ±180°, where the NMPC turns the pod to brake (a
-regression on α/π would average +0.95 and −0.95 to a command pointing the other way). The file
-is one ``.npz`` of plain arrays (``format``, ``mean``, ``std``, ``weight_<i>``, ``bias_<i>``,
-and ``fields``: the observation's field names; both checked on load), read with
-``allow_pickle=False``; ``baselines.distill`` writes it and the policy spec ``distilled:PATH``
+The network maps the observation (``OBSERVATION_FIELDS``) and, from format v3, its
+near-berth features (``symlog(x_i; s_i) = sign(x_i) ln(1 + |x_i| / s_i)`` of the fields of
+``NEAR_BERTH_FEATURES``), normalised by the training data's mean and standard deviation, through
+ReLU layers to four linear outputs ``(F̂_T, F̂_B, c, s) = W_L relu(… relu(W₁ x̂ + b₁) …) + b_L``,
+and the normalised action is ``(clip(F̂_T), clip(F̂_B), atan2(s, c) / π)``, clipped to [-1, 1].
+The azimuth command is an angle: as cos and sin it has no jump at ±180°, where the NMPC turns the
+pod to brake (a regression on α/π would average +0.95 and −0.95 to a command pointing the other
+way). The file is one ``.npz`` of plain arrays (``format``, ``mean``, ``std``, ``weight_<i>``,
+``bias_<i>``, ``fields``: the observation's field names, both checked on load, and
+``feature_fields``, ``feature_scales``: the symlog features; a file of format v2 has none), read
+with ``allow_pickle=False``; ``baselines.distill`` writes it and the policy spec ``distilled:PATH``
 loads it. A forward pass is a few small matrix products: no torch is needed to act.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -22,9 +25,21 @@ import numpy as np
 
 from baselines.batching import OBSERVATION_SHAPE
 from baselines.files import write_bytes
+from mooring_gym.berth import MooringCriterion
 from mooring_gym.observation import OBSERVATION_FIELDS
+from mooring_gym.vessel import KEMPENAAR_LOADED
 
-__all__ = ["FORMAT", "OUTPUTS", "STD_FLOOR", "DistilledPolicy", "as_action", "as_targets"]
+__all__ = [
+    "FORMAT",
+    "NEAR_BERTH_FEATURES",
+    "OUTPUTS",
+    "STD_FLOOR",
+    "DistilledPolicy",
+    "as_action",
+    "as_targets",
+    "policy_inputs",
+    "symlog",
+]
 
 STD_FLOOR = 1e-3
 """Floor of the normalising standard deviation (fields nearly constant in the data, such as the
@@ -35,8 +50,61 @@ OUTPUTS = 4
 """The network's outputs: the two normalised forces, and cos, sin of the azimuth command."""
 
 
-FORMAT = "mooring-gym distilled policy v2"
-"""The file's format: v2 has linear force outputs (v1's went through tanh)."""
+FORMAT = "mooring-gym distilled policy v3"
+"""The file's format: v3 adds the symlog features; v2 (read too) has none; v1's force outputs
+went through tanh (not read)."""
+READABLE_FORMATS = (FORMAT, "mooring-gym distilled policy v2")
+
+
+def _near_berth_features() -> tuple[tuple[str, float], ...]:
+    """The fields read at fine resolution near the berth, with their symlog scales.
+
+    A field standardised over a whole run (a remaining distance of 0–1000 m) resolves the last
+    metre to 10⁻³ of its spread, and a learner of it can stop where its small force error
+    balances the disturbance (traced in the third distillation: at rest just outside the
+    arrival criterion's 1 m until the time limit). The scales are the criterion's
+    (``MooringCriterion``): positions at the arrival distance, speeds at the arrival speed,
+    angles and the yaw rate at those over half the hull (the ends moving by the tolerance).
+    """
+    criterion, half_hull = MooringCriterion(), 0.5 * KEMPENAAR_LOADED.loa
+    distance, speed = criterion.arrival_distance, criterion.arrival_speed
+    scales = {
+        "cross_track_error": distance,
+        "heading_error": distance / half_hull,
+        "remaining_distance": distance,
+        "surge": speed,
+        "sway": speed,
+        "yaw_rate": speed / half_hull,
+        "berth_forward": distance,
+        "berth_starboard": distance,
+        "berth_heading_error": distance / half_hull,
+        "bow_hook_to_bollard_forward": distance,
+        "bow_hook_to_bollard_starboard": distance,
+        "stern_hook_to_bollard_forward": distance,
+        "stern_hook_to_bollard_starboard": distance,
+    }
+    return tuple(scales.items())
+
+
+NEAR_BERTH_FEATURES = _near_berth_features()
+"""(field, symlog scale in the field's unit) of the features a new policy reads."""
+
+_INDEX = {name: i for i, (name, _, _) in enumerate(OBSERVATION_FIELDS)}
+
+
+def symlog(values: np.ndarray, scales: np.ndarray) -> np.ndarray:
+    """sign(x) ln(1 + |x| / s) (Hafner et al. 2023, DreamerV3): resolution 1/(s + |x|) at x."""
+    return np.sign(values) * np.log1p(np.abs(values) / scales)
+
+
+def policy_inputs(observations: np.ndarray, features: Sequence[tuple[str, float]]) -> np.ndarray:
+    """The network's raw inputs (n, 28 + features): the observations, then their features."""
+    obs = np.asarray(observations, dtype=np.float64)
+    if not features:
+        return obs
+    index = [_INDEX[name] for name, _ in features]
+    scales = np.array([scale for _, scale in features], dtype=np.float64)
+    return np.concatenate([obs, symlog(obs[:, index], scales)], axis=1)
 
 
 def as_action(outputs: np.ndarray) -> np.ndarray:
@@ -63,9 +131,10 @@ class DistilledPolicy:
     """An MLP of the observation with SB3's ``predict`` (see the module docstring).
 
     Args:
-        mean, std: Observation normalisation (length of ``OBSERVATION_FIELDS``).
+        mean, std: Input normalisation: the observation's fields, then the features'.
         weights: Each layer's (outputs, inputs) matrix, input layer first.
         biases: Each layer's bias.
+        features: (field, symlog scale) of each feature; none reads the observation alone.
     """
 
     def __init__(
@@ -74,8 +143,15 @@ class DistilledPolicy:
         std: np.ndarray,
         weights: Sequence[np.ndarray],
         biases: Sequence[np.ndarray],
+        features: Sequence[tuple[str, float]] = (),
     ) -> None:
-        size = OBSERVATION_SHAPE[0]
+        unknown = [name for name, _ in features if name not in _INDEX]
+        if unknown:
+            raise ValueError(f"distilled policy: features of unknown fields {unknown}")
+        self.features = tuple((str(name), float(scale)) for name, scale in features)
+        if not all(math.isfinite(scale) and scale > 0.0 for _, scale in self.features):
+            raise ValueError("distilled policy: every feature scale must be finite and > 0")
+        size = OBSERVATION_SHAPE[0] + len(self.features)
         self.mean = np.asarray(mean, dtype=np.float64).reshape(size)
         self.std = np.maximum(np.asarray(std, dtype=np.float64).reshape(size), STD_FLOOR)
         self.weights = [np.asarray(w, dtype=np.float64) for w in weights]
@@ -96,7 +172,7 @@ class DistilledPolicy:
 
     def outputs(self, observations: np.ndarray) -> np.ndarray:
         """The network's outputs (n, 4): F̂_T, F̂_B, c, s of raw observations (n, 28)."""
-        h = (np.asarray(observations, dtype=np.float64) - self.mean) / self.std
+        h = (policy_inputs(observations, self.features) - self.mean) / self.std
         last = len(self.weights) - 1
         for k, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             h = h @ w.T + b
@@ -129,6 +205,8 @@ class DistilledPolicy:
     def arrays(self) -> dict[str, np.ndarray]:
         """The policy as named plain arrays (what :meth:`save` writes)."""
         data = {"format": np.array(FORMAT), "fields": FIELDS, "mean": self.mean, "std": self.std}
+        data["feature_fields"] = np.array([name for name, _ in self.features], dtype="<U64")
+        data["feature_scales"] = np.array([scale for _, scale in self.features], dtype=np.float64)
         for k, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             data[f"weight_{k}"], data[f"bias_{k}"] = w, b
         return data
@@ -136,7 +214,7 @@ class DistilledPolicy:
     @classmethod
     def from_arrays(cls, data: Mapping[str, np.ndarray]) -> DistilledPolicy:
         """The policy of :meth:`arrays` (ValueError naming what is missing or mismatched)."""
-        if "format" not in data or str(np.asarray(data["format"])) != FORMAT:
+        if "format" not in data or str(np.asarray(data["format"])) not in READABLE_FORMATS:
             raise ValueError(f"distilled policy: not a file of the format {FORMAT!r} (retrain it)")
         fields = data.get("fields")
         if fields is None or list(np.asarray(fields)) != list(FIELDS):
@@ -148,7 +226,12 @@ class DistilledPolicy:
         try:
             weights = [data[f"weight_{k}"] for k in range(layers)]
             biases = [data[f"bias_{k}"] for k in range(layers)]
-            return cls(data["mean"], data["std"], weights, biases)
+            names = [str(n) for n in np.asarray(data.get("feature_fields", []))]
+            scales = np.asarray(data.get("feature_scales", []), dtype=np.float64)
+            if len(names) != len(scales):
+                raise ValueError("distilled policy: feature_fields and feature_scales differ")
+            features = list(zip(names, scales.tolist(), strict=True))
+            return cls(data["mean"], data["std"], weights, biases, features)
         except KeyError as exc:
             raise ValueError(f"distilled policy: the file has no array {exc}") from None
 

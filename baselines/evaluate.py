@@ -293,6 +293,16 @@ def _partial_summary(
     return summary
 
 
+def _previous_wall_time(out: Path) -> float:
+    """The ``wall_time_s`` of a folder's last summary [s] (0 without a readable one)."""
+    try:
+        wall = json.loads((out / "summary.json").read_text()).get("wall_time_s")
+    except (OSError, json.JSONDecodeError, AttributeError):
+        return 0.0
+    ok = isinstance(wall, int | float) and math.isfinite(wall) and wall >= 0.0
+    return float(wall) if ok else 0.0
+
+
 class RunFolder:
     """An evaluation folder being filled: its planned episodes, the finished ones, the files.
 
@@ -316,6 +326,9 @@ class RunFolder:
         self.resumed = len(finished)
         self.records = list(finished.values())
         self.todo = [j for j in self.jobs if _task_name(j.scenario, j.episode) not in finished]
+        # A resumed run's duration includes the time of the episodes it keeps (the earlier
+        # summary's); a folder whose records are gone is run again from zero.
+        self.wall_before = _previous_wall_time(out) if self.resumed else 0.0
         self.start = time.perf_counter()
 
     def add(self, result: JobResult) -> dict[str, Any]:
@@ -330,7 +343,7 @@ class RunFolder:
 
     def summary(self) -> dict[str, Any]:
         """The summary of the episodes finished so far."""
-        wall = time.perf_counter() - self.start
+        wall = self.wall_before + time.perf_counter() - self.start
         return _partial_summary(self.records, self.config, len(self.jobs), wall)
 
     def finish(self, figures: bool = True) -> dict[str, Any]:

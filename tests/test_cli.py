@@ -102,6 +102,8 @@ def test_interrupted_run_leaves_a_partial_summary_and_resume_completes_it(tmp_pa
     monkeypatch.setattr(evaluate_module, "run_episode", real)
     summary = evaluate.main([*PD, "--episodes", "3", "--out", str(out), "--resume"])
     assert summary["complete"] is True and summary["episodes_done"] == 3
+    # The duration covers both invocations, not only the resumed one's episode.
+    assert summary["wall_time_s"] > partial["wall_time_s"] > 0.0
     assert _kpis(out) == _kpis(full)
     for name in ("none_000.csv", "none_002.csv"):
         assert (out / "trajectories" / name).read_text().splitlines()[5].split(",")[:26] == (

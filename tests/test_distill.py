@@ -48,6 +48,57 @@ def test_the_network_is_the_documented_formula_and_its_file_holds_no_pickle(tmp_
     np.testing.assert_array_equal(DistilledPolicy.load(path).predict(obs)[0], action)
 
 
+def test_the_near_berth_features_are_symlog_of_their_fields_by_hand(tmp_path):
+    from baselines.distilled_policy import NEAR_BERTH_FEATURES
+
+    rng = np.random.default_rng(3)
+    features = [("remaining_distance", 1.0), ("surge", 0.1)]
+    widths = [SIZE + 2, 5, 4]
+    weights = [rng.normal(0, 0.5, (b, a)) for a, b in itertools.pairwise(widths)]
+    biases = [rng.normal(0, 0.1, b) for b in widths[1:]]
+    mean, std = rng.normal(0, 1, SIZE + 2), rng.uniform(0.5, 2, SIZE + 2)
+    policy = DistilledPolicy(mean, std, weights, biases, features)
+    obs = rng.normal(0, 3, SIZE)
+    names = list(FIELDS)
+    d, u = obs[names.index("remaining_distance")], obs[names.index("surge")]
+    # symlog by hand: sign(x) ln(1 + |x|/s), appended after the 28 fields.
+    raw = [
+        *obs,
+        math.copysign(math.log(1 + abs(d) / 1.0), d),
+        math.copysign(math.log(1 + abs(u) / 0.1), u),
+    ]
+    x = [(raw[i] - mean[i]) / std[i] for i in range(SIZE + 2)]
+    hidden = [max(sum(weights[0][j, i] * x[i] for i in range(SIZE + 2)) + biases[0][j], 0.0)
+              for j in range(5)]  # fmt: skip
+    out = [sum(weights[1][j, i] * hidden[i] for i in range(5)) + biases[1][j] for j in range(4)]
+    np.testing.assert_allclose(policy.outputs(obs[None])[0], out, rtol=1e-9)
+    # The features travel with the file.
+    again = DistilledPolicy.load(policy.save(tmp_path / "features.npz"))
+    assert again.features == tuple(features)
+    np.testing.assert_array_equal(again.predict(obs)[0], policy.predict(obs)[0])
+    # Scales from the arrival criterion: 1 m, 0.1 m/s, and 1 m over half the 55 m hull.
+    scales = dict(NEAR_BERTH_FEATURES)
+    assert scales["remaining_distance"] == 1.0 and scales["surge"] == 0.1
+    assert scales["heading_error"] == pytest.approx(1.0 / 27.5)
+    with pytest.raises(ValueError, match="unknown fields"):
+        DistilledPolicy(mean, std, weights, biases, [("draught", 1.0), ("surge", 0.1)])
+    with pytest.raises(ValueError, match="scale"):
+        DistilledPolicy(mean, std, weights, biases, [("surge", 0.0), ("sway", 0.1)])
+
+
+def test_a_file_of_the_previous_format_without_features_still_loads(tmp_path):
+    rng = np.random.default_rng(4)
+    policy = _random_policy(rng)
+    data = policy.arrays()
+    del data["feature_fields"], data["feature_scales"]
+    data["format"] = np.array("mooring-gym distilled policy v2")
+    np.savez(tmp_path / "v2.npz", allow_pickle=False, **data)
+    old = DistilledPolicy.load(tmp_path / "v2.npz")
+    assert old.features == ()
+    obs = rng.normal(0, 3, SIZE)
+    np.testing.assert_array_equal(old.predict(obs)[0], policy.predict(obs)[0])
+
+
 def test_bad_networks_and_files_are_refused(tmp_path):
     rng = np.random.default_rng(1)
     good = _random_policy(rng)
@@ -92,6 +143,26 @@ def test_the_fit_reduces_the_imitation_loss_on_a_known_target():
     np.testing.assert_array_equal(again.weights[0], policy.weights[0])
 
 
+def test_the_features_resolve_the_last_metre_that_the_observation_alone_does_not():
+    pytest.importorskip("torch")
+    from baselines.distill import fit
+    from baselines.distilled_policy import NEAR_BERTH_FEATURES
+
+    rng = np.random.default_rng(5)
+    obs = rng.normal(0, 1, (3000, SIZE))
+    d = np.where(rng.random(3000) < 0.3, rng.uniform(0, 3, 3000), rng.uniform(0, 1000, 3000))
+    obs[:, list(FIELDS).index("remaining_distance")] = d
+    # A thrust that changes sign at 1 m, as the NMPC's does where it stops at the berth.
+    labels = np.column_stack([np.tanh(d - 1.0), np.zeros(3000), np.zeros(3000)])
+    near = d < 3.0
+    rms = {}  # of the thrust within 3 m
+    for name, features in (("none", ()), ("near-berth", NEAR_BERTH_FEATURES)):
+        policy, _ = fit(obs, labels, (32, 32), 60, 128, 3e-3, seed=0, features=features)
+        thrust = policy.forward(obs[near])[:, 0]
+        rms[name] = float(np.sqrt(np.mean((thrust - labels[near, 0]) ** 2)))
+    assert rms["near-berth"] < 0.5 * rms["none"], rms
+
+
 @pytest.mark.parametrize(
     ("options", "message"),
     [
@@ -100,6 +171,7 @@ def test_the_fit_reduces_the_imitation_loss_on_a_known_target():
         ({"beta": math.nan}, "beta"),
         ({"hidden": ()}, "hidden"),
         ({"learning_rate": 0.0}, "learning_rate"),
+        ({"features": "all"}, "features"),
         ({"world": EvalConfig(policy="pd")}, "world.policy"),
     ],
 )

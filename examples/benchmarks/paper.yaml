@@ -8,7 +8,7 @@ agents:
 controllers:
   nmpc: nmpc
   pd: pd
-  distilled: distilled:results/distilled-second/policy.npz  # the NMPC distilled on the paper plant
+  distilled: distilled:results/distilled-fourth/policy.npz  # the NMPC distilled on the paper plant
 baseline: nmpc
 world: {actuators: paper, plant: paper, gusts: none, sensors: ideal}
 scenarios: [none, mild, heavy]

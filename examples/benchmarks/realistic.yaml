@@ -11,7 +11,8 @@ controllers:
   nmpc_ekf_plant: {policy: nmpc, nmpc: {estimator: ekf, prediction_model: plant}}
   nmpc_truth: nmpc
   pd: pd
-  distilled: distilled:results/distilled-second/policy.npz  # the NMPC distilled on the paper plant
+  distilled: distilled:results/distilled-fourth/policy.npz  # the NMPC distilled on the paper plant
+  distilled_realistic: distilled:results/distilled-realistic/policy.npz  # ... and on this plant
 baseline: nmpc_ekf_plant
 world: {actuators: paper, plant: realistic, gusts: standard, sensors: rtk}
 scenarios: [none, mild, heavy]
