@@ -3,8 +3,8 @@
     python -m baselines.distill --out DIR [--iterations 6] [--episodes 20] [--epochs 40]
         [--scenarios none mild heavy] [--start paper|random] [--actuators ...] [--plant ...]
         [--gusts ...] [--sensors ...] [--estimator ekf] [--beta 0] [--hidden 128 128]
-        [--features near-berth|none] [--seed 1000] [--backend local|ray] [--workers N]
-        [--address HOST:PORT] [--resume | --overwrite]
+        [--features near-berth|none] [--lr-schedule constant|cosine] [--seed 1000]
+        [--backend local|ray] [--workers N] [--address HOST:PORT] [--resume | --overwrite]
 
 Iteration 0 is behaviour cloning: the NMPC drives and each visited observation is stored with the
 NMPC's action. Every later iteration is one of DAgger (Ross, Gordon & Bagnell 2011, "A reduction
@@ -74,7 +74,7 @@ from mooring_gym.observation import OBSERVATION_FIELDS
 
 __all__ = ["DistillConfig", "LabelJob", "LabelResult", "distill", "fit", "label_episode", "main"]
 
-FIT_OPTIONS = ("hidden", "epochs", "batch_size", "learning_rate", "features")
+FIT_OPTIONS = ("hidden", "epochs", "batch_size", "learning_rate", "features", "lr_schedule")
 """The options of the fit, which a resumed run may change (the data's options may not)."""
 FEATURES: dict[str, tuple[tuple[str, float], ...]] = {
     "near-berth": NEAR_BERTH_FEATURES,
@@ -82,6 +82,9 @@ FEATURES: dict[str, tuple[tuple[str, float], ...]] = {
 }
 """The learner's input features (``--features``): the symlog near-berth fields, or none (the
 observation alone, as the runs before the features were added)."""
+LR_SCHEDULES = ("constant", "cosine")
+"""The fit's step size over its epochs: constant, or cosine-annealed to zero (Loshchilov & Hutter
+2017, SGDR, one cycle), which ends the fit on its minimum instead of the last noisy step."""
 SEED_STRIDE = 10_000
 """Episode seeds of iteration i start at ``seed + SEED_STRIDE i``."""
 
@@ -100,6 +103,7 @@ class DistillConfig:
         batch_size: States per Adam step.
         learning_rate: Adam's step size.
         features: The learner's input features, a key of ``FEATURES``.
+        lr_schedule: The step size over the epochs, one of ``LR_SCHEDULES``.
     """
 
     world: EvalConfig = field(default_factory=lambda: EvalConfig(seed=1000, episodes=10))
@@ -110,6 +114,7 @@ class DistillConfig:
     batch_size: int = 256
     learning_rate: float = 1e-3
     features: str = "near-berth"
+    lr_schedule: str = "constant"
 
     def __post_init__(self) -> None:
         if self.world.policy != "nmpc":
@@ -124,6 +129,7 @@ class DistillConfig:
             ("batch_size", self.batch_size >= 1, ">= 1"),
             ("learning_rate", 0.0 < self.learning_rate <= 1.0, "in (0, 1]"),
             ("features", self.features in FEATURES, f"one of {sorted(FEATURES)}"),
+            ("lr_schedule", self.lr_schedule in LR_SCHEDULES, f"one of {list(LR_SCHEDULES)}"),
         )
         for name, ok, accepted in checks:
             if not ok:
@@ -204,6 +210,7 @@ def fit(
     learning_rate: float,
     seed: int,
     features: Sequence[tuple[str, float]] = (),
+    lr_schedule: str = "constant",
 ) -> tuple[DistilledPolicy, list[float]]:
     """An MLP fitted to the labels from scratch (Adam); the loss of each epoch.
 
@@ -211,7 +218,7 @@ def fit(
     the small forces of the hold count as much as the azimuth's cos and sin; the loss is
     :func:`imitation_loss`'s (1 − R² of the four, averaged). The standardisation is folded into
     the last layer of the returned policy. ``features`` are the policy's symlog inputs beside the
-    observation.
+    observation; ``lr_schedule`` one of ``LR_SCHEDULES``.
     """
     import torch
 
@@ -231,6 +238,12 @@ def fit(
     modules.append(torch.nn.Linear(width, OUTPUTS))
     net = torch.nn.Sequential(*modules)
     optimiser = torch.optim.Adam(net.parameters(), lr=learning_rate)
+    steps = epochs * math.ceil(len(inputs) / batch_size)
+    scheduler = (
+        torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, T_max=steps)
+        if lr_schedule == "cosine"
+        else None
+    )
     generator = torch.Generator().manual_seed(seed)
     losses = []
     for _ in range(epochs):
@@ -242,6 +255,8 @@ def fit(
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
+            if scheduler is not None:
+                scheduler.step()
             total += float(loss.detach()) * len(idx)
         losses.append(total / len(order))
     linear = [m for m in net if isinstance(m, torch.nn.Linear)]
@@ -279,6 +294,7 @@ def _fit(
         config.learning_rate,
         config.world.seed + iteration,
         FEATURES[config.features],
+        config.lr_schedule,
     )
 
 
@@ -356,7 +372,11 @@ def distill(
             # Other fit options (or an unreadable policy): the data fitted with these drive on.
             learner, losses = _fit(config, data, len(history) - 1)
             learner.save(out / "policy.npz")
-            history[-1]["refit"] = {"fit": fit_now, "fit_losses": losses}
+            history[-1]["refit"] = {
+                "fit": fit_now,
+                "fit_losses": losses,
+                "loss_after_fit": imitation_loss(learner, data["observations"], data["labels"]),
+            }
             write_json(out / "iterations.json", history)
     engine = make_backend(backend, workers, address)
     for iteration in range(len(history), config.iterations):
@@ -458,6 +478,9 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     parser.add_argument(
         "--features", choices=sorted(FEATURES), default="near-berth", help="the learner's inputs"
     )
+    parser.add_argument(
+        "--lr-schedule", choices=LR_SCHEDULES, default="constant", help="the fit's step size"
+    )
     add_world_arguments(parser)
     parser.add_argument("--backend", choices=BACKENDS, default=None, help="local or ray")
     parser.add_argument("--workers", type=cli.positive_int, default=1, help="local workers")
@@ -487,6 +510,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
                 batch_size=args.batch_size,
                 learning_rate=args.learning_rate,
                 features=args.features,
+                lr_schedule=args.lr_schedule,
             )
         except ValueError as exc:
             raise cli.UsageError(str(exc)) from None
@@ -509,9 +533,10 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         config, args.out, backend, args.workers, args.address, mode == "resume", command
     )
     last = history[-1]
+    loss = (last.get("refit") or {}).get("loss_after_fit", last["loss_after_fit"])  # as written
     print(
         f"distilled the NMPC in {len(history)} iterations: {last['dataset_states']} states, "
-        f"imitation loss {last['loss_after_fit']:.2e}; wrote {args.out}/policy.npz (evaluate: "
+        f"imitation loss {loss:.2e}; wrote {args.out}/policy.npz (evaluate: "
         f"python -m baselines.evaluate --policy distilled:{args.out}/policy.npz)"
     )
     return history

@@ -141,6 +141,10 @@ def test_the_fit_reduces_the_imitation_loss_on_a_known_target():
     again, losses_again = fit(obs, target, (32, 32), 15, 128, 3e-3, seed=0)
     assert losses_again == losses  # a fixed seed repeats the fit
     np.testing.assert_array_equal(again.weights[0], policy.weights[0])
+    # Annealed to zero, the step size ends the fit at its lowest loss, not on a noisy last step.
+    _, cosine = fit(obs, target, (32, 32), 15, 128, 3e-3, seed=0, lr_schedule="cosine")
+    assert cosine != losses and cosine[-1] < 0.2 * cosine[0]
+    assert cosine[-1] <= 1.02 * min(cosine)
 
 
 def test_the_features_resolve_the_last_metre_that_the_observation_alone_does_not():
@@ -172,6 +176,7 @@ def test_the_features_resolve_the_last_metre_that_the_observation_alone_does_not
         ({"hidden": ()}, "hidden"),
         ({"learning_rate": 0.0}, "learning_rate"),
         ({"features": "all"}, "features"),
+        ({"lr_schedule": "linear"}, "lr_schedule"),
         ({"world": EvalConfig(policy="pd")}, "world.policy"),
     ],
 )
@@ -227,6 +232,7 @@ def test_dagger_on_a_tiny_budget_labels_what_the_learner_visits_and_resumes(tmp_
     assert [r["fit"]["epochs"] for r in history] == [8, 9]
     # The fit changed on resuming: the data of iteration 0 were refitted before the learner drove.
     assert bc["refit"]["fit"]["epochs"] == 9 and len(bc["refit"]["fit_losses"]) == 9
+    assert bc["refit"]["loss_after_fit"] < bc["refit"]["fit_losses"][0]
     # Each fit lowers the imitation loss.
     for record in history:
         assert record["fit_losses"][-1] < record["fit_losses"][0]
