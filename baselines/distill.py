@@ -63,6 +63,7 @@ from baselines.distilled_policy import (
     STD_FLOOR,
     DistilledPolicy,
     as_targets,
+    feature_map,
     policy_inputs,
 )
 from baselines.engine import BACKENDS, make_backend, worker_env
@@ -224,7 +225,7 @@ def fit(
 
     torch.manual_seed(seed)
     torch.set_num_threads(1)
-    x = policy_inputs(observations, features)
+    x = policy_inputs(observations, *feature_map(features))
     mean, std = x.mean(axis=0), np.maximum(x.std(axis=0), STD_FLOOR)  # the policy's floor
     inputs = torch.as_tensor((x - mean) / std, dtype=torch.float32)
     targets = as_targets(labels)

@@ -26,7 +26,7 @@ import numpy as np
 from baselines.batching import OBSERVATION_SHAPE
 from baselines.files import write_bytes
 from mooring_gym.berth import MooringCriterion
-from mooring_gym.observation import OBSERVATION_FIELDS
+from mooring_gym.observation import OBSERVATION_FIELDS, OBSERVATION_INDEX
 from mooring_gym.vessel import KEMPENAAR_LOADED
 
 __all__ = [
@@ -37,6 +37,7 @@ __all__ = [
     "DistilledPolicy",
     "as_action",
     "as_targets",
+    "feature_map",
     "policy_inputs",
     "symlog",
 ]
@@ -89,21 +90,26 @@ def _near_berth_features() -> tuple[tuple[str, float], ...]:
 NEAR_BERTH_FEATURES = _near_berth_features()
 """(field, symlog scale in the field's unit) of the features a new policy reads."""
 
-_INDEX = {name: i for i, (name, _, _) in enumerate(OBSERVATION_FIELDS)}
-
 
 def symlog(values: np.ndarray, scales: np.ndarray) -> np.ndarray:
     """sign(x) ln(1 + |x| / s) (Hafner et al. 2023, DreamerV3): resolution 1/(s + |x|) at x."""
     return np.sign(values) * np.log1p(np.abs(values) / scales)
 
 
-def policy_inputs(observations: np.ndarray, features: Sequence[tuple[str, float]]) -> np.ndarray:
-    """The network's raw inputs (n, 28 + features): the observations, then their features."""
+def feature_map(features: Sequence[tuple[str, float]]) -> tuple[np.ndarray, np.ndarray]:
+    """(observation positions, symlog scales) of (field, scale) features: policy_inputs's."""
+    index = np.array([OBSERVATION_INDEX[name] for name, _ in features], dtype=np.intp)
+    return index, np.array([scale for _, scale in features], dtype=np.float64)
+
+
+def policy_inputs(observations: np.ndarray, index: np.ndarray, scales: np.ndarray) -> np.ndarray:
+    """The network's raw inputs (n, 28 + features): the observations, then their features.
+
+    ``index`` and ``scales`` are :func:`feature_map`'s, built once (a policy keeps them).
+    """
     obs = np.asarray(observations, dtype=np.float64)
-    if not features:
+    if not index.size:
         return obs
-    index = [_INDEX[name] for name, _ in features]
-    scales = np.array([scale for _, scale in features], dtype=np.float64)
     return np.concatenate([obs, symlog(obs[:, index], scales)], axis=1)
 
 
@@ -145,12 +151,13 @@ class DistilledPolicy:
         biases: Sequence[np.ndarray],
         features: Sequence[tuple[str, float]] = (),
     ) -> None:
-        unknown = [name for name, _ in features if name not in _INDEX]
+        unknown = [name for name, _ in features if name not in OBSERVATION_INDEX]
         if unknown:
             raise ValueError(f"distilled policy: features of unknown fields {unknown}")
         self.features = tuple((str(name), float(scale)) for name, scale in features)
         if not all(math.isfinite(scale) and scale > 0.0 for _, scale in self.features):
             raise ValueError("distilled policy: every feature scale must be finite and > 0")
+        self._index, self._scales = feature_map(self.features)
         size = OBSERVATION_SHAPE[0] + len(self.features)
         self.mean = np.asarray(mean, dtype=np.float64).reshape(size)
         self.std = np.maximum(np.asarray(std, dtype=np.float64).reshape(size), STD_FLOOR)
@@ -172,7 +179,7 @@ class DistilledPolicy:
 
     def outputs(self, observations: np.ndarray) -> np.ndarray:
         """The network's outputs (n, 4): F̂_T, F̂_B, c, s of raw observations (n, 28)."""
-        h = (policy_inputs(observations, self.features) - self.mean) / self.std
+        h = (policy_inputs(observations, self._index, self._scales) - self.mean) / self.std
         last = len(self.weights) - 1
         for k, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             h = h @ w.T + b
@@ -206,7 +213,7 @@ class DistilledPolicy:
         """The policy as named plain arrays (what :meth:`save` writes)."""
         data = {"format": np.array(FORMAT), "fields": FIELDS, "mean": self.mean, "std": self.std}
         data["feature_fields"] = np.array([name for name, _ in self.features], dtype="<U64")
-        data["feature_scales"] = np.array([scale for _, scale in self.features], dtype=np.float64)
+        data["feature_scales"] = self._scales
         for k, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             data[f"weight_{k}"], data[f"bias_{k}"] = w, b
         return data

@@ -18,15 +18,13 @@ import numpy as np
 
 from baselines.batching import act_on_each
 from mooring_gym.dynamics import ModelCoefficients
-from mooring_gym.observation import OBSERVATION_FIELDS
+from mooring_gym.observation import OBSERVATION_INDEX
 from mooring_gym.ops import to_body, to_earth, wrap_angle
 from mooring_gym.thrusters import ActuatorLimits, allocate_thrust
 from mooring_gym.vessel import VesselParams
 from mooring_gym.wind import WindCoefficients, wind_load
 
 __all__ = ["PDGains", "PDPathTracker"]
-
-_IDX = {name: i for i, (name, _, _) in enumerate(OBSERVATION_FIELDS)}
 
 
 @dataclass(frozen=True)
@@ -90,7 +88,7 @@ class PDPathTracker:
 
     def _act(self, o: np.ndarray) -> np.ndarray:
         g = self.gains
-        i = _IDX
+        i = OBSERVATION_INDEX
         he, cte = o[i["heading_error"]], o[i["cross_track_error"]]
         u, v, r = o[i["surge"]], o[i["sway"]], o[i["yaw_rate"]]
         kp = g.cross_track_wn**2

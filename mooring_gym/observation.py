@@ -16,7 +16,13 @@ from mooring_gym.ops import to_body, wrap_angle
 if TYPE_CHECKING:
     from mooring_gym.task import Task
 
-__all__ = ["LOOKAHEAD_DISTANCES", "OBSERVATION_FIELDS", "observation_bounds", "observation_terms"]
+__all__ = [
+    "LOOKAHEAD_DISTANCES",
+    "OBSERVATION_FIELDS",
+    "OBSERVATION_INDEX",
+    "observation_bounds",
+    "observation_terms",
+]
 
 LOOKAHEAD_DISTANCES = (25.0, 50.0)
 """Arc lengths ahead of the closest point at which the observation reads the route's turn [m]."""
@@ -52,6 +58,9 @@ OBSERVATION_FIELDS: tuple[tuple[str, str, str], ...] = (
     ("hold_progress", "-", "elapsed hold time / hold duration"),
 )
 """Observation vector: (name, unit, meaning), in order."""
+
+OBSERVATION_INDEX: dict[str, int] = {name: i for i, (name, _, _) in enumerate(OBSERVATION_FIELDS)}
+"""Position of each field in the observation vector, by name."""
 
 
 def observation_bounds(
