@@ -1,3 +1,4 @@
+import csv
 import importlib
 import json
 import runpy
@@ -38,6 +39,25 @@ def test_env_benchmark_prints_json(capsys):
     assert printed["inline_mooring_steps_per_s"]["median"] > 0
     assert set(printed) >= {"cartpole_steps_per_s", "ratio_to_cartpole"}
     assert result == printed
+
+
+def test_distilled_benchmark_times_every_decision_against_cartpole(capsys):
+    bench = _benchmark("bench_distilled")
+    args = ["--policies", str(ROOT / "results/distilled-fourth/policy.npz"), "--repeats", "2"]
+    result = bench.main([*args, "--scenarios", "none"])
+    assert json.loads(capsys.readouterr().out) == result
+    (run,) = result["results"]
+    assert run["features"] == 13 and len(run["repeats"]) == 2
+    # One protocol episode in calm water: its steps, as the committed evaluation counted them.
+    with open(ROOT / "results/distilled-fourth/evaluation/episodes.csv", newline="") as fh:
+        steps = next(int(r["steps"]) for r in csv.DictReader(fh) if r["scenario"] == "none")
+    for r in run["repeats"]:
+        assert r["decisions"] == steps
+        assert r["median_in_cartpole_steps"] == pytest.approx(
+            r["median_ms"] * 1e-3 * r["cartpole_steps_per_s"]
+        )
+    ratios = [r["median_in_cartpole_steps"] for r in run["repeats"]]
+    assert run["median_in_cartpole_steps"] == pytest.approx(float(np.median(ratios)))
 
 
 @pytest.mark.slow

@@ -1,0 +1,103 @@
+"""Decision time of distilled policies against CartPole-v1 in the same process, as JSON.
+
+Each policy drives one protocol episode per scenario (seed 0, the protocol start); every
+``predict`` call is timed. Per repeat: the median and p95 over all decisions, and CartPole-v1's
+steps per second measured just before; a decision's cost is reported as a ratio to a CartPole
+step (median over repeats of ``decision time × CartPole steps/s``), which the machine's speed
+cancels out of. The target: a median decision ≤ 0.2 ms (the distillation's), NMPC 3–4 ms.
+
+    python benchmarks/bench_distilled.py [--policies results/distilled-fourth/policy.npz ...]
+                                         [--repeats 3] [--out results.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from common import cartpole_steps_per_second, emit
+
+import mooring_gym
+from baselines.distilled_policy import DistilledPolicy
+from baselines.evaluate import EvalConfig
+
+DEFAULT_POLICIES = (
+    "results/distilled-fourth/policy.npz",
+    "results/distilled-third/policy.npz",
+)
+
+
+def decision_times_ms(policy: DistilledPolicy, scenarios: tuple[str, ...]) -> np.ndarray:
+    """Wall time of every ``predict`` over one protocol episode per scenario [ms]."""
+    config = EvalConfig(policy="pd")  # only its protocol env options are used
+    times = []
+    for scenario in scenarios:
+        env = gym.make(mooring_gym.ENV_ID, **config.env_kwargs(scenario))
+        obs, _ = env.reset(seed=0)
+        while True:
+            t0 = time.perf_counter()
+            action, _ = policy.predict(obs)
+            times.append((time.perf_counter() - t0) * 1e3)
+            obs, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                break
+        env.close()
+    return np.asarray(times)
+
+
+def run(path: str, repeats: int, scenarios: tuple[str, ...]) -> dict[str, object]:
+    policy = DistilledPolicy.load(Path(path))
+    per_repeat = []
+    for _ in range(repeats):
+        cartpole = cartpole_steps_per_second()
+        times = decision_times_ms(policy, scenarios)
+        median = float(np.median(times))
+        per_repeat.append(
+            {
+                "cartpole_steps_per_s": cartpole,
+                "decisions": int(times.size),
+                "median_ms": median,
+                "p95_ms": float(np.percentile(times, 95)),
+                "median_in_cartpole_steps": median * 1e-3 * cartpole,
+            }
+        )
+    return {
+        "policy": path,
+        "features": len(policy.features),
+        "hidden": [int(w.shape[0]) for w in policy.weights[:-1]],
+        "repeats": per_repeat,
+        "median_ms": float(np.median([r["median_ms"] for r in per_repeat])),
+        "median_in_cartpole_steps": float(
+            np.median([r["median_in_cartpole_steps"] for r in per_repeat])
+        ),
+    }
+
+
+def main(argv: list[str] | None = None) -> dict[str, object]:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--policies", nargs="+", default=list(DEFAULT_POLICIES))
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument(
+        "--scenarios", nargs="+", default=list(mooring_gym.SCENARIOS), choices=mooring_gym.SCENARIOS
+    )
+    parser.add_argument("--out", help="also write the JSON to this file")
+    args = parser.parse_args(argv)
+    results = []
+    for path in args.policies:
+        print(f"timing {path} ...", file=sys.stderr, flush=True)
+        results.append(run(path, args.repeats, tuple(args.scenarios)))
+    out = {
+        "benchmark": "distilled_decision_time",
+        "scenarios": args.scenarios,
+        "results": results,
+        "target_median_ms": 0.2,
+    }
+    return emit(out, args.out)
+
+
+if __name__ == "__main__":
+    main()
