@@ -14,6 +14,15 @@ from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from baselines.plots import caption, save_figure
 
+__all__ = ["plot_intervals", "plot_learning_curves"]
+
+PANELS = (
+    ("success_iqm", "success rate, IQM"),
+    ("success_mean", "success rate, mean"),
+    ("cte_iqm", "mean |CTE| [m], IQM"),
+    ("cte_mean", "mean |CTE| [m], mean"),
+)
+
 
 def _log_axis(ax: Any) -> None:
     """A log x axis labelled in plain numbers: decades, or 1-2-5 steps within one decade.
@@ -26,16 +35,6 @@ def _log_axis(ax: Any) -> None:
     ax.xaxis.set_major_locator(LogLocator(subs=subs))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
-
-
-__all__ = ["plot_intervals", "plot_learning_curves"]
-
-PANELS = (
-    ("success_iqm", "success rate, IQM"),
-    ("success_mean", "success rate, mean"),
-    ("cte_iqm", "mean |CTE| [m], IQM"),
-    ("cte_mean", "mean |CTE| [m], mean"),
-)
 
 
 def plot_intervals(result: dict[str, Any], path: Path) -> Path:

@@ -4,6 +4,7 @@
         [--scenarios none mild heavy] [--start paper|random] [--actuators ...] [--plant ...]
         [--gusts ...] [--sensors ...] [--estimator ekf] [--beta 0] [--hidden 128 128]
         [--features near-berth|none] [--lr-schedule constant|cosine] [--seed 1000]
+        [--action-noise 0] [--action-noise-time-constant 10]
         [--backend local|ray] [--workers N] [--address HOST:PORT] [--resume | --overwrite]
 
 Iteration 0 is behaviour cloning: the NMPC drives and each visited observation is stored with the
@@ -32,11 +33,22 @@ every iteration ``DIR`` gets:
   driven episodes' outcomes and mean |CTE|, wall times;
 - ``config.json``: everything to repeat the run.
 
-``--resume`` continues after the last finished iteration, with the same world and β; the number
-of iterations and the fit's options may change (each iteration records its fit; with other
+``--action-noise σ`` adds to every applied action (whoever drives) a first-order Gauss–Markov
+noise of standard deviation σ and time constant ``--action-noise-time-constant`` per component,
+clipped to the action's bounds; the label stays the NMPC's action on the state reached. This is
+DART (Laskey et al. 2017, "DART: Noise injection for robust imitation learning"): the data then
+cover the states just off the driven trajectories, from which the learner must recover. The
+noise is correlated in time because a 1 s white perturbation of a 700 kN thruster is averaged
+out by the hull's inertia; a τ of several seconds moves the vessel as a gust does.
+
+``--resume`` continues after the last finished iteration, with the same env, NMPC, first seed and
+β. The number of iterations, the fit's options (each iteration records its fit; with other
 options the aggregated data is refitted first, recorded as the last iteration's ``refit``, and
-that learner drives on). Episode seeds
-are ``seed + 10000 i + e``, disjoint from the evaluation protocol's 0-29.
+that learner drives on) and the collection's options (``--scenarios``, ``--episodes``,
+``--action-noise``, recorded per iteration as ``collection``) may change: DAgger aggregates
+whatever the iterations visited, so later iterations may, for example, drive only in the
+scenarios where the learner still fails. Episode seeds are ``seed + 10000 i + e``, disjoint from
+the evaluation protocol's 0-29.
 """
 
 from __future__ import annotations
@@ -72,11 +84,18 @@ from baselines.files import write_bytes, write_json
 from baselines.policies import check_policy_spec
 from mooring_gym.info import EPISODE_KPIS_KEY
 from mooring_gym.observation import OBSERVATION_FIELDS
+from mooring_gym.random_processes import gauss_markov
+from mooring_gym.task import MAX_EPISODE_STEPS
 
 __all__ = ["DistillConfig", "LabelJob", "LabelResult", "distill", "fit", "label_episode", "main"]
 
 FIT_OPTIONS = ("hidden", "epochs", "batch_size", "learning_rate", "features", "lr_schedule")
-"""The options of the fit, which a resumed run may change (the data's options may not)."""
+"""The options of the fit, which a resumed run may change."""
+COLLECTION_WORLD_OPTIONS = ("scenarios", "episodes")
+"""The world's options that say which episodes an iteration drives, which a resumed run may
+change (the env, the NMPC and the first seed may not)."""
+COLLECTION_OPTIONS = ("action_noise", "action_noise_time_constant")
+"""The collection's own options, which a resumed run may change."""
 FEATURES: dict[str, tuple[tuple[str, float], ...]] = {
     "near-berth": NEAR_BERTH_FEATURES,
     "none": (),
@@ -105,6 +124,9 @@ class DistillConfig:
         learning_rate: Adam's step size.
         features: The learner's input features, a key of ``FEATURES``.
         lr_schedule: The step size over the epochs, one of ``LR_SCHEDULES``.
+        action_noise: σ of the noise added to each applied action component (DART) [-, action
+            units]; 0 drives without noise.
+        action_noise_time_constant: τ of that noise's Gauss–Markov process [s]; 0 is white.
     """
 
     world: EvalConfig = field(default_factory=lambda: EvalConfig(seed=1000, episodes=10))
@@ -116,6 +138,8 @@ class DistillConfig:
     learning_rate: float = 1e-3
     features: str = "near-berth"
     lr_schedule: str = "constant"
+    action_noise: float = 0.0
+    action_noise_time_constant: float = 10.0
 
     def __post_init__(self) -> None:
         if self.world.policy != "nmpc":
@@ -131,6 +155,12 @@ class DistillConfig:
             ("learning_rate", 0.0 < self.learning_rate <= 1.0, "in (0, 1]"),
             ("features", self.features in FEATURES, f"one of {sorted(FEATURES)}"),
             ("lr_schedule", self.lr_schedule in LR_SCHEDULES, f"one of {list(LR_SCHEDULES)}"),
+            ("action_noise", 0.0 <= self.action_noise <= 1.0, "in [0, 1]"),
+            (
+                "action_noise_time_constant",
+                0.0 <= self.action_noise_time_constant < math.inf,
+                ">= 0 s and finite",
+            ),
         )
         for name, ok, accepted in checks:
             if not ok:
@@ -140,12 +170,20 @@ class DistillConfig:
         """JSON-ready fields (``config.json``)."""
         return {**asdict(self), "world": asdict(self.world), "hidden": list(self.hidden)}
 
+    def collection(self) -> dict[str, Any]:
+        """Which episodes an iteration drives, and with what noise (an iteration's record)."""
+        world = json.loads(
+            json.dumps({k: getattr(self.world, k) for k in COLLECTION_WORLD_OPTIONS})
+        )
+        return {**world, **{k: getattr(self, k) for k in COLLECTION_OPTIONS}}
+
 
 class LabelJob(NamedTuple):
     """One episode of one iteration: who drives, and where.
 
     ``learner`` is the previous learner's arrays (:meth:`DistilledPolicy.arrays`), None in
-    behaviour cloning; ``beta`` the probability per step that the NMPC's action is applied.
+    behaviour cloning; ``beta`` the probability per step that the NMPC's action is applied;
+    ``action_noise`` and ``action_noise_time_constant`` the DART noise on the applied action.
     """
 
     world: EvalConfig
@@ -155,6 +193,8 @@ class LabelJob(NamedTuple):
     seed: int
     beta: float
     learner: dict[str, np.ndarray] | None
+    action_noise: float = 0.0
+    action_noise_time_constant: float = 0.0
 
 
 class LabelResult(NamedTuple):
@@ -174,15 +214,23 @@ def label_episode(job: LabelJob) -> LabelResult:
     env, nmpc = worker_env(job.world, job.scenario, job.seed)  # world.policy is the NMPC
     learner = None if job.learner is None else DistilledPolicy.from_arrays(job.learner)
     rng = np.random.default_rng(job.seed)
+    noise = _action_noise(env, job)
+    low, high = env.action_space.low, env.action_space.high  # type: ignore[attr-defined]
     obs, info = env.reset(seed=job.seed)
     nmpc.reset()
-    observations, labels, applied, times = [], [], [], []
+    observations: list[np.ndarray] = []
+    labels: list[np.ndarray] = []
+    applied: list[np.ndarray] = []
+    times: list[float] = []
     while True:
         t0 = time.perf_counter()
         label, _ = nmpc.predict(obs, deterministic=True)
         times.append((time.perf_counter() - t0) * 1e3)
         nmpc_drives = learner is None or rng.random() < job.beta
         action = label if nmpc_drives else learner.predict(obs)[0]  # type: ignore[union-attr]
+        if noise is not None:
+            perturbed = np.asarray(action, dtype=np.float64) + noise[:, len(applied)]
+            action = np.clip(perturbed, low, high).astype(np.float32)
         observations.append(obs)
         labels.append(label)
         applied.append(action)
@@ -200,6 +248,27 @@ def label_episode(job: LabelJob) -> LabelResult:
         None if cte is None or not math.isfinite(cte) else float(cte),
         float(np.median(times)),
     )
+
+
+def _action_noise(env: Any, job: LabelJob) -> np.ndarray | None:
+    """The episode's DART noise, (action size, steps), or None without noise.
+
+    Drawn for the whole episode at once (one definition of the Gauss–Markov process, in
+    ``mooring_gym.random_processes``) from a generator of its own, so the β draws, and with them
+    every run without noise, are those of a run before the option existed.
+    """
+    if job.action_noise == 0.0:
+        return None
+    steps = (env.spec.max_episode_steps if env.spec else None) or MAX_EPISODE_STEPS
+    white = np.random.default_rng([job.seed, NOISE_STREAM]).standard_normal(
+        (env.action_space.shape[0], steps)
+    )
+    dt = env.unwrapped.task.control_dt
+    return gauss_markov(white, job.action_noise, job.action_noise_time_constant, dt)
+
+
+NOISE_STREAM = 1
+"""Second word of the noise generator's seed, ``[episode seed, NOISE_STREAM]``."""
 
 
 def fit(
@@ -303,11 +372,12 @@ def _jobs(config: DistillConfig, iteration: int, learner: Any) -> list[LabelJob]
     world = config.world
     beta = config.beta**iteration
     arrays = None if learner is None else learner.arrays()
+    noise = (config.action_noise, config.action_noise_time_constant)
     jobs = []
     for scenario in world.scenarios:
         for e in range(world.episodes):
             seed = world.seed + SEED_STRIDE * iteration + e
-            jobs.append(LabelJob(world, scenario, iteration, e, seed, beta, arrays))
+            jobs.append(LabelJob(world, scenario, iteration, e, seed, beta, arrays, *noise))
     return jobs
 
 
@@ -337,10 +407,14 @@ def distill(
 ) -> list[dict[str, Any]]:
     """Run the iterations (after the finished ones if ``resume``); the iteration records."""
     out.mkdir(parents=True, exist_ok=True)
-    saved_fit = {}
-    if resume and (out / "config.json").is_file():  # the fit of the iterations run so far
+    saved_fit, saved_collection = {}, {}
+    if resume and (out / "config.json").is_file():  # the options of the iterations run so far
         saved = json.loads((out / "config.json").read_text())
         saved_fit = {k: saved.get(k) for k in FIT_OPTIONS}
+        saved_collection = {
+            **{k: saved["world"].get(k) for k in COLLECTION_WORLD_OPTIONS},
+            **{k: saved.get(k, getattr(DistillConfig, k)) for k in COLLECTION_OPTIONS},
+        }
     write_json(out / "config.json", {**config.as_dict(), "command": command})
     history: list[dict[str, Any]] = []
     data: dict[str, np.ndarray] = {
@@ -354,8 +428,9 @@ def distill(
     learner: DistilledPolicy | None = None
     if resume and (out / "iterations.json").is_file():
         history = json.loads((out / "iterations.json").read_text())
-        for record in history:
+        for record in history:  # records written before the options were recorded
             record.setdefault("fit", saved_fit)
+            record.setdefault("collection", saved_collection)
         data = _load_dataset(out / "dataset.npz")
         if not quiet:
             print(
@@ -419,6 +494,7 @@ def distill(
             "states_added": len(new_obs),
             "dataset_states": len(data["labels"]),
             "loss_on_new_states_before_fit": before,
+            "collection": config.collection(),
             "fit": {k: getattr(config, k) for k in FIT_OPTIONS},
             "fit_losses": losses,
             "loss_after_fit": imitation_loss(learner, data["observations"], data["labels"]),
@@ -482,6 +558,10 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     parser.add_argument(
         "--lr-schedule", choices=LR_SCHEDULES, default="constant", help="the fit's step size"
     )
+    parser.add_argument(
+        "--action-noise", type=float, default=0.0, help="σ of the DART noise on each action"
+    )
+    parser.add_argument("--action-noise-time-constant", type=float, default=10.0, help="its τ [s]")
     add_world_arguments(parser)
     parser.add_argument("--backend", choices=BACKENDS, default=None, help="local or ray")
     parser.add_argument("--workers", type=cli.positive_int, default=1, help="local workers")
@@ -512,6 +592,8 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
                 learning_rate=args.learning_rate,
                 features=args.features,
                 lr_schedule=args.lr_schedule,
+                action_noise=args.action_noise,
+                action_noise_time_constant=args.action_noise_time_constant,
             )
         except ValueError as exc:
             raise cli.UsageError(str(exc)) from None
@@ -550,8 +632,12 @@ def _check_resumable(out: Path, config: DistillConfig) -> None:
     except (OSError, json.JSONDecodeError):
         raise cli.UsageError(f"--resume: {out} holds no distillation run (config.json)") from None
     wanted = json.loads(json.dumps(config.as_dict()))
-    # What made the data must match; the fit's options and the number of iterations may change
-    # (each iteration records the fit it used).
+    # The env, NMPC, first seed and β must match; the fit's and the collection's options and the
+    # number of iterations may change (each iteration records those it used).
+    for run in (saved, wanted):
+        run["world"] = {
+            k: v for k, v in (run.get("world") or {}).items() if k not in COLLECTION_WORLD_OPTIONS
+        }
     differ = sorted(k for k in ("world", "beta") if saved.get(k) != wanted[k])
     if differ:
         raise cli.UsageError(

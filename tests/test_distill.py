@@ -177,6 +177,9 @@ def test_the_features_resolve_the_last_metre_that_the_observation_alone_does_not
         ({"learning_rate": 0.0}, "learning_rate"),
         ({"features": "all"}, "features"),
         ({"lr_schedule": "linear"}, "lr_schedule"),
+        ({"action_noise": -0.1}, "action_noise"),
+        ({"action_noise": math.nan}, "action_noise"),
+        ({"action_noise_time_constant": math.inf}, "action_noise_time_constant"),
         ({"world": EvalConfig(policy="pd")}, "world.policy"),
     ],
 )
@@ -238,6 +241,23 @@ def test_dagger_on_a_tiny_budget_labels_what_the_learner_visits_and_resumes(tmp_
         assert record["fit_losses"][-1] < record["fit_losses"][0]
     assert (out / "policies" / "iteration_1.npz").is_file()
     DistilledPolicy.load(out / "policy.npz")
+    # A later iteration may drive elsewhere and with DART noise; each records its collection.
+    more = ["--scenarios", "none", "--action-noise", "0.01", "--action-noise-time-constant", "5"]
+    history = main(["--out", str(out), "--episodes", "1", *more, "--epochs", "9",
+                    "--hidden", "32", "32", "--iterations", "3", "--resume"])  # fmt: skip
+    assert [r["collection"] for r in history] == [
+        {"scenarios": ["mild"], "episodes": 1, "action_noise": 0.0,
+         "action_noise_time_constant": 10.0},
+    ] * 2 + [
+        {"scenarios": ["none"], "episodes": 1, "action_noise": 0.01,
+         "action_noise_time_constant": 5.0},
+    ]  # fmt: skip
+    assert "refit" not in history[1]  # the fit's options did not change
+    with np.load(out / "dataset.npz", allow_pickle=False) as data:
+        third = data["iteration"] == 2
+        assert third.sum() == history[2]["states_added"]
+        assert set(data["scenario"][third]) == {"none"}
+        assert set(data["scenario"][~third]) == {"mild"}
 
 
 def test_resume_refuses_a_run_of_other_options(tmp_path):
@@ -248,6 +268,36 @@ def test_resume_refuses_a_run_of_other_options(tmp_path):
     _check_resumable(tmp_path, DistillConfig(epochs=9, iterations=9))  # the fit may change
     with pytest.raises(cli.UsageError, match="another beta"):
         _check_resumable(tmp_path, DistillConfig(beta=0.5))
+    # Which episodes later iterations drive, and their noise, may change.
+    elsewhere = EvalConfig(seed=1000, episodes=3, scenarios=("heavy",))
+    _check_resumable(tmp_path, DistillConfig(world=elsewhere, action_noise=0.02))
+    with pytest.raises(cli.UsageError, match="another world"):
+        _check_resumable(tmp_path, DistillConfig(world=EvalConfig(seed=7, episodes=10)))
     other_world = EvalConfig(seed=1000, episodes=10, plant="realistic")
     with pytest.raises(cli.UsageError, match="another world"):
         _check_resumable(tmp_path, DistillConfig(world=other_world))
+
+
+@pytest.mark.slow
+def test_the_dart_noise_is_the_gauss_markov_process_it_is_configured_as():
+    """The applied action minus the NMPC's (which drives) is noise of σ and e^(−Δt/τ) at lag 1."""
+    from baselines.distill import LabelJob, label_episode
+    from mooring_gym.task import CONTROL_DT
+
+    sigma, tau, dt = 0.01, 5.0, CONTROL_DT
+    world = EvalConfig(policy="nmpc", seed=1000, episodes=1)
+    job = LabelJob(world, "mild", 0, 0, 4242, 1.0, None, sigma, tau)
+    result = label_episode(job)
+    noise = (result.applied.astype(np.float64) - result.labels).T  # (3, steps)
+    assert noise.shape[1] > 300
+    inside = np.abs(result.applied.T) < 1.0  # not clipped to the action's bounds
+    assert inside.mean() > 0.95
+    for component, keep in zip(noise, inside, strict=True):
+        x = component[keep]
+        assert abs(x.std() / sigma - 1.0) < 0.25
+    lag1 = [np.corrcoef(c[:-1], c[1:])[0, 1] for c in noise]
+    np.testing.assert_allclose(np.mean(lag1), math.exp(-dt / tau), atol=0.1)
+    # The same job draws the same noise; without noise the NMPC's action is applied as it is.
+    np.testing.assert_array_equal(label_episode(job).applied, result.applied)
+    quiet = label_episode(job._replace(action_noise=0.0))
+    np.testing.assert_array_equal(quiet.applied, quiet.labels)
