@@ -1,8 +1,8 @@
 """Distil the NMPC into a policy of the observation: behaviour cloning, then DAgger.
 
     python -m baselines.distill --out DIR [--iterations 6] [--episodes 20] [--epochs 40]
-        [--scenarios none mild heavy] [--start paper|random] [--actuators ...] [--plant ...]
-        [--gusts ...] [--sensors ...] [--estimator ekf] [--beta 0] [--hidden 128 128]
+        [--scenarios none mild heavy] [--start paper|random|approach] [--actuators ...]
+        [--plant ...] [--gusts ...] [--sensors ...] [--estimator ekf] [--beta 0] [--hidden 128 128]
         [--features near-berth|none] [--lr-schedule constant|cosine] [--seed 1000]
         [--action-noise 0] [--action-noise-time-constant 10]
         [--backend local|ray] [--workers N] [--address HOST:PORT] [--resume | --overwrite]
@@ -38,17 +38,17 @@ noise of standard deviation σ and time constant ``--action-noise-time-constant`
 clipped to the action's bounds; the label stays the NMPC's action on the state reached. This is
 DART (Laskey et al. 2017, "DART: Noise injection for robust imitation learning"): the data then
 cover the states just off the driven trajectories, from which the learner must recover. The
-noise is correlated in time because a 1 s white perturbation of a 700 kN thruster is averaged
+noise is correlated in time because a 0.8 s white perturbation of a 700 kN thruster is averaged
 out by the hull's inertia; a τ of several seconds moves the vessel as a gust does.
 
 ``--resume`` continues after the last finished iteration, with the same env, NMPC, first seed and
 β. The number of iterations, the fit's options (each iteration records its fit; with other
 options the aggregated data is refitted first, recorded as the last iteration's ``refit``, and
 that learner drives on) and the collection's options (``--scenarios``, ``--episodes``,
-``--action-noise``, recorded per iteration as ``collection``) may change: DAgger aggregates
-whatever the iterations visited, so later iterations may, for example, drive only in the
-scenarios where the learner still fails. Episode seeds are ``seed + 10000 i + e``, disjoint from
-the evaluation protocol's 0-29.
+``--start``, ``--action-noise``, recorded per iteration as ``collection``) may change: DAgger
+aggregates whatever the iterations visited, so later iterations may, for example, drive only in
+the scenarios where the learner still fails, or only the arrivals (``--start approach``).
+Episode seeds are ``seed + 10000 i + e``, disjoint from the evaluation protocol's 0-29.
 """
 
 from __future__ import annotations
@@ -91,7 +91,10 @@ __all__ = ["DistillConfig", "LabelJob", "LabelResult", "distill", "fit", "label_
 
 FIT_OPTIONS = ("hidden", "epochs", "batch_size", "learning_rate", "features", "lr_schedule")
 """The options of the fit, which a resumed run may change."""
-COLLECTION_WORLD_OPTIONS = ("scenarios", "episodes")
+FIT_BEFORE_OPTION = {"features": "none", "lr_schedule": "constant"}
+"""What a fit did before its option existed: a record without the option is read as this, so
+resuming an older run does not refit data it fitted the same way."""
+COLLECTION_WORLD_OPTIONS = ("scenarios", "episodes", "start")
 """The world's options that say which episodes an iteration drives, which a resumed run may
 change (the env, the NMPC and the first seed may not)."""
 COLLECTION_OPTIONS = ("action_noise", "action_noise_time_constant")
@@ -407,10 +410,11 @@ def distill(
 ) -> list[dict[str, Any]]:
     """Run the iterations (after the finished ones if ``resume``); the iteration records."""
     out.mkdir(parents=True, exist_ok=True)
-    saved_fit, saved_collection = {}, {}
+    saved_fit: dict[str, Any] = {}
+    saved_collection: dict[str, Any] = {}
     if resume and (out / "config.json").is_file():  # the options of the iterations run so far
         saved = json.loads((out / "config.json").read_text())
-        saved_fit = {k: saved.get(k) for k in FIT_OPTIONS}
+        saved_fit = {k: saved.get(k, FIT_BEFORE_OPTION.get(k)) for k in FIT_OPTIONS}
         saved_collection = {
             **{k: saved["world"].get(k) for k in COLLECTION_WORLD_OPTIONS},
             **{k: saved.get(k, getattr(DistillConfig, k)) for k in COLLECTION_OPTIONS},
@@ -430,6 +434,8 @@ def distill(
         history = json.loads((out / "iterations.json").read_text())
         for record in history:  # records written before the options were recorded
             record.setdefault("fit", saved_fit)
+            for name, legacy in FIT_BEFORE_OPTION.items():
+                record["fit"].setdefault(name, legacy)
             record.setdefault("collection", saved_collection)
         data = _load_dataset(out / "dataset.npz")
         if not quiet:

@@ -34,6 +34,7 @@ from baselines.report import render_report, summarize
 from mooring_gym import StartDistribution
 from mooring_gym.dynamics import station_keeping_force
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
+from mooring_gym.governor import SurgeProfile
 from mooring_gym.gusts import GUST_PRESETS
 from mooring_gym.info import TRAJECTORY_COLUMNS as STEP_COLUMNS
 from mooring_gym.info import trajectory_row
@@ -64,7 +65,19 @@ TRAJECTORY_COLUMNS = (
 """Columns of a trajectory file: the env's trajectory row (``mooring_gym.info.trajectory_row``),
 then the policy's decision time and, for the NMPC, its solver's status and iterations."""
 
-START_CHOICES = ("paper", "random")
+APPROACH_START = StartDistribution(
+    along_track=200.0,
+    cross_track=1.0,
+    heading=math.radians(3.0),
+    surge=SurgeProfile().cruise_speed,
+    from_berth=True,
+)
+"""The arrivals alone: anywhere in the last 200 m of the route (the final leg along the quay and
+the end of the turn onto it), at the governor's cruise speed over ground, ±1 m and ±3° off the
+route. A start within the deceleration length L_d = 60 m is faster than the governor asks: the
+states of an arrival too fast. An episode is about half the protocol's, so a run of the same
+labelled states sees about twice as many disturbance draws near the berth."""
+START_CHOICES = ("paper", "random", "approach")
 
 
 @dataclass(frozen=True)
@@ -84,8 +97,9 @@ class EvalConfig:
         sensors: Sensor preset ("ideal" | "rtk" | "dgps") or a mapping of SensorModel fields.
         randomisation: The plant's per-episode vessel draws ("none" | "standard" | a mapping of
             ParameterRandomisation fields), in place of the plant's own.
-        start: "paper" (start on the route at w_0, at rest: runs differ only in the disturbance)
-            or "random" (the env's default start perturbation).
+        start: "paper" (start on the route at w_0, at rest: runs differ only in the disturbance),
+            "random" (the env's default start perturbation) or "approach" (``APPROACH_START``:
+            the last 200 m at cruise speed).
         nmpc: NMPCConfig overrides (for ``--policy nmpc``).
     """
 
@@ -120,6 +134,8 @@ class EvalConfig:
         }
         if self.start == "paper":
             kwargs["start"] = StartDistribution(0.0, 0.0, 0.0, 0.0)
+        elif self.start == "approach":
+            kwargs["start"] = APPROACH_START
         return kwargs
 
 
@@ -481,7 +497,8 @@ def add_world_arguments(parser: Any) -> None:
         "--start",
         default="paper",
         choices=START_CHOICES,
-        help="paper: start on the route at rest; random: the env's default",
+        help="paper: start on the route at rest; random: the env's default; approach: the last "
+        "200 m at cruise speed",
     )
     parser.add_argument("--horizon", type=cli.positive_int, default=None, help="NMPC horizon N_p")
     parser.add_argument("--solver", default=None, choices=["ipopt", "fatrop"], help="NMPC solver")

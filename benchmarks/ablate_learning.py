@@ -1,7 +1,7 @@
 """What makes an agent learn InlineMooring-v0: short training runs with one setting changed.
 
     python benchmarks/ablate_learning.py [--algo ppo|sac|tqc] [--steps 1500000] [--seeds 0 1]
-                                         [--workers 2] [--out runs/ablation]
+                                         [--workers 2] [--out runs/ablation] [--variants 0 7]
 
 Each variant trains ``--algo`` with its packaged hyperparameters (``baselines/hyperparams/``) and
 one change, for ``--steps`` env steps per seed, through ``baselines.train``, on scenario
@@ -16,7 +16,8 @@ the entropy target, the gradient steps per transition, the paper plant's unphysi
 penalties. Prints JSON and writes ``ablation.json`` to ``--out``; progress goes to stderr. A
 variant and seed whose run folder in ``--out`` holds a finished training (``training.json``, of
 the same ``--steps``) is read from it, not trained again, so an interrupted or extended ablation
-runs only what is missing (its wall time is then the training's own).
+runs only what is missing (its wall time is then the training's own). ``--variants`` runs the
+variants of those numbers only (their order in ``VARIANTS``, which also numbers the run folders).
 """
 
 from __future__ import annotations
@@ -64,6 +65,14 @@ _OFF_POLICY_VARIANTS: dict[str, dict[str, Any]] = {
             **_OFF_POLICY["env_kwargs"],
             "reward_weights": {"quay_contact": 10.0, "left_area": 10.0},
         }
+    },
+    # The one suspect that moved the agent, with PPO's reward scaling: the two changes together.
+    "crash penalties a tenth with reward normalisation": {
+        "normalize": {**_OFF_POLICY["normalize"], "norm_reward": True},
+        "env_kwargs": {
+            **_OFF_POLICY["env_kwargs"],
+            "reward_weights": {"quay_contact": 10.0, "left_area": 10.0},
+        },
     },
 }
 
@@ -154,8 +163,17 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("runs/ablation"))
+    parser.add_argument(
+        "--variants", type=int, nargs="+", default=None, help="their numbers (default: all)"
+    )
     args = parser.parse_args(argv)
-    variants = VARIANTS[args.algo]
+    every = list(VARIANTS[args.algo])
+    chosen = every if args.variants is None else []
+    for number in args.variants or []:
+        if not 0 <= number < len(every):
+            parser.error(f"--variants: {number} is not one of 0-{len(every) - 1} ({args.algo})")
+        chosen.append(every[number])
+    variants = {name: VARIANTS[args.algo][name] for name in chosen}
     tasks = [
         (args.algo, name, seed, args.steps, str(args.out))
         for name in variants

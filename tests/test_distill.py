@@ -241,15 +241,22 @@ def test_dagger_on_a_tiny_budget_labels_what_the_learner_visits_and_resumes(tmp_
         assert record["fit_losses"][-1] < record["fit_losses"][0]
     assert (out / "policies" / "iteration_1.npz").is_file()
     DistilledPolicy.load(out / "policy.npz")
+    # A record written before an option existed is read as what the fit did then (lr_schedule:
+    # constant), so resuming with the same options does not refit.
+    records = json.loads((out / "iterations.json").read_text())
+    for record in records:
+        del record["fit"]["lr_schedule"]
+    (out / "iterations.json").write_text(json.dumps(records))
     # A later iteration may drive elsewhere and with DART noise; each records its collection.
-    more = ["--scenarios", "none", "--action-noise", "0.01", "--action-noise-time-constant", "5"]
+    more = ["--scenarios", "none", "--start", "approach", "--action-noise", "0.01",
+            "--action-noise-time-constant", "5"]  # fmt: skip
     history = main(["--out", str(out), "--episodes", "1", *more, "--epochs", "9",
                     "--hidden", "32", "32", "--iterations", "3", "--resume"])  # fmt: skip
     assert [r["collection"] for r in history] == [
-        {"scenarios": ["mild"], "episodes": 1, "action_noise": 0.0,
+        {"scenarios": ["mild"], "episodes": 1, "start": "paper", "action_noise": 0.0,
          "action_noise_time_constant": 10.0},
     ] * 2 + [
-        {"scenarios": ["none"], "episodes": 1, "action_noise": 0.01,
+        {"scenarios": ["none"], "episodes": 1, "start": "approach", "action_noise": 0.01,
          "action_noise_time_constant": 5.0},
     ]  # fmt: skip
     assert "refit" not in history[1]  # the fit's options did not change

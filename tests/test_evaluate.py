@@ -210,3 +210,23 @@ def test_randomisation_records_each_episodes_drawn_vessel(tmp_path):
     # Without it the records are those of the vessel preset (no vessel entry, no columns).
     main([*words, "--out", str(tmp_path / "p")])
     assert "vessel_draught" not in next(csv.DictReader(open(tmp_path / "p" / "episodes.csv")))
+
+
+def test_the_approach_start_puts_the_vessel_in_the_last_200_m_at_cruise_speed():
+    """``start="approach"``: the route's last 200 m, 2 m/s over ground, within ±1 m and ±3°."""
+    import gymnasium as gym
+
+    import mooring_gym
+    from mooring_gym.observation import OBSERVATION_INDEX as I
+
+    env = gym.make(mooring_gym.ENV_ID, **EvalConfig(start="approach").env_kwargs("heavy"))
+    remaining = []
+    for seed in range(40):
+        obs, info = env.reset(seed=seed)
+        remaining.append(obs[I["remaining_distance"]])
+        assert abs(obs[I["cross_track_error"]]) <= 1.0 + 1e-6
+        assert abs(obs[I["heading_error"]]) <= math.radians(3.0) + 1e-6
+        state = info["state"]  # the truth; u, v over ground (u_r, v_r through the water)
+        assert (state["u"], state["v"], state["r"]) == pytest.approx((2.0, 0.0, 0.0), abs=1e-9)
+    assert max(remaining) <= 200.0 + 1e-6
+    assert min(remaining) < 50.0 and max(remaining) > 150.0  # spread over the last 200 m

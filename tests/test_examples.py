@@ -148,6 +148,10 @@ def test_learning_ablation_script_writes_its_json(tmp_path, capsys, algo):
         assert "plant" not in configs["shipped configuration"]["env_kwargs"]
         crash = configs["crash penalties a tenth (-10)"]["env_kwargs"]["reward_weights"]
         assert crash == {"quay_contact": 10.0, "left_area": 10.0}
+        both = configs["crash penalties a tenth with reward normalisation"]
+        assert both["env_kwargs"]["reward_weights"] == crash
+        assert both["normalize"]["norm_reward"] is True
+        assert configs["shipped configuration"]["normalize"]["norm_reward"] is False
         # Run again: every variant is read from its finished folder, none trained again; another
         # budget into the same folders is refused before anything runs.
         models = {p: p.stat().st_mtime_ns for p in out.glob("*-seed0/model.zip")}
@@ -159,6 +163,19 @@ def test_learning_ablation_script_writes_its_json(tmp_path, capsys, algo):
             r["best_eval_success_rate"] for r in saved["runs"]
         ]
         assert {p: p.stat().st_mtime_ns for p in out.glob("*-seed0/model.zip")} == models
+        # --variants runs those alone, read from the same numbered folders; others are refused.
+        last = len(variants) - 1
+        subset = ablate_learning.main(
+            ["--algo", algo, "--steps", "64", "--seeds", "0", "--workers", "1", "--out",
+             str(out / "subset"), "--variants", str(last)]
+        )  # fmt: skip
+        capsys.readouterr()
+        assert [r["variant"] for r in subset["runs"]] == [list(variants)[last]]
+        assert (out / "subset" / f"{last}-seed0" / "training.json").is_file()
+        with pytest.raises(SystemExit) as refused:
+            ablate_learning.main(["--algo", algo, "--variants", str(last + 1), "--out", str(out)])
+        assert refused.value.code == 2
+        assert "--variants" in capsys.readouterr().err
         with pytest.raises(SystemExit) as refused:
             ablate_learning.main(
                 ["--algo", algo, "--steps", "96", "--seeds", "0", "--out", str(out)]
