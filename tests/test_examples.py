@@ -207,3 +207,31 @@ def test_offpolicy_exploration_script_counts_the_noises_episodes(tmp_path, capsy
         assert set(run["remaining_distance_quartiles_m"]) == set(run["outcomes"])
         for low, median, high in run["remaining_distance_quartiles_m"].values():
             assert 0.0 <= low <= median <= high <= 620.0
+
+
+@pytest.mark.slow
+def test_nmpc_action_noise_script_perturbs_by_sigma_and_labels_the_learners_states(tmp_path):
+    from baselines.evaluate import EvalConfig, evaluate
+
+    script = _benchmark("nmpc_action_noise")
+    learner = ROOT / "results" / "distilled-fourth" / "policy.npz"
+    out = tmp_path / "noise.json"
+    argv = ["--sigmas", "0", "0.02", "--time-constant", "0", "--scenarios", "mild",
+            "--episodes", "1", "--workers", "1", "--learner", str(learner),
+            "--out", str(out)]  # fmt: skip
+    result = script.main(argv)
+    assert json.loads(out.read_text()) == result
+    runs = {(r["driver"], r["sigma"]): r for r in result["runs"]}
+    assert set(runs) == {("nmpc", 0.0), ("nmpc", 0.02), (str(learner), 0.0)}
+    assert runs[("nmpc", 0.0)]["rms_perturbation"] == dict.fromkeys(script.COMPONENTS, 0.0)
+    # White noise of σ 0.02 on some hundred steps: the sample RMS within a quarter of σ.
+    for rms in runs[("nmpc", 0.02)]["rms_perturbation"].values():
+        assert rms == pytest.approx(0.02, rel=0.25)
+    # The learner drove as in an evaluation of it: the same outcome and mean |CTE| as
+    # baselines.evaluate gives on that seed, and an action error that is not zero.
+    mine = runs[(str(learner), 0.0)]
+    config = EvalConfig(policy=f"distilled:{learner}", scenarios=("mild",), episodes=1, seed=100)
+    summary = evaluate(config, tmp_path / "eval", figures=False, quiet=True)
+    assert mine["moored"] == summary["scenarios"]["mild"]["successes"]
+    assert mine["mean_cte_m"] == pytest.approx(summary["scenarios"]["mild"]["mean_cte_m"])
+    assert all(v > 0.0 for v in mine["rms_perturbation"].values())
