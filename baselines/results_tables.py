@@ -431,6 +431,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "ablation-1.5M": _ablation("ablation_1.5M.json"),
     "ablation-3M": _ablation("ablation_3M.json"),
     "ablation-sac-250k": _ablation("ablation-sac-250k/ablation.json"),
+    "ablation-sac-1M": _ablation("ablation-sac-1M/ablation.json"),
     "benchmark-paper-8M": _benchmark("benchmark-paper-8M"),
     "benchmark-realistic-8M": _benchmark("benchmark-realistic-8M"),
 }

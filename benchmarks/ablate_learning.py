@@ -169,7 +169,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     args = parser.parse_args(argv)
     every = list(VARIANTS[args.algo])
     chosen = every if args.variants is None else []
-    for number in args.variants or []:
+    for number in dict.fromkeys(args.variants or []):  # each once, in the order given
         if not 0 <= number < len(every):
             parser.error(f"--variants: {number} is not one of 0-{len(every) - 1} ({args.algo})")
         chosen.append(every[number])

@@ -163,7 +163,7 @@ def test_learning_ablation_script_writes_its_json(tmp_path, capsys, algo):
             r["best_eval_success_rate"] for r in saved["runs"]
         ]
         assert {p: p.stat().st_mtime_ns for p in out.glob("*-seed0/model.zip")} == models
-        # --variants runs those alone, read from the same numbered folders; others are refused.
+        # --variants runs those alone, in folders numbered as in the full run; others are refused.
         last = len(variants) - 1
         subset = ablate_learning.main(
             ["--algo", algo, "--steps", "64", "--seeds", "0", "--workers", "1", "--out",
