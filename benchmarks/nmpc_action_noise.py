@@ -42,10 +42,6 @@ from baselines.evaluate import EvalConfig
 COMPONENTS = ("azimuth_force", "bow_force", "azimuth_command")
 
 
-def _run(job: LabelJob) -> LabelResult:
-    return label_episode(job)
-
-
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sigmas", type=float, nargs="+", default=[0.0, 0.005, 0.01, 0.02])
@@ -60,6 +56,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     for sigma in args.sigmas:
         if not 0.0 <= sigma <= 1.0:
             parser.error(f"--sigmas: {sigma} is not in [0, 1]")
+    if not 0.0 <= args.time_constant < float("inf"):
+        parser.error(f"--time-constant: {args.time_constant} is not a time >= 0 s")
     learner = None
     if args.learner is not None:
         try:
@@ -93,9 +91,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     with contextlib.ExitStack() as stack:
         if args.workers > 1:
             pool = stack.enter_context(multiprocessing.get_context("spawn").Pool(args.workers))
-            done: Iterator[LabelResult] = pool.imap_unordered(_run, jobs)
+            done: Iterator[LabelResult] = pool.imap_unordered(label_episode, jobs)
         else:  # in this process
-            done = map(_run, jobs)
+            done = map(label_episode, jobs)
         for result in done:
             results.append(result)
             job = result.job
