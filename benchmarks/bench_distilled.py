@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 import gymnasium as gym
@@ -23,7 +22,7 @@ from common import cartpole_steps_per_second, emit
 
 import mooring_gym
 from baselines.distilled_policy import DistilledPolicy
-from baselines.evaluate import EvalConfig
+from baselines.evaluate import TRAJECTORY_COLUMNS, EvalConfig, run_episode
 
 DEFAULT_POLICIES = (
     "results/distilled-fourth/policy.npz",
@@ -32,19 +31,17 @@ DEFAULT_POLICIES = (
 
 
 def decision_times_ms(policy: DistilledPolicy, scenarios: tuple[str, ...]) -> np.ndarray:
-    """Wall time of every ``predict`` over one protocol episode per scenario [ms]."""
+    """Wall time of every ``predict`` over one protocol episode per scenario [ms].
+
+    The episodes are the evaluation's own (``run_episode``), which times each decision.
+    """
     config = EvalConfig(policy="pd")  # only its protocol env options are used
+    column = TRAJECTORY_COLUMNS.index("decision_time_ms")
     times = []
     for scenario in scenarios:
         env = gym.make(mooring_gym.ENV_ID, **config.env_kwargs(scenario))
-        obs, _ = env.reset(seed=0)
-        while True:
-            t0 = time.perf_counter()
-            action, _ = policy.predict(obs)
-            times.append((time.perf_counter() - t0) * 1e3)
-            obs, _, terminated, truncated, _ = env.step(action)
-            if terminated or truncated:
-                break
+        _, rows = run_episode(env, policy, seed=0)
+        times += [row[column] for row in rows]
         env.close()
     return np.asarray(times)
 

@@ -25,12 +25,11 @@ from common import emit
 
 from baselines.train import load_hyperparams
 from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
-from mooring_gym.observation import OBSERVATION_FIELDS
+from mooring_gym.observation import OBSERVATION_INDEX
 
 VESSELS = 32
-_FIELDS = [name for name, *_ in OBSERVATION_FIELDS]
-_SURGE, _SWAY = _FIELDS.index("surge"), _FIELDS.index("sway")
-_REMAINING = _FIELDS.index("remaining_distance")
+_SURGE, _SWAY = OBSERVATION_INDEX["surge"], OBSERVATION_INDEX["sway"]
+_REMAINING = OBSERVATION_INDEX["remaining_distance"]
 
 NOISES = {
     "uniform on [-1, 1] (SAC/TQC before learning_starts)": None,
