@@ -526,9 +526,13 @@ def aggregate(spec: BenchmarkSpec, out: Path, figures: bool = True) -> dict[str,
     return result
 
 
+PROG = "python -m baselines.benchmark"
+
+
+@cli.command(PROG, resumable=True)
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     """The command line (see the module docstring); returns ``benchmark.json``'s contents."""
-    prog = "python -m baselines.benchmark"
+    prog = PROG
     parser = cli.parser(prog, "mooring-gym-benchmark", "Compare trained agents over their seeds")
     parser.add_argument("spec", type=Path, help="the benchmark spec (YAML or JSON)")
     parser.add_argument("--out", type=Path, required=True, help="the benchmark's folder")
@@ -556,18 +560,17 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         return spec, backend, mode
 
     spec, backend, mode = cli.run(prog, plan)
-    if mode == "overwrite":
-        cli.clear_out(args.out)
-    sweep(
-        spec.sweep,
-        args.out / EVALUATIONS,
-        backend=backend,
-        workers=args.workers,
-        address=args.address,
-        resume=mode == "resume",
-        figures=False,
-    )
-    result = aggregate(spec, args.out, figures=not args.no_figures)
+    with cli.writing(args.out, mode, overwrite=args.overwrite, resume=args.resume):
+        sweep(
+            spec.sweep,
+            args.out / EVALUATIONS,
+            backend=backend,
+            workers=args.workers,
+            address=args.address,
+            resume=mode == "resume",
+            figures=False,
+        )
+        result = aggregate(spec, args.out, figures=not args.no_figures)
     print(_markdown(result), end="")
     print(f"wrote {args.out}/benchmark.json, benchmark.csv, report.md", file=sys.stderr)
     return result

@@ -27,7 +27,7 @@ import numpy as np
 
 import mooring_gym
 from baselines import cli
-from baselines.evaluate import EvalConfig, evaluate, finished_records
+from baselines.evaluate import EvalConfig, check_finished_run, evaluate, finished_records
 from baselines.files import write_csv, write_json, write_text
 from baselines.plots import load_trajectory
 from baselines.policies import check_policy_spec
@@ -297,6 +297,7 @@ def plan_comparison(
             raise ValueError(
                 f"--runs {run}: the evaluation is incomplete (finish it with --resume)"
             )
+        check_finished_run(run)  # every record and trajectory sound, as a resumed run keeps
         reused[run.name] = run
     labels = [label for label, _ in planned] + list(reused)
     twice = sorted({label for label in labels if labels.count(label) > 1})
@@ -364,9 +365,13 @@ def compare(
     return rows
 
 
+PROG = "python -m baselines.compare"
+
+
+@cli.command(PROG, resumable=True)
 def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     """Command-line entry point (``mooring-gym-compare``)."""
-    prog = "python -m baselines.compare"
+    prog = PROG
     parser = cli.parser(prog, "mooring-gym-compare", __doc__.splitlines()[0].rstrip("."))
     parser.add_argument("--agents", nargs="*", default=[], help="[LABEL=]SPEC, SPEC as --policy")
     parser.add_argument("--runs", nargs="*", type=Path, default=[], help="finished eval folders")
@@ -395,7 +400,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         except ValueError as exc:
             raise cli.UsageError(str(exc)) from None
         if not args.no_figures:
-            cli.require_extra("matplotlib", "the figures (or pass --no-figures)")
+            cli.require_extra("matplotlib", "the figures", "pass --no-figures")
         cli.check_workers(args.workers)
         mode = cli.prepare_out(args.out, overwrite=args.overwrite, resume=args.resume)
         for label, policy in planned if mode == "resume" else []:
@@ -416,21 +421,20 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         return mode
 
     mode = cli.run(prog, plan)
-    if mode == "overwrite":
-        cli.clear_out(args.out)
-    rows = compare(
-        args.out,
-        agents=args.agents,
-        runs=args.runs,
-        scenarios=tuple(args.scenarios),
-        episodes=args.episodes,
-        seed=args.seed,
-        workers=args.workers,
-        figures=not args.no_figures,
-        actuators=args.actuators,
-        vessel=args.vessel,
-        resume=mode == "resume",
-    )
+    with cli.writing(args.out, mode, overwrite=args.overwrite, resume=args.resume):
+        rows = compare(
+            args.out,
+            agents=args.agents,
+            runs=args.runs,
+            scenarios=tuple(args.scenarios),
+            episodes=args.episodes,
+            seed=args.seed,
+            workers=args.workers,
+            figures=not args.no_figures,
+            actuators=args.actuators,
+            vessel=args.vessel,
+            resume=mode == "resume",
+        )
     print((args.out / "report.md").read_text())
     print(
         f"wrote {args.out}/report.md, comparison.json, comparison.csv"

@@ -82,6 +82,7 @@ from baselines.engine import BACKENDS, make_backend, worker_env
 from baselines.evaluate import EvalConfig, add_world_arguments, world_options
 from baselines.files import write_bytes, write_json
 from baselines.policies import check_policy_spec
+from baselines.run_lock import writer_lock
 from mooring_gym.info import EPISODE_KPIS_KEY
 from mooring_gym.observation import OBSERVATION_FIELDS
 from mooring_gym.random_processes import gauss_markov
@@ -478,7 +479,24 @@ def distill(
     command: str = "",
     quiet: bool = False,
 ) -> list[dict[str, Any]]:
-    """Run the iterations (after the finished ones if ``resume``); the iteration records."""
+    """Run the iterations (after the finished ones if ``resume``); the iteration records.
+
+    ``out``'s writer lock (:mod:`baselines.run_lock`) is held while it runs.
+    """
+    with writer_lock(out, take_over=resume):
+        return _distill(config, out, backend, workers, address, resume, command, quiet)
+
+
+def _distill(
+    config: DistillConfig,
+    out: Path,
+    backend: str,
+    workers: int,
+    address: str | None,
+    resume: bool,
+    command: str,
+    quiet: bool,
+) -> list[dict[str, Any]]:
     out.mkdir(parents=True, exist_ok=True)
     saved_fit: dict[str, Any] = {}
     saved_collection: dict[str, Any] = {}
@@ -607,9 +625,13 @@ def _text(value: float | None) -> str:
     return "n/a" if value is None else f"{value:.3f}"
 
 
+PROG = "python -m baselines.distill"
+
+
+@cli.command(PROG, resumable=True)
 def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     """The command line (see the module docstring); returns the iteration records."""
-    prog = "python -m baselines.distill"
+    prog = PROG
     parser = cli.parser(prog, "mooring-gym-distill", "Distil the NMPC into a policy (DAgger)")
     parser.add_argument("--out", type=Path, required=True, help="the run folder")
     parser.add_argument("--iterations", type=cli.positive_int, default=6, help="BC + DAgger")
@@ -685,12 +707,11 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         return config, backend, mode
 
     config, backend, mode = cli.run(prog, plan)
-    if mode == "overwrite":
-        cli.clear_out(args.out)
     command = shlex.join(["python", "-m", "baselines.distill", *words])
-    history = distill(
-        config, args.out, backend, args.workers, args.address, mode == "resume", command
-    )
+    with cli.writing(args.out, mode, overwrite=args.overwrite, resume=args.resume):
+        history = distill(
+            config, args.out, backend, args.workers, args.address, mode == "resume", command
+        )
     last = history[-1]
     loss = (last.get("refit") or {}).get("loss_after_fit", last["loss_after_fit"])  # as written
     print(

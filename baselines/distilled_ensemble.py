@@ -165,9 +165,13 @@ def member_file(source: Path) -> Path:
     return source
 
 
+PROG = "python -m baselines.distilled_ensemble"
+
+
+@cli.command(PROG)
 def main(argv: list[str] | None = None) -> Path:
     """The command line (see the module docstring); returns the file written."""
-    prog = "python -m baselines.distilled_ensemble"
+    prog = PROG
     parser = cli.parser(
         prog, "mooring-gym-distill-ensemble", "Join distilled policies into one ensemble policy"
     )

@@ -37,7 +37,7 @@ from scipy.stats import chi2
 from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
 from mooring_gym.ops import wrap_angle
 from mooring_gym.thrusters import lag_constants
-from mooring_gym.validation import require_numbers
+from mooring_gym.validation import as_count, require_numbers
 
 __all__ = ["DisturbanceEKF", "Estimate", "EstimatorConfig"]
 
@@ -88,9 +88,8 @@ class EstimatorConfig:
     def __post_init__(self) -> None:
         names = [f.name for f in dataclasses.fields(self) if f.name != "divergence_steps"]
         require_numbers("EstimatorConfig", self, names)
-        k = self.divergence_steps
-        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-            raise ValueError(f"EstimatorConfig.divergence_steps must be an integer >= 1, got {k!r}")
+        k = as_count("EstimatorConfig.divergence_steps", self.divergence_steps, 1, 10**6)
+        object.__setattr__(self, "divergence_steps", k)
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ import json
 import math
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -30,7 +31,9 @@ from baselines.batching import Policy
 from baselines.engine import Backend, Job, JobResult, LocalBackend
 from baselines.files import plain, write_csv, write_json, write_text
 from baselines.policies import check_policy_spec
+from baselines.records import INDEX, file_hash, read_index, record_problems, write_index
 from baselines.report import render_report, summarize
+from baselines.run_lock import writer_lock
 from mooring_gym import StartDistribution
 from mooring_gym.dynamics import station_keeping
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
@@ -262,34 +265,78 @@ def _normalised(identity: Any) -> Any:
     return {**identity, "config": config}
 
 
-def finished_records(out: Path, config: EvalConfig) -> dict[str, dict[str, Any]]:
-    """The finished episodes of ``out`` by task name, if it is a run of ``config``.
+def finished_records(
+    out: Path, config: EvalConfig, report: Callable[[str], None] | None = None
+) -> dict[str, dict[str, Any]]:
+    """The finished, sound episodes of ``out`` by task name, if it is a run of ``config``.
 
-    Raises ValueError when ``out`` holds a run of another configuration (its episodes would mix
+    Raises UsageError when ``out`` holds a run of another configuration (its episodes would mix
     with this one's). An episode counts as finished when its record and trajectory both exist
-    (each is renamed into place only when complete).
+    (each is renamed into place only when complete) and pass :mod:`baselines.records`' checks;
+    ``report`` is told of every record that does not (it runs again) and of every file in
+    ``records/`` that is no episode of the run (it is ignored).
     """
     run_file = out / RUN_FILE
     if not run_file.is_file():
-        raise ValueError(f"--resume: {out} has no {RUN_FILE}; it is not an evaluation folder")
+        raise cli.UsageError(f"--resume: {out} has no {RUN_FILE}; it is not an evaluation folder")
     try:
         saved = json.loads(run_file.read_text())
-    except json.JSONDecodeError:
-        raise ValueError(f"--resume: {run_file} is not valid JSON") from None
+    except (UnicodeDecodeError, json.JSONDecodeError):
+        raise cli.UsageError(f"--resume: {run_file} is not valid JSON") from None
     saved = _normalised(saved)
     if saved != _run_identity(config):
         theirs = saved.get("config", {}) if isinstance(saved, dict) else {}
+        theirs = theirs if isinstance(theirs, dict) else {}
         ours = _run_identity(config)["config"]
         differ = sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
-        raise ValueError(
-            f"--resume: {out} holds a run with other settings ({', '.join(differ)}); "
-            "use --overwrite or another --out"
+        raise cli.UsageError(
+            f"--resume: {out} holds a run with other settings ({', '.join(differ) or 'format'});"
+            " use --overwrite or another --out"
         )
+    planned = {
+        _task_name(sc, i): (sc, i, config.seed + i)
+        for sc in config.scenarios
+        for i in range(config.episodes)
+    }
+    index = read_index(out)
+    if index is None and report is not None and (out / RECORDS).is_dir():
+        report(f"{out} has no {INDEX} (written before 0.2.1): its records are checked, not hashed")
     records = {}
-    for path in sorted((out / RECORDS).glob("*.json")):
-        if (out / "trajectories" / f"{path.stem}.csv").is_file():
-            records[path.stem] = json.loads(path.read_text())
+    for path in sorted((out / RECORDS).glob("*")):
+        name = path.stem if path.suffix == ".json" else path.name
+        record, problems = record_problems(out, name, planned, TRAJECTORY_COLUMNS, index)
+        if record is not None:
+            records[name] = record
+        elif report is not None and name not in planned:
+            report(f"{path}: not an episode of this run; ignored")
+        elif report is not None and problems != ["its trajectory is missing"]:
+            report(f"{path}: {'; '.join(problems)}; the episode runs again")
     return records
+
+
+def check_finished_run(out: Path, option: str = "--runs") -> EvalConfig:
+    """The configuration of ``out``, a finished run every episode of which passes the checks.
+
+    UsageError naming the folder otherwise (no run, missing episodes, a record that fails
+    :mod:`baselines.records`' checks): what reads a finished run reads sound files only.
+    """
+    try:
+        saved = json.loads((out / RUN_FILE).read_text())
+        config = EvalConfig(**{**saved["config"], "scenarios": tuple(saved["config"]["scenarios"])})
+    except FileNotFoundError:
+        raise cli.UsageError(f"{option} {out}: not an evaluation folder (no {RUN_FILE})") from None
+    except (OSError, UnicodeDecodeError, ValueError, TypeError, KeyError) as exc:
+        raise cli.UsageError(f"{option} {out}: {RUN_FILE} is not a run's ({exc})") from None
+    problems: list[str] = []
+    records = finished_records(out, config, report=problems.append)
+    planned = len(config.scenarios) * config.episodes
+    if len(records) < planned:
+        first = f"; {problems[0]}" if problems else ""
+        raise cli.UsageError(
+            f"{option} {out}: {planned - len(records)} of its {planned} episodes are missing or "
+            f"fail the checks{first} (finish it with evaluate --resume)"
+        )
+    return config
 
 
 def _partial_summary(
@@ -332,10 +379,12 @@ class RunFolder:
             for sc in config.scenarios
             for i in range(config.episodes)
         ]
-        finished = finished_records(out, config) if resume else {}
+        finished = finished_records(out, config, report=cli.warn) if resume else {}
         out.mkdir(parents=True, exist_ok=True)
         if not resume:
             write_json(out / RUN_FILE, _run_identity(config))
+        index = (read_index(out) or {}) if resume else {}
+        self.index = {k: v for k, v in index.items() if k in finished}
         self.resumed = len(finished)
         self.records = list(finished.values())
         self.todo = [j for j in self.jobs if _task_name(j.scenario, j.episode) not in finished]
@@ -349,7 +398,11 @@ class RunFolder:
         job, record, rows = result
         name = _task_name(job.scenario, job.episode)
         write_csv(self.out / "trajectories" / f"{name}.csv", TRAJECTORY_COLUMNS, rows)
-        write_json(self.out / RECORDS / f"{name}.json", record)  # last: the episode is finished
+        record_path = self.out / RECORDS / f"{name}.json"
+        write_json(record_path, record)
+        trajectory = self.out / "trajectories" / f"{name}.csv"
+        self.index[name] = {"record": file_hash(record_path), "trajectory": file_hash(trajectory)}
+        write_index(self.out, self.index)  # last: the episode is finished
         self.records.append(json.loads(json.dumps(plain(record))))
         write_json(self.out / "summary.json", self.summary())
         return record
@@ -409,6 +462,19 @@ def evaluate(
     ``workers`` processes); the result equals an uninterrupted serial run whatever the backend
     (the episodes are independent and seeded).
     """
+    with writer_lock(out, take_over=resume):
+        return _evaluate(config, out, workers, figures, quiet, resume, backend)
+
+
+def _evaluate(
+    config: EvalConfig,
+    out: Path,
+    workers: int,
+    figures: bool,
+    quiet: bool,
+    resume: bool,
+    backend: Backend | None,
+) -> dict[str, Any]:
     folder = RunFolder(out, config, resume)
     if folder.resumed and not quiet:
         print(
@@ -552,14 +618,19 @@ def world_options(args: Any) -> dict[str, Any]:
     }
 
 
+PROG = "python -m baselines.evaluate"
+
+
+@cli.command(PROG, resumable=True)
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     """Command-line entry point (``mooring-gym-evaluate``)."""
-    prog = "python -m baselines.evaluate"
+    prog = PROG
     parser = cli.parser(prog, "mooring-gym-evaluate", __doc__.splitlines()[0].rstrip("."))
     parser.add_argument(
         "--policy",
         default="nmpc",
-        help="nmpc | pd | random | ALGO:PATH[@STATS] (SB3 model) | module:factory",
+        help="nmpc | pd | random | ALGO:PATH[@STATS] (SB3 model) | distilled:PATH (a distilled "
+        "NMPC or ensemble .npz) | module:factory",
     )
     parser.add_argument(
         "--scenarios",
@@ -596,7 +667,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             )
         check_policy_spec(args.policy, nmpc)
         if not args.no_figures:
-            cli.require_extra("matplotlib", "the figures (or pass --no-figures)")
+            cli.require_extra("matplotlib", "the figures", "pass --no-figures")
         cli.check_workers(args.workers)
         mode = cli.prepare_out(out, overwrite=args.overwrite, resume=args.resume)
         config = EvalConfig(
@@ -614,11 +685,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         return config, mode
 
     config, mode = cli.run(prog, plan)
-    if mode == "overwrite":
-        cli.clear_out(out)
-    summary = evaluate(
-        config, out, workers=args.workers, figures=not args.no_figures, resume=mode == "resume"
-    )
+    with cli.writing(out, mode, overwrite=args.overwrite, resume=args.resume):
+        summary = evaluate(
+            config, out, workers=args.workers, figures=not args.no_figures, resume=mode == "resume"
+        )
     print(render_report(summary))
     print(
         f"wrote {out}/summary.json, report.md, episodes.csv, records/, trajectories/"

@@ -601,9 +601,13 @@ def plot_trials(results: dict[str, dict[str, Any]], out: Path) -> list[Path]:
     return paths
 
 
+PROG = "python -m baselines.manoeuvres"
+
+
+@cli.command(PROG)
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     """The command line: the trials of each vessel, JSON and figures into ``--out``."""
-    prog = "python -m baselines.manoeuvres"
+    prog = PROG
     parser = cli.parser(prog, "mooring-gym-manoeuvres", __doc__.splitlines()[0])
     parser.add_argument("--plant", default="realistic", help="a plant preset (paper, realistic)")
     parser.add_argument(
@@ -617,7 +621,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--no-figures", action="store_true")
     args = parser.parse_args(argv)
 
-    def plan() -> list[TrialWorld]:
+    def plan() -> tuple[list[TrialWorld], str]:
         try:
             plant = resolve_plant(args.plant)
             actuators = resolve_actuators(args.actuators)
@@ -627,26 +631,24 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         except ValueError as exc:
             raise cli.UsageError(str(exc)) from None
         if not args.no_figures:
-            cli.require_extra("matplotlib", "the figures (or pass --no-figures)")
+            cli.require_extra("matplotlib", "the figures", "pass --no-figures")
         mode = cli.prepare_out(args.out, overwrite=args.overwrite)
-        if mode == "overwrite":
-            cli.clear_out(args.out)
-        return [TrialWorld(v, plant, actuators) for v in vessels]
+        return [TrialWorld(v, plant, actuators) for v in vessels], mode
 
-    worlds: list[TrialWorld] = cli.run(prog, plan)
-    args.out.mkdir(parents=True, exist_ok=True)
-    results = {}
-    for world in worlds:
-        print(f"{prog}: trials of the {world.vessel.name} vessel", file=sys.stderr, flush=True)
-        results[world.vessel.name] = run_trials(world)
-    summary = {
-        "command": " ".join(["python -m baselines.manoeuvres", *(argv or sys.argv[1:])]),
-        "provenance": provenance(),
-        "vessels": _without_runs(results),
-    }
-    write_json(args.out / "manoeuvres.json", plain(summary))
-    if not args.no_figures:
-        plot_trials(results, args.out)
+    worlds, mode = cli.run(prog, plan)
+    with cli.writing(args.out, mode, overwrite=args.overwrite):
+        results = {}
+        for world in worlds:
+            print(f"{prog}: trials of the {world.vessel.name} vessel", file=sys.stderr, flush=True)
+            results[world.vessel.name] = run_trials(world)
+        summary = {
+            "command": " ".join(["python -m baselines.manoeuvres", *(argv or sys.argv[1:])]),
+            "provenance": provenance(),
+            "vessels": _without_runs(results),
+        }
+        write_json(args.out / "manoeuvres.json", plain(summary))
+        if not args.no_figures:
+            plot_trials(results, args.out)
     print(f"wrote {args.out}/manoeuvres.json", file=sys.stderr)
     return summary
 

@@ -76,8 +76,9 @@ from baselines.estimator import DisturbanceEKF
 from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
 from mooring_gym.governor import NO_FLOOR, reference_horizon
 from mooring_gym.ops import wrap_angle
+from mooring_gym.task import MAX_EPISODE_STEPS
 from mooring_gym.thrusters import lag_constants
-from mooring_gym.validation import require_numbers
+from mooring_gym.validation import as_count, as_flag, as_number, require_choice, require_numbers
 
 __all__ = ["NMPCConfig", "NMPCPolicy", "cache_dir", "compiled_library"]
 
@@ -152,35 +153,27 @@ class NMPCConfig:
     creep: str = "env"
 
     def __post_init__(self) -> None:
-        if self.creep not in NMPC_CREEP:
-            raise ValueError(
-                f"NMPCConfig.creep must be one of {list(NMPC_CREEP)}, got {self.creep!r}"
-            )
-        if self.estimator not in ESTIMATORS:
-            raise ValueError(
-                f"NMPCConfig.estimator must be one of {list(ESTIMATORS)}, got {self.estimator!r}"
-            )
-        if not isinstance(self.anemometer, bool):
-            raise ValueError(
-                f"NMPCConfig.anemometer must be True or False, got {self.anemometer!r}"
-            )
-        if self.azimuth_limit is not None and not 0.0 < self.azimuth_limit <= math.pi:
-            raise ValueError(
-                f"NMPCConfig.azimuth_limit must lie in (0, π], got {self.azimuth_limit!r}"
-            )
-        if self.prediction_model not in PREDICTION_MODELS:
-            raise ValueError(
-                f"NMPCConfig.prediction_model must be one of {list(PREDICTION_MODELS)}, "
-                f"got {self.prediction_model!r}"
-            )
-        if self.solver not in SOLVERS:
-            raise ValueError(
-                f"NMPCConfig.solver must be one of {list(SOLVERS)}, got {self.solver!r}"
-            )
-        for name in ("horizon", "stage_substeps", "max_iter"):
-            value = getattr(self, name)
-            if not (isinstance(value, int) and value >= 1):
-                raise ValueError(f"NMPCConfig.{name} must be an integer >= 1, got {value!r}")
+        for name, choices in (
+            ("creep", NMPC_CREEP),
+            ("estimator", ESTIMATORS),
+            ("prediction_model", PREDICTION_MODELS),
+            ("solver", SOLVERS),
+        ):
+            require_choice("NMPCConfig", self, name, choices)
+        for name in ("know_disturbance", "warm_start_multipliers", "anemometer", "compiled"):
+            object.__setattr__(self, name, as_flag(f"NMPCConfig.{name}", getattr(self, name)))
+        for name, high in (
+            ("horizon", MAX_EPISODE_STEPS),  # the whole episode
+            ("stage_substeps", 100),
+            ("max_iter", 100_000),
+        ):
+            count = as_count(f"NMPCConfig.{name}", getattr(self, name), 1, high)
+            object.__setattr__(self, name, count)
+        if self.azimuth_limit is not None:
+            limit = as_number("NMPCConfig.azimuth_limit", self.azimuth_limit)
+            if not 0.0 < limit <= math.pi:
+                raise ValueError(f"NMPCConfig.azimuth_limit must lie in (0, π], got {limit!r}")
+            object.__setattr__(self, "azimuth_limit", limit)
         require_numbers(
             "NMPCConfig",
             self,

@@ -75,11 +75,24 @@ def load_statistics(path: Path, size: int) -> ObservationFilter | None:
     if not path.is_file():
         raise ValueError(f"normalization statistics: no such file {path}")
     if path.suffix == ".pkl":
-        with open(path, "rb") as fh:
-            vec_normalize = pickle.load(fh)  # the user named this file
+        try:
+            with open(path, "rb") as fh:
+                vec_normalize = pickle.load(fh)  # the user named this file
+        except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError) as exc:
+            raise ValueError(f"normalization statistics {path}: not a pickle ({exc})") from None
+        rms = getattr(vec_normalize, "obs_rms", None)
+        missing = [
+            name
+            for name in ("clip_obs", "epsilon")
+            if not isinstance(getattr(vec_normalize, name, None), int | float)
+        ]
+        if rms is None or missing or not hasattr(rms, "mean") or not hasattr(rms, "var"):
+            raise ValueError(
+                f"normalization statistics {path}: holds a {type(vec_normalize).__name__}, not "
+                "a stable-baselines3 VecNormalize (saved by VecNormalize.save)"
+            )
         if not getattr(vec_normalize, "norm_obs", True):
             return None
-        rms = vec_normalize.obs_rms
         data = {
             "mean": rms.mean,
             "var": rms.var,
@@ -95,9 +108,15 @@ def load_statistics(path: Path, size: int) -> ObservationFilter | None:
             f"normalization statistics {path}: expected a .json file (written by "
             "baselines.train) or a stable-baselines3 vecnormalize .pkl"
         )
-    mean = np.asarray(data["mean"], dtype=np.float64)
-    var = np.asarray(data["var"], dtype=np.float64)
-    clip, eps = float(data["clip_obs"]), float(data["epsilon"])
+    try:
+        mean = np.asarray(data["mean"], dtype=np.float64)
+        var = np.asarray(data["var"], dtype=np.float64)
+        clip, eps = float(data["clip_obs"]), float(data["epsilon"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(
+            f"normalization statistics {path}: needs numbers mean, var, clip_obs and epsilon "
+            f"({type(exc).__name__}: {exc})"
+        ) from None
     if mean.shape != (size,) or var.shape != (size,):
         raise ValueError(
             f"normalization statistics {path}: mean and var must have {size} elements, "

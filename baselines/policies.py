@@ -182,8 +182,8 @@ def check_policy_spec(spec: str, nmpc_options: dict[str, Any] | None = None) -> 
             residual = find_residual(file)
             if residual is not None:
                 load_residual(residual)  # its base policy must load
-            if stats_path is not None and stats_path.suffix != ".pkl":
-                load_statistics(stats_path, len(OBSERVATION_FIELDS))  # a pickle is not opened
+            if stats_path is not None:  # a .pkl is opened only when the user named it
+                load_statistics(stats_path, len(OBSERVATION_FIELDS))
             return
         factory = getattr(importlib.import_module(head), tail, None)
         if not callable(factory):

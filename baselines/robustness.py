@@ -213,7 +213,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         if not (args.run / "sweep_spec.json").exists():
             raise cli.UsageError(f"{args.run} is not a sweep folder (no sweep_spec.json)")
         if not args.no_figures:
-            cli.require_extra("matplotlib", "the figure (or pass --no-figures)")
+            cli.require_extra("matplotlib", "the figure", "pass --no-figures")
 
     cli.run(prog, plan)
     rows = study_rows(args.run)

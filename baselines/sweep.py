@@ -59,6 +59,7 @@ from baselines.evaluate import (
 from baselines.files import plain, write_csv, write_json, write_text
 from baselines.nmpc import NMPCConfig
 from baselines.policies import check_policy_spec
+from baselines.run_lock import writer_lock
 from mooring_gym.disturbances import SCENARIOS
 from mooring_gym.gusts import GUST_PRESETS, resolve_gusts
 from mooring_gym.plant import PLANT_PRESETS, resolve_plant
@@ -521,39 +522,46 @@ def sweep(
     quiet: bool = False,
 ) -> list[dict[str, Any]]:
     """Run every cell's missing episodes on one backend; write the cells and the table."""
-    folders = {
-        c.name: RunFolder(
-            out / c.name, c.config, resume and (out / c.name / RUN_FILE).is_file(), key=c.name
-        )
-        for c in spec.cells
-    }
-    write_json(out / "sweep_spec.json", {"format": "mooring-gym sweep v1", "spec": spec.source})
-    todo: list[Job] = [job for f in folders.values() for job in f.todo]
-    total, finished = spec.episodes, spec.episodes - len(todo)
-    if finished and not quiet:
-        print(f"resuming {out}: {finished} of {total} episodes finished", file=sys.stderr)
-    start = time.perf_counter()
-    engine = make_backend(backend, workers, address)
-    bar = _progress_bar(total, finished) if not quiet else None
-    for ran, result in enumerate(engine.run(todo), start=1):
-        record = folders[result.job.key].add(result)
+    """Run every cell's missing episodes on one backend; write the cells and the table.
+
+    The sweep's folder is locked for its one writer (:mod:`baselines.run_lock`) while it runs.
+    """
+    with writer_lock(out, take_over=resume):
+        folders = {
+            c.name: RunFolder(
+                out / c.name, c.config, resume and (out / c.name / RUN_FILE).is_file(), key=c.name
+            )
+            for c in spec.cells
+        }
+        write_json(out / "sweep_spec.json", {"format": "mooring-gym sweep v1", "spec": spec.source})
+        todo: list[Job] = [job for f in folders.values() for job in f.todo]
+        total, finished = spec.episodes, spec.episodes - len(todo)
+        if finished and not quiet:
+            print(f"resuming {out}: {finished} of {total} episodes finished", file=sys.stderr)
+        start = time.perf_counter()
+        engine = make_backend(backend, workers, address)
+        bar = _progress_bar(total, finished) if not quiet else None
+        for ran, result in enumerate(engine.run(todo), start=1):
+            record = folders[result.job.key].add(result)
+            if bar is not None:
+                bar.set_postfix_str(f"{result.job.key} {record['scenario']}: {record['outcome']}")
+                bar.update()
+            elif not quiet:
+                elapsed = time.perf_counter() - start
+                line = progress_line(finished + ran, total, elapsed, ran, record, result.job.key)
+                print(line, file=sys.stderr, flush=True)
         if bar is not None:
-            bar.set_postfix_str(f"{result.job.key} {record['scenario']}: {record['outcome']}")
-            bar.update()
-        elif not quiet:
-            elapsed = time.perf_counter() - start
-            line = progress_line(finished + ran, total, elapsed, ran, record, result.job.key)
-            print(line, file=sys.stderr, flush=True)
-    if bar is not None:
-        bar.close()
-    summaries = {name: f.finish(figures) for name, f in folders.items()}
-    rows = _table_rows(spec, summaries)
-    write_json(out / "sweep.json", {"columns": list(TABLE_COLUMNS), "rows": plain(rows)})
-    write_csv(out / "sweep.csv", list(TABLE_COLUMNS), [[r[c] for c in TABLE_COLUMNS] for r in rows])
-    write_text(out / "sweep.md", _markdown(rows))
-    if figures:
-        plot_axes(rows, out)
-    return rows
+            bar.close()
+        summaries = {name: f.finish(figures) for name, f in folders.items()}
+        rows = _table_rows(spec, summaries)
+        write_json(out / "sweep.json", {"columns": list(TABLE_COLUMNS), "rows": plain(rows)})
+        write_csv(
+            out / "sweep.csv", list(TABLE_COLUMNS), [[r[c] for c in TABLE_COLUMNS] for r in rows]
+        )
+        write_text(out / "sweep.md", _markdown(rows))
+        if figures:
+            plot_axes(rows, out)
+        return rows
 
 
 def read_spec(path: Path) -> Any:
@@ -566,7 +574,7 @@ def read_spec(path: Path) -> Any:
             return json.loads(text)
         except json.JSONDecodeError as exc:
             raise cli.UsageError(f"spec {path}: not valid JSON ({exc})") from None
-    cli.require_extra("yaml", "a YAML spec (or write it as JSON)")
+    cli.require_extra("yaml", "a YAML spec", "write it as JSON")
     import yaml
 
     try:
@@ -599,9 +607,11 @@ def check_run(
     if address and chosen != "ray":
         raise cli.UsageError("--address is a Ray cluster's: it goes with --backend ray")
     if figures:
-        cli.require_extra("matplotlib", "the figures (or pass --no-figures)")
+        cli.require_extra("matplotlib", "the figures", "pass --no-figures")
     cli.check_workers(workers)
     mode = cli.prepare_out(out, overwrite=overwrite, resume=resume)
+    for cell in spec.cells:  # a label too long for a file name fails here, not mid-sweep
+        cli.check_writable_path(cells / cell.name, "cell")
     if mode == "resume":
         for cell in spec.cells:
             if (cells / cell.name / RUN_FILE).is_file():
@@ -612,9 +622,13 @@ def check_run(
     return chosen, mode
 
 
+PROG = "python -m baselines.sweep"
+
+
+@cli.command(PROG, resumable=True)
 def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     """The command line (see the module docstring); returns the combined table's rows."""
-    prog = "python -m baselines.sweep"
+    prog = PROG
     parser = cli.parser(prog, "mooring-gym-sweep", "Run an evaluation grid")
     parser.add_argument("spec", type=Path, help="the sweep spec (YAML or JSON)")
     parser.add_argument("--out", type=Path, required=True, help="the sweep's folder")
@@ -662,17 +676,16 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         return spec, backend, mode
 
     spec, backend, mode = cli.run(prog, plan)
-    if mode == "overwrite":
-        cli.clear_out(args.out)
-    rows = sweep(
-        spec,
-        args.out,
-        backend=backend,
-        workers=args.workers,
-        address=args.address,
-        resume=mode == "resume",
-        figures=not args.no_figures,
-    )
+    with cli.writing(args.out, mode, overwrite=args.overwrite, resume=args.resume):
+        rows = sweep(
+            spec,
+            args.out,
+            backend=backend,
+            workers=args.workers,
+            address=args.address,
+            resume=mode == "resume",
+            figures=not args.no_figures,
+        )
     print(_markdown(rows))
     print(f"wrote {args.out}/sweep.md, sweep.csv, sweep.json and {len(spec.cells)} cell folders")
     return rows

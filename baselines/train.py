@@ -45,6 +45,7 @@ import mooring_gym
 from baselines import cli
 from baselines.engine import BACKENDS
 from baselines.files import write_json
+from baselines.run_lock import writer_lock
 from mooring_gym import StartDistribution
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 
@@ -257,9 +258,18 @@ def _parse_override(text: str) -> tuple[str, Any]:
 
 
 def _budget_warnings(
-    algo: str, budget: int, n_envs: int, params: Mapping[str, Any], eval_freq: int
+    algo: str,
+    budget: int,
+    n_envs: int,
+    params: Mapping[str, Any],
+    eval_freq: int,
+    evaluation_required: bool = False,
 ) -> int:
-    """Warn where the run will differ from what was asked; returns the steps it will take."""
+    """Warn where the run will differ from what was asked; returns the steps it will take.
+
+    ``evaluation_required`` (a run of several seeds, whose learning curves are aggregated): a
+    budget below the first evaluation is a ValueError instead of a warning.
+    """
     if algo in ON_POLICY:
         rollout = int(params.get("n_steps", 2048)) * n_envs
         steps = -(-budget // rollout) * rollout
@@ -272,7 +282,13 @@ def _budget_warnings(
         steps = -(-budget // n_envs) * n_envs
         if steps != budget:
             cli.warn(f"the budget of {budget} becomes {steps} (whole steps of {n_envs} vessels)")
-    if steps < eval_freq:
+    first_evaluation = max(eval_freq // n_envs, 1) * n_envs  # the callback counts vector steps
+    if steps < first_evaluation and evaluation_required:
+        raise ValueError(
+            f"total_timesteps {budget} ends before the first evaluation (eval_freq {eval_freq}): "
+            "a run of several seeds needs their evaluations; raise the budget or lower eval_freq"
+        )
+    if steps < first_evaluation:
         cli.warn(
             f"the budget of {steps} steps is below --eval-freq {eval_freq}: no evaluation will "
             "run and best/ will not be written"
@@ -322,6 +338,7 @@ def plan_training(
     overwrite: bool = False,
     residual_on: str | None = None,
     residual_scale: float = DEFAULT_RESIDUAL_SCALE,
+    evaluation_required: bool = False,
 ) -> TrainingPlan:
     """Check every input of a run (``ValueError`` naming it); nothing is written here.
 
@@ -365,7 +382,7 @@ def plan_training(
         mode = cli.prepare_out(out, overwrite=overwrite)
     except cli.UsageError as exc:
         raise ValueError(str(exc)) from None
-    _budget_warnings(algo, budget, n_envs, params, eval_freq)
+    _budget_warnings(algo, budget, n_envs, params, eval_freq, evaluation_required)
     if mode == "overwrite":
         cli.warn(f"--overwrite: replacing the run in {out}")
     return TrainingPlan(
@@ -376,7 +393,15 @@ def plan_training(
 
 
 def run_training(plan: TrainingPlan) -> dict[str, Any]:
-    """Train as planned and write the run folder; returns the contents of ``training.json``."""
+    """Train as planned and write the run folder; returns the contents of ``training.json``.
+
+    The folder's writer lock (:mod:`baselines.run_lock`) is held while it is written.
+    """
+    with writer_lock(plan.out, take_over=plan.fresh_out):
+        return _train(plan)
+
+
+def _train(plan: TrainingPlan) -> dict[str, Any]:
     import torch
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 
@@ -547,6 +572,7 @@ def _written(out: Path) -> str:
     return ", ".join(names)
 
 
+@cli.command("python -m baselines.train")
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     """Command-line entry point (``mooring-gym-train``)."""
     prog = "python -m baselines.train"
@@ -645,11 +671,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                 residual_scale=(
                     DEFAULT_RESIDUAL_SCALE if args.residual_scale is None else args.residual_scale
                 ),
+                evaluation_required=seeds is not None,
             )
         except ValueError as exc:
             raise cli.UsageError(str(exc)) from None
 
-    def plan() -> list[TrainingPlan]:
+    def plan() -> tuple[list[TrainingPlan], str]:
         needed = ("yaml", "stable_baselines3", "torch") + (("sb3_contrib",) * (args.algo == "tqc"))
         for module in needed:
             cli.require_extra(module, f"training {args.algo}")
@@ -658,7 +685,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         if seeds is None:
             if args.backend or args.address or args.workers != 1:
                 raise cli.UsageError("--backend, --workers and --address go with --seeds")
-            return [plan_one(args.seed, out)]
+            one = plan_one(args.seed, out)
+            return [one], "overwrite" if one.fresh_out else "new"
         if len(set(seeds)) != len(seeds):
             raise cli.UsageError(f"--seeds repeats a seed: {seeds}")
         if backend == "ray":
@@ -666,31 +694,33 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         if args.address and backend != "ray":
             raise cli.UsageError("--address is a Ray cluster's: it goes with --backend ray")
         cli.check_workers(args.workers)
-        cli.prepare_out(out, overwrite=args.overwrite)
-        return [plan_one(seed, out / f"seed_{seed}") for seed in seeds]
+        mode = cli.prepare_out(out, overwrite=args.overwrite)
+        return [plan_one(seed, out / f"seed_{seed}") for seed in seeds], mode
 
-    plans = cli.run(prog, plan)
-    if seeds is not None:
-        from baselines.train_sweep import aggregate, train_seeds
+    plans, mode = cli.run(prog, plan)
+    if seeds is None:
+        with cli.writing(out, mode, overwrite=args.overwrite):
+            result = run_training(plans[0])
+        print(
+            f"trained {args.algo} for {result['timesteps']} steps in {result['wall_time_s']:.0f} "
+            f"s ({result['steps_per_s']:.0f} steps/s); best evaluation success rate "
+            f"{result['best_eval_success_rate']}; wrote {out}/: {_written(out)}"
+        )
+        return result
+    from baselines.train_sweep import aggregate, train_seeds
 
+    with cli.writing(out, mode, overwrite=args.overwrite):
         results = train_seeds(plans, backend, args.workers, args.address)
         figure = importlib.util.find_spec("matplotlib") is not None
         summary = aggregate([p.out for p in plans], out, figure=figure)
-        final = summary["final_success_rate"]
-        print(
-            f"trained {args.algo} with seeds {seeds}; final evaluation success "
-            f"{final['value']:.2f} (95 % interval {final['low']:.2f}–"
-            f"{final['high']:.2f}); wrote {out}/seed_*/, aggregate.json"
-            + (", learning_curves.png" if figure else "")
-        )
-        return {"runs": results, "aggregate": summary}
-    result = run_training(plans[0])
+    final = summary["final_success_rate"]
     print(
-        f"trained {args.algo} for {result['timesteps']} steps in {result['wall_time_s']:.0f} s "
-        f"({result['steps_per_s']:.0f} steps/s); best evaluation success rate "
-        f"{result['best_eval_success_rate']}; wrote {out}/: {_written(out)}"
+        f"trained {args.algo} with seeds {seeds}; final evaluation success "
+        f"{final['value']:.2f} (95 % interval {final['low']:.2f}–"
+        f"{final['high']:.2f}); wrote {out}/seed_*/, aggregate.json"
+        + (", learning_curves.png" if figure else "")
     )
-    return result
+    return {"runs": results, "aggregate": summary}
 
 
 if __name__ == "__main__":

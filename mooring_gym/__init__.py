@@ -20,7 +20,7 @@ from mooring_gym.thrusters import PAPER_ACTUATORS, REALISTIC_ACTUATORS, Actuator
 from mooring_gym.vessel import KEMPENAAR_BALLAST, KEMPENAAR_LOADED, VesselParams
 from mooring_gym.wind import WindCoefficients
 
-__version__ = "0.2.0"
+__version__ = "0.2.1"
 
 ENV_ID = "InlineMooring-v0"
 

@@ -411,7 +411,8 @@ def station_keeping_force(
     d = state_derivative(at_rest, (0.0, 0.0, 0.0), wind, current, coeffs, math, hull)
     m = vessel_mass_matrix
     acc = (d[3], d[4], d[5])
-    return tuple(-sum(m[i][j] * acc[j] for j in range(3)) for i in range(3))
+    x, y, n = (-float(sum(m[i][j] * acc[j] for j in range(3))) for i in range(3))
+    return x, y, n
 
 
 class StationKeeping(NamedTuple):

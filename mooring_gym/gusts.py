@@ -36,7 +36,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mooring_gym.random_processes import gauss_markov
-from mooring_gym.validation import as_number, require_range, require_text, resolve_preset
+from mooring_gym.validation import as_count, as_number, require_range, require_text, resolve_preset
 
 __all__ = [
     "GUST_PRESETS",
@@ -125,9 +125,8 @@ class GustModel:
                 "current_time_constant": (1.0, 1.0e5),
             },
         )
-        n = self.components
-        if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 1024:
-            raise ValueError(f"GustModel.components must be an integer in [1, 1024], got {n!r}")
+        n = as_count("GustModel.components", self.components, 1, 1024)
+        object.__setattr__(self, "components", n)
         if self.lowest_frequency >= self.highest_frequency:
             raise ValueError(
                 "GustModel.lowest_frequency must be below highest_frequency, got "

@@ -139,7 +139,8 @@ class HullForm:
             self,
             {
                 "midship_coefficient": (0.5, 1.0),
-                "waterplane_coefficient": (0.5, 1.0),
+                # Below 1: Holtrop's half-angle of entrance i_E needs (1 − C_WP) > 0.
+                "waterplane_coefficient": (0.5, 0.98),
                 "lcb": (-10.0, 10.0),
                 "stern_shape": (-10.0, 10.0),
                 "rho_water": (990.0, 1030.0),  # fresh to sea water
@@ -236,11 +237,21 @@ class ResistanceCoefficients:
         # 0.95 the form factor's (0.95 - C_P) term has no real value.
         if not 0.4 <= c_p < 0.95:
             raise ValueError(
-                f"plant: the resistance estimate needs a prismatic coefficient C_P = m/(ρ L B T "
-                f"C_M) in [0.4, 0.95), got {c_p:.3g} for this vessel"
+                f"plant: the resistance estimate needs a prismatic coefficient C_P = C_B / C_M "
+                f"in [0.4, 0.95); this vessel's block coefficient C_B = m / (ρ L B T) = "
+                f"{c_b:.3g} (vessel mass, lpp, beam, draught; hull_form.rho_water) and "
+                f"hull_form.midship_coefficient {c_m:.3g} give {c_p:.3g}"
             )
         # Length of run L_R and the wetted surface S.
         l_r = L * (1.0 - c_p + 0.06 * c_p * lcb / (4.0 * c_p - 1.0))
+        # The regression's fractional powers of (1 − C_P ± 0.0225 lcb) and L_R need positive
+        # bases: the LCB of a full hull lies close to midship (Holtrop & Mennen: about ±5 % L).
+        if l_r <= 0.0 or 1.0 - c_p - 0.0225 * abs(lcb) <= 0.0:
+            bound = (1.0 - c_p) / 0.0225
+            raise ValueError(
+                f"plant: hull_form.lcb {lcb:g} % L is too far from midship for a hull of C_P "
+                f"{c_p:.3g}: Holtrop & Mennen's regression needs |lcb| < {bound:.3g} % L"
+            )
         wetted = (
             L
             * (2.0 * T + B)

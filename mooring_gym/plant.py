@@ -47,7 +47,7 @@ from mooring_gym.randomisation import (
     resolve_randomisation,
 )
 from mooring_gym.thrusters import ActuatorLimits
-from mooring_gym.validation import as_number, require_text, resolve_preset
+from mooring_gym.validation import as_count, as_flag, as_number, require_text, resolve_preset
 from mooring_gym.vessel import VesselParams
 
 __all__ = [
@@ -130,10 +130,7 @@ class PlantModel:
             "shallow_water_resistance",
             "coriolis",
         ):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(
-                    f"PlantModel.{name} must be True or False, got {getattr(self, name)!r}"
-                )
+            object.__setattr__(self, name, as_flag(f"PlantModel.{name}", getattr(self, name)))
         if self.water_depth is not None:
             depth = as_number("PlantModel.water_depth", self.water_depth)
             if not 0.0 < depth <= 1.0e4:
@@ -152,12 +149,8 @@ class PlantModel:
                 f"got {tau!r}"
             )
         object.__setattr__(self, "thrust_time_constant", tau)
-        k = self.dead_time_steps
-        if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k <= MAX_DEAD_TIME_STEPS:
-            raise ValueError(
-                f"PlantModel.dead_time_steps must be an integer in [0, {MAX_DEAD_TIME_STEPS}], "
-                f"got {k!r}"
-            )
+        k = as_count("PlantModel.dead_time_steps", self.dead_time_steps, 0, MAX_DEAD_TIME_STEPS)
+        object.__setattr__(self, "dead_time_steps", k)
         if self.bow_half_speed is not None:
             half = as_number("PlantModel.bow_half_speed", self.bow_half_speed)
             if not 0.1 <= half <= 20.0:

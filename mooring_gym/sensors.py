@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from mooring_gym.random_processes import gauss_markov
-from mooring_gym.validation import require_range, require_text, resolve_preset
+from mooring_gym.validation import as_count, require_range, require_text, resolve_preset
 
 __all__ = [
     "IDEAL_SENSORS",
@@ -74,11 +74,8 @@ class SensorModel:
                 "yaw_rate_sigma": (0.0, 10.0),
             },
         )
-        k = self.delay_steps
-        if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k <= MAX_DELAY_STEPS:
-            raise ValueError(
-                f"SensorModel.delay_steps must be an integer in [0, {MAX_DELAY_STEPS}], got {k!r}"
-            )
+        k = as_count("SensorModel.delay_steps", self.delay_steps, 0, MAX_DELAY_STEPS)
+        object.__setattr__(self, "delay_steps", k)
 
     @property
     def is_ideal(self) -> bool:

@@ -18,8 +18,11 @@ from typing import Any, TypeVar
 import numpy as np
 
 __all__ = [
+    "as_count",
+    "as_flag",
     "as_number",
     "as_pair",
+    "require_choice",
     "require_numbers",
     "require_range",
     "require_text",
@@ -36,10 +39,42 @@ def as_number(name: str, value: Any) -> float:
         raise ValueError(
             f"{name} must be a finite real number, got {value!r} ({type(value).__name__})"
         )
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an int beyond the floats
+        raise ValueError(f"{name} must be a finite real number, got {value:.3e}") from None
     if not math.isfinite(number):
         raise ValueError(f"{name} must be a finite real number, got {value!r}")
     return number
+
+
+def as_flag(name: str, value: Any) -> bool:
+    """``value`` as a bool if it is one (NumPy's included); else ValueError.
+
+    Not truthiness: ``"no"`` and ``2.5`` are refused rather than read as True.
+    """
+    if not isinstance(value, bool | np.bool_):
+        raise ValueError(f"{name} must be True or False, got {value!r} ({type(value).__name__})")
+    return bool(value)
+
+
+def as_count(name: str, value: Any, low: int, high: int) -> int:
+    """``value`` as an int if it is a whole number (NumPy's included, not a bool) in [low, high]."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
+        raise ValueError(
+            f"{name} must be an integer in [{low}, {high}], got {value!r} ({type(value).__name__})"
+        )
+    count = int(value)
+    if not low <= count <= high:
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {count}")
+    return count
+
+
+def require_choice(owner: str, obj: Any, name: str, choices: Iterable[str]) -> None:
+    """The named field must be one of the strings ``choices``; else ValueError listing them."""
+    value, accepted = getattr(obj, name), list(choices)
+    if not isinstance(value, str) or value not in accepted:
+        raise ValueError(f"{owner}.{name} must be one of {accepted}, got {value!r}")
 
 
 def as_pair(name: str, value: Any, unit: str) -> tuple[float, float]:

@@ -47,6 +47,10 @@ PHYSICAL_RANGES: dict[str, tuple[float, float]] = {
     "rho_air": (1.0, 1.6),
 }
 """Accepted ranges of a vessel's main particulars; beyond them no vessel of this model exists."""
+MAX_ADDED_MASS_RATIO = 5.0
+"""Largest added mass (inertia) as a multiple of the mass (inertia) [A: a generous bound; the
+Kempenaar's largest, the sway added mass of Clarke 1983's regression, is 0.92 m, and shallow water
+raises it a few times]."""
 
 
 @dataclass(frozen=True)
@@ -116,11 +120,36 @@ class VesselParams:
         positive = ("loa", "lpp", "beam", "draught", "mass", "inertia_z", "d11", "d22", "d33")
         require_numbers("VesselParams", self, positive)
         require_range("VesselParams", self, PHYSICAL_RANGES)
-        if not self.l_azimuth < 0.0 < self.l_bow:
+        if not -self.loa <= self.l_azimuth < 0.0 < self.l_bow <= self.loa:
             raise ValueError(
-                "VesselParams.l_azimuth must be < 0 (stern) and l_bow > 0 (bow), got "
-                f"l_azimuth={self.l_azimuth!r}, l_bow={self.l_bow!r}"
+                "VesselParams.l_azimuth must lie in [-loa, 0) (stern) and l_bow in (0, loa] "
+                f"(bow), within the hull, got l_azimuth={self.l_azimuth!r}, "
+                f"l_bow={self.l_bow!r} for loa={self.loa!r}"
             )
+        # Bounds of the derived quantities, relative to the hull's own size.
+        m, length, inertia = self.mass, self.loa, self.inertia_z
+        for name, value, high, what in (
+            ("inertia_z", inertia, m * (length / 2) ** 2, "m (loa/2)²: a radius of gyration"),
+            ("X_udot", -self.X_udot, MAX_ADDED_MASS_RATIO * m, f"{MAX_ADDED_MASS_RATIO:g} m"),
+            ("Y_vdot", -self.Y_vdot, MAX_ADDED_MASS_RATIO * m, f"{MAX_ADDED_MASS_RATIO:g} m"),
+            (
+                "N_rdot",
+                -self.N_rdot,
+                MAX_ADDED_MASS_RATIO * inertia,
+                f"{MAX_ADDED_MASS_RATIO:g} inertia_z",
+            ),
+        ):
+            if not 0.0 <= value <= high:
+                raise ValueError(
+                    f"VesselParams.{name} must lie within [0, {what}] (its usual sign kept), "
+                    f"got {getattr(self, name)!r}"
+                )
+        for name in ("Y_rdot", "N_vdot"):
+            if abs(getattr(self, name)) > m * length:
+                raise ValueError(
+                    f"VesselParams.{name} must lie within ±m loa = ±{m * length:.4g} kg·m, got "
+                    f"{getattr(self, name)!r}"
+                )
         if np.any(np.linalg.eigvalsh(_sym(self.mass_matrix)) <= 0.0):
             raise ValueError("VesselParams: the symmetric part of M is not positive definite")
         if np.any(np.linalg.eigvalsh(_sym(self.damping_matrix)) <= 0.0):

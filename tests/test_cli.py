@@ -82,7 +82,9 @@ def test_existing_output_is_refused_unless_overwrite_or_resume(tmp_path, capsys)
     assert json.loads((out / "summary.json").read_text())["config"]["seed"] == 3
 
 
-def test_interrupted_run_leaves_a_partial_summary_and_resume_completes_it(tmp_path, monkeypatch):
+def test_interrupted_run_leaves_a_partial_summary_and_resume_completes_it(
+    tmp_path, monkeypatch, capsys
+):
     full = tmp_path / "full"
     evaluate.main([*PD, "--episodes", "3", "--out", str(full)])
     out = tmp_path / "interrupted"
@@ -96,8 +98,14 @@ def test_interrupted_run_leaves_a_partial_summary_and_resume_completes_it(tmp_pa
         return real(*args, **kwargs)
 
     monkeypatch.setattr(evaluate_module, "run_episode", interrupt_third)
-    with pytest.raises(KeyboardInterrupt):
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stopped:
         evaluate.main([*PD, "--episodes", "3", "--out", str(out)])
+    # Ctrl-C: exit 130, one line saying how to finish, the lock released.
+    assert stopped.value.code == 130
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert last.startswith("python -m baselines.evaluate: interrupted") and "--resume" in last
+    assert not (out / ".writer.lock").exists()
     partial = json.loads((out / "summary.json").read_text())
     assert partial["complete"] is False and partial["episodes_done"] == 2
     assert partial["episodes_planned"] == 3 and partial["scenarios"]["none"]["episodes"] == 2
@@ -132,9 +140,10 @@ def test_help_shows_defaults_and_the_console_script(capsys):
     ours = {name: value for name, value in scripts.items() if name.startswith("mooring-gym-")}
     assert len(ours) >= 7
     for script, target in ours.items():
-        module, _, function = target.partition(":")
+        module, _, attributes = target.partition(":")
+        assert attributes == "main.console", target  # main wrapped by cli.command
         with pytest.raises(SystemExit):
-            getattr(importlib.import_module(module), function)(["--help"])
+            importlib.import_module(module).main(["--help"])
         text = capsys.readouterr().out
         assert script in text and "(default:" in text, script
 

@@ -28,6 +28,7 @@ from mooring_gym import (
 )
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 from mooring_gym.gusts import STANDARD_GUSTS
+from mooring_gym.hydrodynamics import KEMPENAAR_HULL_FORM
 from mooring_gym.plant import REALISTIC_PLANT
 from mooring_gym.randomisation import STANDARD_RANDOMISATION
 from mooring_gym.sensors import SENSOR_PRESETS
@@ -116,7 +117,16 @@ def test_physical_inputs_are_bounded():
         env.reset(options={"disturbance": {"wind": (100.0, 0.0)}})
     # A vessel that RK4 at 0.4 s cannot integrate is refused at construction.
     with pytest.raises(ValueError, match="damping time constant"):
-        InlineMooringEnv(vessel={**_fields(KEMPENAAR_BALLAST), "mass": 1e3, "X_udot": 0.0})
+        InlineMooringEnv(
+            vessel={**_fields(KEMPENAAR_BALLAST), "mass": 1e3, "inertia_z": 1e5, "X_udot": 0.0,
+                    "Y_vdot": -500.0, "Y_rdot": 0.0, "N_vdot": 0.0, "N_rdot": -5e4}
+        )  # fmt: skip
+    # A thruster's lever arm outside the hull (found by the fuzz: NaN states behind finite
+    # observations) and inertia no mass distribution of the hull can have.
+    with pytest.raises(ValueError, match=r"l_azimuth must lie in \[-loa, 0\)"):
+        InlineMooringEnv(vessel=KEMPENAAR_BALLAST.replace(l_azimuth=-1e253))
+    with pytest.raises(ValueError, match="inertia_z must lie within"):
+        InlineMooringEnv(vessel=KEMPENAAR_BALLAST.replace(inertia_z=1e20))
 
 
 # ---------------------------------------------------------------- property test
@@ -133,12 +143,31 @@ def _number(low, high, junk=20):
     return st.integers(1, junk).flatmap(lambda k: st.floats(low, high) if k > 1 else JUNK)
 
 
-def _mapping_of(obj, ranges):
+FLAGS = st.integers(1, 20).flatmap(
+    lambda k: st.sampled_from([True, False, np.True_, np.False_]) if k > 1 else JUNK
+)
+
+
+def _count(low, high):
+    """A whole number in [low, high] (Python's or NumPy's), one time in 20 anything."""
+    good = st.one_of(st.integers(low, high), st.integers(low, high).map(np.int64))
+    return st.integers(1, 20).flatmap(lambda k: good if k > 1 else JUNK)
+
+
+def _mapping_of(obj, ranges, nested=None):
+    """Mappings of ``obj``'s fields: each number, flag and count changed or not, and the nested
+    dataclasses in ``nested`` (field name -> their strategy) replaced by one of their own."""
     fields = _fields(obj)
-    return st.fixed_dictionaries(
-        {}, optional={name: _number(*ranges.get(name, (0.0, 2 * abs(v) + 1.0)))
-                      for name, v in fields.items() if isinstance(v, float)}
-    ).map(lambda changes: {**fields, **changes})  # fmt: skip
+    changes = {}
+    for name, v in fields.items():
+        if isinstance(v, bool):
+            changes[name] = FLAGS
+        elif isinstance(v, int):
+            changes[name] = _count(*ranges.get(name, (0, 2 * abs(v) + 1)))
+        elif isinstance(v, float):
+            changes[name] = _number(*ranges.get(name, (0.0, 2 * abs(v) + 1.0)))
+    changes.update(nested or {})
+    return st.fixed_dictionaries({}, optional=changes).map(lambda c: {**fields, **c})
 
 
 OPTIONS = st.fixed_dictionaries(
@@ -151,10 +180,16 @@ OPTIONS = st.fixed_dictionaries(
         ),
         "vessel": st.one_of(
             st.sampled_from(["loaded", "ballast", "tanker"]),
-            _mapping_of(KEMPENAAR_BALLAST, {"mass": (1e4, 1e7), "d11": (1e2, 1e6)}),
+            _mapping_of(KEMPENAAR_BALLAST, {"mass": (1e4, 1e7), "d11": (1e2, 1e6),
+                                            "l_azimuth": (-60.0, 0.0), "l_bow": (0.0, 60.0),
+                                            "inertia_z": (1e5, 1e9)}),
         ),
         "actuators": st.one_of(
             st.sampled_from(["paper", "realistic"]),
+            _mapping_of(REALISTIC_ACTUATORS, {"max_azimuth_rate": (0.01, 6.0)},
+                        {"power": _mapping_of(REALISTIC_ACTUATORS.power, {}, {
+                            name: _mapping_of(getattr(REALISTIC_ACTUATORS.power, name), {})
+                            for name in ("propeller", "engine", "bow")})}),
             st.builds(lambda f, b, r: {"name": "x", "max_azimuth_force": f, "max_bow_force": b,
                                        "max_azimuth_rate": r},
                       _number(1e3, 1e7), _number(1e3, 1e7), _number(0.01, 6.0)),
@@ -173,7 +208,18 @@ OPTIONS = st.fixed_dictionaries(
             st.sampled_from(["paper", "realistic", "tank"]),
             _mapping_of(REALISTIC_PLANT, {"water_depth": (0.5, 50.0),
                                           "thrust_time_constant": (0.0, 60.0),
-                                          "bow_half_speed": (0.1, 20.0)}),
+                                          "bow_half_speed": (0.1, 20.0),
+                                          "dead_time_steps": (0, 6)},
+                        {"hull_form": _mapping_of(KEMPENAAR_HULL_FORM,
+                                                  {"midship_coefficient": (0.4, 1.0),
+                                                   "waterplane_coefficient": (0.4, 1.0),
+                                                   "lcb": (-12.0, 12.0),
+                                                   "stern_shape": (-12.0, 12.0),
+                                                   "rho_water": (980.0, 1040.0),
+                                                   "kinematic_viscosity": (0.5e-6, 2e-6)}),
+                         "randomisation": st.one_of(
+                             st.sampled_from([None, "none", "standard"]),
+                             _mapping_of(STANDARD_RANDOMISATION, {}))}),
             st.builds(lambda r, spread: {"randomisation": r if r else {"added_mass": spread}},
                       st.sampled_from(["none", "standard", "wide", None, ""]),
                       _number(0.0, 0.7)),
@@ -243,6 +289,7 @@ def test_any_input_is_refused_by_name_or_runs_30_finite_steps(kwargs, reset_opti
             return
         assert env.observation_space.contains(obs) and math.isfinite(reward)
         assert all(math.isfinite(v) for v in info["state"].values())
+        assert all(math.isfinite(v) for v in env.physical_state)  # behind the observation too
         if terminated or truncated:
             obs, _ = env.reset()
     event("ran 30 steps")

@@ -39,7 +39,7 @@ def test_cells_are_the_combinations_of_the_axes_and_each_is_an_evaluation_folder
     for cell in cells:
         files = {p.name for p in (out / cell).iterdir()}
         assert files == {"run.json", "summary.json", "episodes.csv", "report.md", "records",
-                         "trajectories"}  # fmt: skip
+                         "records.sha256.json", "trajectories"}  # fmt: skip
         summary = json.loads((out / cell / "summary.json").read_text())
         assert summary["complete"] and summary["episodes_done"] == 4
     assert len(rows) == 4 and {r["scenario"] for r in rows} == {"none", "mild"}

@@ -5,6 +5,8 @@ from __future__ import annotations
 import importlib.util
 import inspect
 import math
+import numbers
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar, NamedTuple
@@ -138,7 +140,23 @@ class EpisodeSeries(NamedTuple):
 
 # Rendering needs pygame (the ``render`` extra); without it the env declares no render modes, so
 # that Gymnasium's checker, which renders every declared mode, passes on the base install.
-RENDER_MODES = ["human", "rgb_array"] if importlib.util.find_spec("pygame") is not None else []
+class RenderModes(list[str]):
+    """The env's render modes: asking whether a non-string is one is a ValueError naming it.
+
+    ``gymnasium.make`` asks ``render_mode not in metadata["render_modes"]`` and then calls
+    ``render_mode.endswith``, before the env's own check: ``render_mode=1`` would end in an
+    AttributeError from Gymnasium instead of the env's ValueError.
+    """
+
+    def __contains__(self, mode: object) -> bool:
+        if mode is not None and not isinstance(mode, str):
+            raise ValueError(
+                f"render_mode must be one of ['human', 'rgb_array'] or None, got {mode!r}"
+            )
+        return super().__contains__(mode)
+
+
+RENDER_MODES = RenderModes(["human", "rgb_array"] if importlib.util.find_spec("pygame") else [])
 
 
 def outer_step_limit(env: gym.Env[Any, Any]) -> int | None:
@@ -161,6 +179,16 @@ def outer_step_limit(env: gym.Env[Any, Any]) -> int | None:
         frame = frame.f_back
         depth += 1
     return limit
+
+
+def _action_number(index: int, value: Any) -> float:
+    """One action component of an object array, as a float.
+
+    An int beyond the floats (``10**400``) becomes one beyond the action box, clipped like any.
+    """
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool | np.bool_):
+        return float(min(max(int(value), -2), 2))
+    return as_number(f"action[{index}]", value)
 
 
 class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -353,6 +381,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self.info_level = info
         self._full_info = info == "full"
         self._step_limit = task.step_limit
+        self._warned_limit = False
         # Whether the thrusts act as commanded (no lag, no dead time): the command is then the
         # kernel's thrust.
         self._plain_thrust = (
@@ -539,6 +568,15 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         """Start an episode: draw the disturbance and the start state from ``np_random``."""
         super().reset(seed=seed)
         outer = outer_step_limit(self)
+        if outer is not None and outer > self.task.step_limit and not self._warned_limit:
+            # gymnasium.make's max_episode_steps cannot lengthen the episode; say so once.
+            warnings.warn(
+                f"max_episode_steps={outer} exceeds the env's own limit of "
+                f"{self.task.step_limit} steps (max_duration {self.task.max_duration:g} s): "
+                "episodes still end there; pass max_duration to lengthen them",
+                stacklevel=2,
+            )
+            self._warned_limit = True
         self._step_limit = (
             self.task.step_limit if outer is None else min(self.task.step_limit, outer)
         )
@@ -772,7 +810,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         if arr.dtype.kind not in "fiu":  # not real numbers: bools, strings, complex, objects
             if arr.dtype != object or arr.shape != (3,):
                 raise ValueError(f"action must be 3 real numbers, got {action!r}")
-            arr = np.array([as_number(f"action[{i}]", v) for i, v in enumerate(arr)])
+            arr = np.array([_action_number(i, v) for i, v in enumerate(arr)])
         arr = arr.astype(np.float64, copy=False)
         if arr.shape != (3,):
             raise ValueError(f"action must have shape (3,) [a_T, a_B, a_alpha], got {arr.shape}")

@@ -447,7 +447,7 @@ class InlineMooringVectorEnv(VectorEnv):
         truncated = timed_out.copy()
         if self.max_episode_steps is not None:
             truncated |= ~terminated & (self._steps >= self.max_episode_steps)
-        reward = sum(terms.values())
+        reward: np.ndarray = sum(terms.values())  # type: ignore[assignment]  # arrays
         self._terms = terms
         ended = terminated | truncated
 
