@@ -253,11 +253,14 @@ LATER_DEFAULTS = {
 not name them ran with them, so its identity leaves them out."""
 
 
-def _run_identity(config: EvalConfig) -> dict[str, Any]:
-    return _normalised({"format": "mooring-gym evaluation v1", "config": plain(asdict(config))})
+def run_identity(config: EvalConfig) -> dict[str, Any]:
+    """What ``run.json`` holds for a run of ``config`` (a resumed run must hold the same)."""
+    return normalised_identity(
+        {"format": "mooring-gym evaluation v1", "config": plain(asdict(config))}
+    )
 
 
-def _normalised(identity: Any) -> Any:
+def normalised_identity(identity: Any) -> Any:
     """A run identity without the :data:`LATER_DEFAULTS` at their defaults."""
     if not isinstance(identity, dict) or not isinstance(identity.get("config"), dict):
         return identity
@@ -283,11 +286,11 @@ def finished_records(
         saved = json.loads(run_file.read_text())
     except (UnicodeDecodeError, json.JSONDecodeError):
         raise cli.UsageError(f"--resume: {run_file} is not valid JSON") from None
-    saved = _normalised(saved)
-    if saved != _run_identity(config):
+    saved = normalised_identity(saved)
+    if saved != run_identity(config):
         theirs = saved.get("config", {}) if isinstance(saved, dict) else {}
         theirs = theirs if isinstance(theirs, dict) else {}
-        ours = _run_identity(config)["config"]
+        ours = run_identity(config)["config"]
         differ = sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
         raise cli.UsageError(
             f"--resume: {out} holds a run with other settings ({', '.join(differ) or 'format'});"
@@ -382,7 +385,7 @@ class RunFolder:
         finished = finished_records(out, config, report=cli.warn) if resume else {}
         out.mkdir(parents=True, exist_ok=True)
         if not resume:
-            write_json(out / RUN_FILE, _run_identity(config))
+            write_json(out / RUN_FILE, run_identity(config))
         index = (read_index(out) or {}) if resume else {}
         self.index = {k: v for k, v in index.items() if k in finished}
         self.resumed = len(finished)

@@ -54,7 +54,9 @@ from baselines.evaluate import (
     EvalConfig,
     RunFolder,
     finished_records,
+    normalised_identity,
     progress_line,
+    run_identity,
 )
 from baselines.files import plain, write_csv, write_json, write_text
 from baselines.nmpc import NMPCConfig
@@ -553,7 +555,15 @@ def sweep(
         if bar is not None:
             bar.close()
         summaries = {name: f.finish(figures) for name, f in folders.items()}
-        rows = _table_rows(spec, summaries)
+        # The table is the whole sweep's: a --select run adds the other cells finished earlier.
+        whole = load_spec(spec.source)
+        for cell in whole.cells:
+            if cell.name not in summaries:
+                earlier = _finished_summary(out / cell.name, cell.config, quiet)
+                if earlier is not None:
+                    summaries[cell.name] = earlier
+        table = SweepSpec(tuple(c for c in whole.cells if c.name in summaries), whole.source)
+        rows = _table_rows(table, summaries)
         write_json(out / "sweep.json", {"columns": list(TABLE_COLUMNS), "rows": plain(rows)})
         write_csv(
             out / "sweep.csv", list(TABLE_COLUMNS), [[r[c] for c in TABLE_COLUMNS] for r in rows]
@@ -562,6 +572,26 @@ def sweep(
         if figures:
             plot_axes(rows, out)
         return rows
+
+
+def _finished_summary(folder: Path, config: EvalConfig, quiet: bool) -> dict[str, Any] | None:
+    """The summary of a cell this run did not touch, if it is a finished run of ``config``."""
+    if not (folder / RUN_FILE).is_file():
+        return None
+    try:
+        saved = json.loads((folder / RUN_FILE).read_text())
+        summary = json.loads((folder / "summary.json").read_text())
+    except (OSError, UnicodeDecodeError, ValueError):
+        summary, saved = None, None
+    ok = (
+        isinstance(summary, dict)
+        and summary.get("complete") is True
+        and isinstance(summary.get("scenarios"), dict)
+        and normalised_identity(saved) == run_identity(config)
+    )
+    if not ok and not quiet:
+        cli.warn(f"{folder}: not a finished run of its cell; left out of the sweep's table")
+    return summary if ok else None
 
 
 def read_spec(path: Path) -> Any:

@@ -113,8 +113,16 @@ def test_a_sweep_run_part_by_part_with_select_equals_the_whole(tmp_path, capsys)
     _, first = _run(tmp_path, "parts", "--select", "policy=random")
     assert {r["policy"] for r in first} == {"random"}
     assert not (out / "pd__paper__loaded__default").exists()  # left for the other part
-    _run(tmp_path, "parts", "--select", "policy=pd", "--resume")
+    _, second = _run(tmp_path, "parts", "--select", "policy=pd", "--resume")
     assert comparable_records(out) == comparable_records(whole)
+    # The table is the whole sweep's, the part run earlier included, in the spec's order.
+    table = json.loads((out / "sweep.json").read_text())["rows"]
+    assert [r["cell"] for r in table] == [r["cell"] for r in second]
+    strip = ("decision_median_ms",)
+    assert [{k: v for k, v in r.items() if k not in strip} for r in table] == [
+        {k: v for k, v in r.items() if k not in strip}
+        for r in json.loads((whole / "sweep.json").read_text())["rows"]
+    ]
     for words, message in (
         (["--select", "policy"], "AXIS=VALUE"),
         (["--select", "colour=red"], "no such axis"),
