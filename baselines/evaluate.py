@@ -269,7 +269,10 @@ def normalised_identity(identity: Any) -> Any:
 
 
 def finished_records(
-    out: Path, config: EvalConfig, report: Callable[[str], None] | None = None
+    out: Path,
+    config: EvalConfig,
+    report: Callable[[str], None] | None = None,
+    trajectory_required: bool = True,
 ) -> dict[str, dict[str, Any]]:
     """The finished, sound episodes of ``out`` by task name, if it is a run of ``config``.
 
@@ -277,7 +280,8 @@ def finished_records(
     with this one's). An episode counts as finished when its record and trajectory both exist
     (each is renamed into place only when complete) and pass :mod:`baselines.records`' checks;
     ``report`` is told of every record that does not (it runs again) and of every file in
-    ``records/`` that is no episode of the run (it is ignored).
+    ``records/`` that is no episode of the run (it is ignored). ``trajectory_required=False``
+    also keeps a sound record whose trajectory is gone (see :func:`verified_summary`).
     """
     run_file = out / RUN_FILE
     if not run_file.is_file():
@@ -307,7 +311,9 @@ def finished_records(
     records = {}
     for path in sorted((out / RECORDS).glob("*")):
         name = path.stem if path.suffix == ".json" else path.name
-        record, problems = record_problems(out, name, planned, TRAJECTORY_COLUMNS, index)
+        record, problems = record_problems(
+            out, name, planned, TRAJECTORY_COLUMNS, index, trajectory_required
+        )
         if record is not None:
             records[name] = record
         elif report is not None and name not in planned:
@@ -340,6 +346,24 @@ def check_finished_run(out: Path, option: str = "--runs") -> EvalConfig:
             f"fail the checks{first} (finish it with evaluate --resume)"
         )
     return config
+
+
+def verified_summary(out: Path, config: EvalConfig) -> tuple[dict[str, Any] | None, str]:
+    """The summary of a finished run of ``config`` in ``out``, recomputed from its records.
+
+    Every planned episode's record must pass :mod:`baselines.records`' checks (its trajectory
+    too, where it is kept); ``summary.json`` itself is not trusted. Returns (None, why) otherwise.
+    """
+    problems: list[str] = []
+    try:
+        records = finished_records(out, config, problems.append, trajectory_required=False)
+    except cli.UsageError as exc:
+        return None, str(exc)
+    planned = len(config.scenarios) * config.episodes
+    if len(records) < planned:
+        first = f" ({problems[0]})" if problems else ""
+        return None, f"{planned - len(records)} of its {planned} episodes are missing{first}"
+    return _partial_summary(list(records.values()), config, planned, _previous_wall_time(out)), ""
 
 
 def _partial_summary(

@@ -208,11 +208,14 @@ def record_problems(
     planned: Mapping[str, tuple[str, int, int]],
     columns: Sequence[str],
     index: Mapping[str, Mapping[str, str]] | None,
+    trajectory_required: bool = True,
 ) -> tuple[dict[str, Any] | None, list[str]]:
     """Read and check ``out``'s record ``name``: (the record if it is sound, its problems).
 
     ``planned`` maps the run's task names to (scenario, episode, seed); ``index`` is the run's
     :func:`read_index` (None: a folder written before the index, its hashes not checked).
+    Without ``trajectory_required`` a record whose trajectory is gone (a summary folder kept
+    without its bulk) is checked alone: its schema and its hash.
     """
     match = _NAME.fullmatch(name)
     if match is None or name not in planned:
@@ -220,14 +223,15 @@ def record_problems(
     scenario, episode, seed = planned[name]
     record_path = out / "records" / f"{name}.json"
     trajectory_path = out / "trajectories" / f"{name}.csv"
-    if not trajectory_path.is_file():
+    has_trajectory = trajectory_path.is_file()
+    if not has_trajectory and trajectory_required:
         return None, ["its trajectory is missing"]
     try:
         record = json.loads(record_path.read_text())
     except (OSError, UnicodeDecodeError, ValueError) as exc:
         return None, [f"not valid JSON ({exc})"]
     problems = check_record(record, scenario=scenario, episode=episode, seed=seed)
-    if not problems:
+    if not problems and has_trajectory:
         bad = check_trajectory(trajectory_path, columns, record["steps"])
         problems += [bad] if bad else []
     if not problems and index is not None:
@@ -236,6 +240,6 @@ def record_problems(
             problems.append(f"it is not in {INDEX} (written after it, or removed from it)")
         elif entry["record"] != file_hash(record_path):
             problems.append(f"it changed after it was written (its hash is not {INDEX}'s)")
-        elif entry["trajectory"] != file_hash(trajectory_path):
+        elif has_trajectory and entry["trajectory"] != file_hash(trajectory_path):
             problems.append(f"its trajectory changed after it was written (not {INDEX}'s hash)")
     return (record if not problems else None), problems

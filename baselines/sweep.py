@@ -54,9 +54,8 @@ from baselines.evaluate import (
     EvalConfig,
     RunFolder,
     finished_records,
-    normalised_identity,
     progress_line,
-    run_identity,
+    verified_summary,
 )
 from baselines.files import plain, write_csv, write_json, write_text
 from baselines.nmpc import NMPCConfig
@@ -575,23 +574,13 @@ def sweep(
 
 
 def _finished_summary(folder: Path, config: EvalConfig, quiet: bool) -> dict[str, Any] | None:
-    """The summary of a cell this run did not touch, if it is a finished run of ``config``."""
+    """The summary of a cell this run did not touch, recomputed from its checked records."""
     if not (folder / RUN_FILE).is_file():
         return None
-    try:
-        saved = json.loads((folder / RUN_FILE).read_text())
-        summary = json.loads((folder / "summary.json").read_text())
-    except (OSError, UnicodeDecodeError, ValueError):
-        summary, saved = None, None
-    ok = (
-        isinstance(summary, dict)
-        and summary.get("complete") is True
-        and isinstance(summary.get("scenarios"), dict)
-        and normalised_identity(saved) == run_identity(config)
-    )
-    if not ok and not quiet:
-        cli.warn(f"{folder}: not a finished run of its cell; left out of the sweep's table")
-    return summary if ok else None
+    summary, why = verified_summary(folder, config)
+    if summary is None and not quiet:
+        cli.warn(f"{folder}: {why}; left out of the sweep's table")
+    return summary
 
 
 def read_spec(path: Path) -> Any:

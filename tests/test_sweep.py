@@ -123,6 +123,21 @@ def test_a_sweep_run_part_by_part_with_select_equals_the_whole(tmp_path, capsys)
         {k: v for k, v in r.items() if k not in strip}
         for r in json.loads((whole / "sweep.json").read_text())["rows"]
     ]
+    # A cell kept as summaries without its bulk (trajectories gone, as in results/) still counts:
+    # its summary is recomputed from its checked records; a tampered record leaves it out.
+    import shutil
+
+    shutil.rmtree(out / "random__paper__loaded__default" / "trajectories")
+    _run(tmp_path, "parts", "--select", "policy=pd", "--resume")
+    assert json.loads((out / "sweep.json").read_text())["rows"] == table
+    record = out / "random__paper__loaded__default" / "records" / "none_000.json"
+    record.write_text(record.read_text().replace('"outcome": "left_area"', '"outcome": "moored"'))
+    capsys.readouterr()
+    _, tampered = _run(tmp_path, "parts", "--select", "policy=pd", "--resume")
+    assert {r["policy"] for r in tampered} == {"pd"}
+    assert "random__paper__loaded__default: 1 of its 4 episodes are missing" in (
+        capsys.readouterr().err
+    )
     for words, message in (
         (["--select", "policy"], "AXIS=VALUE"),
         (["--select", "colour=red"], "no such axis"),
