@@ -19,8 +19,10 @@ import importlib.util
 import json
 import multiprocessing
 import os
+import signal
 import socket
 import sys
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict
 from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
@@ -140,8 +142,26 @@ class LocalBackend:
                 yield function(job)
             return
         ctx = multiprocessing.get_context("spawn")
-        with ctx.Pool(min(self.workers, len(jobs))) as pool:
+        with _workers_ignoring_interrupts(ctx, min(self.workers, len(jobs))) as pool:
             yield from pool.imap_unordered(function, jobs)
+
+
+def _workers_ignoring_interrupts(ctx: Any, workers: int) -> Any:
+    """A pool whose workers ignore Ctrl-C from their first instruction.
+
+    The terminal sends SIGINT to the whole process group; the command (the pool's parent) alone
+    reports it, in one line, and stops the pool. A signal ignored when a process is spawned
+    stays ignored in the new interpreter (POSIX exec; Python installs its handler only over
+    the default), so the workers are started with SIGINT ignored: a worker still importing
+    when the user presses Ctrl-C prints no traceback.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return ctx.Pool(workers)
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        return ctx.Pool(workers)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 class RayBackend:

@@ -124,15 +124,20 @@ def test_a_sweep_label_too_long_for_a_file_name_is_one_line_before_any_episode(t
 
 
 @pytest.mark.slow
-def test_ctrl_c_is_one_line_exit_130_and_the_run_resumes(tmp_path):
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_ctrl_c_is_one_line_exit_130_and_the_run_resumes(workers, tmp_path):
+    # Ctrl-C in a terminal sends SIGINT to the process group: the pool's workers too.
     out = tmp_path / "run"
     command = [_script("mooring-gym-evaluate"), "--policy", "pd", "--scenarios", "none",
-               "--episodes", "40", "--no-figures", "--out", str(out)]  # fmt: skip
-    proc = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+               "--episodes", "40", "--no-figures", "--out", str(out),
+               "--workers", workers]  # fmt: skip
+    proc = subprocess.Popen(
+        command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, start_new_session=True
+    )
     deadline = time.time() + 120
     while not list((out / "records").glob("*.json")) and time.time() < deadline:
         time.sleep(0.2)
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=60)
     done = subprocess.CompletedProcess(command, proc.returncode, stdout, stderr)
     _one_line(done, 130, "interrupted", "--resume")
