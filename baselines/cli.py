@@ -126,6 +126,7 @@ def command(prog: str, resumable: bool = False) -> Callable[[_Main], _Main]:
     def wrap(main: _Main) -> _Main:
         @functools.wraps(main)
         def guarded(*args: Any, **kwargs: Any) -> Any:
+            _WRITTEN.clear()
             try:
                 return main(*args, **kwargs)
             except UsageError as exc:
@@ -148,7 +149,14 @@ def command(prog: str, resumable: bool = False) -> Callable[[_Main], _Main]:
     return wrap
 
 
+_WRITTEN: list[Path] = []
+"""The folders :func:`writing` began to write in this command (for the last line's advice)."""
+
+
 def _kept(resumable: bool) -> str:
+    """What a command stopped midway leaves, and how to go on (nothing: before it wrote)."""
+    if not _WRITTEN:
+        return "; nothing was written"
     if resumable:
         return (
             "; what finished is kept in --out: run the same command with --resume to finish "
@@ -174,6 +182,7 @@ def writing(out: Path, mode: str, *, overwrite: bool, resume: bool | None = None
                 raise UsageError(f"--out {out} changed while this command started; run it again")
             if mode == "overwrite":
                 clear_out(out)
+            _WRITTEN.append(out)
             yield
     except FolderBusyError as exc:
         raise UsageError(f"--out {exc}") from None
