@@ -390,6 +390,14 @@ def _previous_wall_time(out: Path) -> float:
     return float(wall) if ok else 0.0
 
 
+def _hashes(out: Path, name: str) -> dict[str, str]:
+    """The index entry of episode ``name``: its record's and trajectory's SHA-256."""
+    return {
+        "record": file_hash(out / RECORDS / f"{name}.json"),
+        "trajectory": file_hash(out / "trajectories" / f"{name}.csv"),
+    }
+
+
 class RunFolder:
     """An evaluation folder being filled: its planned episodes, the finished ones, the files.
 
@@ -410,7 +418,9 @@ class RunFolder:
         out.mkdir(parents=True, exist_ok=True)
         if not resume:
             write_json(out / RUN_FILE, run_identity(config))
-        index = (read_index(out) or {}) if resume else {}
+        index = read_index(out) if resume else {}
+        if index is None:  # a folder from before the index: its checked records join it now
+            index = {name: _hashes(out, name) for name in finished}
         self.index = {k: v for k, v in index.items() if k in finished}
         self.resumed = len(finished)
         self.records = list(finished.values())
@@ -425,10 +435,8 @@ class RunFolder:
         job, record, rows = result
         name = _task_name(job.scenario, job.episode)
         write_csv(self.out / "trajectories" / f"{name}.csv", TRAJECTORY_COLUMNS, rows)
-        record_path = self.out / RECORDS / f"{name}.json"
-        write_json(record_path, record)
-        trajectory = self.out / "trajectories" / f"{name}.csv"
-        self.index[name] = {"record": file_hash(record_path), "trajectory": file_hash(trajectory)}
+        write_json(self.out / RECORDS / f"{name}.json", record)
+        self.index[name] = _hashes(self.out, name)
         write_index(self.out, self.index)  # last: the episode is finished
         self.records.append(json.loads(json.dumps(plain(record))))
         write_json(self.out / "summary.json", self.summary())

@@ -327,3 +327,22 @@ def test_the_lock_file_is_not_a_result(tmp_path):
     out = tmp_path / "run"
     with writer_lock(out):
         assert cli.prepare_out(out, overwrite=False) == "new"
+
+
+def test_a_folder_from_before_the_index_is_checked_then_indexed(clean_run, tmp_path, capsys):
+    out = _copy(clean_run, tmp_path / "run")
+    (out / INDEX).unlink()
+    for name in ("none_002.json",):  # the last episode missing: the resume runs it
+        (out / "records" / name).unlink()
+    capsys.readouterr()
+    evaluate.main([*PD, "--episodes", "3", "--out", str(out), "--resume"])
+    err = capsys.readouterr().err
+    assert f"has no {INDEX}" in err and "2 of 3 episodes finished, 1 to run" in err
+    assert sorted(json.loads((out / INDEX).read_text())["episodes"]) == [
+        "none_000",
+        "none_001",
+        "none_002",
+    ]
+    evaluate.main([*PD, "--episodes", "3", "--out", str(out), "--resume"])
+    assert "3 of 3 episodes finished, 0 to run" in capsys.readouterr().err
+    assert _kpis(out) == _kpis(clean_run)
