@@ -135,11 +135,21 @@ class ParameterRandomisation:
         """The parameters at every corner of the ranges (the checks at construction)."""
         draughts = (vessel.draught,) if self.draught is None else self.draught
         spans = [(1.0 - w, 1.0 + w) for w in self.factor_spreads]
-        return [
-            episode_vessel(vessel, draught, (a, b, c, d, e))
-            for draught in draughts
-            for a, b, c, d, e in itertools.product(*spans)
-        ]
+        corners = []
+        for draught in draughts:
+            for a, b, c, d, e in itertools.product(*spans):
+                factors = (a, b, c, d, e)
+                try:
+                    corners.append(episode_vessel(vessel, draught, factors))
+                except ValueError as exc:
+                    if str(exc).startswith("randomisation"):
+                        raise
+                    raise ValueError(
+                        f"randomisation: a draw would give a vessel that is refused (draught "
+                        f"{draught:g} m, factors {dict(zip(FACTOR_NAMES, factors, strict=True))}"
+                        f"): {exc}"
+                    ) from None
+        return corners
 
     def replace(self, **changes: Any) -> ParameterRandomisation:
         """Return a copy with some fields overridden (validated like the original)."""
