@@ -451,6 +451,7 @@ class RunFolder:
         """episodes.csv, summary.json, report.md (and the figures) of the finished run."""
         config = self.config
         self.records.sort(key=lambda r: (config.scenarios.index(r["scenario"]), r["episode"]))
+        write_index(self.out, self.index)  # a resumed folder from before the index gets one
         _write_episodes(self.out / "episodes.csv", self.records)
         summary = self.summary()
         write_json(self.out / "summary.json", summary)
