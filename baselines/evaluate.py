@@ -268,6 +268,10 @@ def normalised_identity(identity: Any) -> Any:
     return {**identity, "config": config}
 
 
+LEGACY_NOTICE = "its records are checked, not hashed"
+"""How a folder from before the record index is read (a notice, not a problem)."""
+
+
 def finished_records(
     out: Path,
     config: EvalConfig,
@@ -307,7 +311,7 @@ def finished_records(
     }
     index = read_index(out)
     if index is None and report is not None and (out / RECORDS).is_dir():
-        report(f"{out} has no {INDEX} (written before 0.2.1): its records are checked, not hashed")
+        report(f"{out} has no {INDEX} (written before 0.2.1): {LEGACY_NOTICE}")
     records = {}
     for path in sorted((out / RECORDS).glob("*")):
         name = path.stem if path.suffix == ".json" else path.name
@@ -339,6 +343,7 @@ def check_finished_run(out: Path, option: str = "--runs") -> EvalConfig:
     problems: list[str] = []
     records = finished_records(out, config, report=problems.append)
     planned = len(config.scenarios) * config.episodes
+    problems = [p for p in problems if not p.endswith(LEGACY_NOTICE)]
     if len(records) < planned:
         first = f"; {problems[0]}" if problems else ""
         raise cli.UsageError(
@@ -360,6 +365,7 @@ def verified_summary(out: Path, config: EvalConfig) -> tuple[dict[str, Any] | No
     except cli.UsageError as exc:
         return None, str(exc)
     planned = len(config.scenarios) * config.episodes
+    problems = [p for p in problems if not p.endswith(LEGACY_NOTICE)]
     if len(records) < planned:
         first = f" ({problems[0]})" if problems else ""
         return None, f"{planned - len(records)} of its {planned} episodes are missing{first}"

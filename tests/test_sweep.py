@@ -135,9 +135,9 @@ def test_a_sweep_run_part_by_part_with_select_equals_the_whole(tmp_path, capsys)
     capsys.readouterr()
     _, tampered = _run(tmp_path, "parts", "--select", "policy=pd", "--resume")
     assert {r["policy"] for r in tampered} == {"pd"}
-    assert "random__paper__loaded__default: 1 of its 4 episodes are missing" in (
-        capsys.readouterr().err
-    )
+    err = capsys.readouterr().err
+    assert "random__paper__loaded__default: 1 of its 4 episodes are missing" in err
+    assert "disagrees with outcome 'moored'" in err
     for words, message in (
         (["--select", "policy"], "AXIS=VALUE"),
         (["--select", "colour=red"], "no such axis"),
