@@ -76,6 +76,7 @@ def test_every_console_script_maps_what_a_user_causes_to_one_line(
         monkeypatch.undo()
 
 
+@pytest.mark.slow
 def test_a_console_script_that_succeeds_exits_0(tmp_path):
     # The entry point is main.console: main itself returns its summary, which sys.exit would
     # print to stderr as a failure.
@@ -87,6 +88,7 @@ def test_a_console_script_that_succeeds_exits_0(tmp_path):
     assert done.returncode == 0 and "{'scenarios'" not in done.stderr, done.stderr[-2000:]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("script", "words"),
     [
@@ -110,6 +112,7 @@ def test_out_below_a_file_is_one_line(script, words, tmp_path):
     _one_line(done, 2, f"{afile} is a file, not a folder")
 
 
+@pytest.mark.slow
 def test_a_sweep_label_too_long_for_a_file_name_is_one_line_before_any_episode(tmp_path):
     spec = tmp_path / "spec.json"
     label = "x" * 300

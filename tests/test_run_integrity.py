@@ -55,6 +55,7 @@ WRITER = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 def test_of_two_writers_started_at_once_exactly_one_writes_50_times_in_a_row(tmp_path):
     script = tmp_path / "writer.py"
     script.write_text(WRITER)
@@ -93,6 +94,7 @@ def test_of_two_writers_started_at_once_exactly_one_writes_50_times_in_a_row(tmp
             w.wait()
 
 
+@pytest.mark.slow
 def test_two_evaluations_into_one_folder_cannot_both_run(tmp_path):
     out = tmp_path / "run"
     at = time.time() + 3.0  # after both have imported the package
