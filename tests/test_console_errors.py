@@ -134,8 +134,16 @@ def test_ctrl_c_is_one_line_exit_130_and_the_run_resumes(workers, tmp_path):
     command = [_script("mooring-gym-evaluate"), "--policy", "pd", "--scenarios", "none",
                "--episodes", "40", "--no-figures", "--out", str(out),
                "--workers", workers]  # fmt: skip
+    # As a foreground command in a terminal: SIGINT at its default, whatever this process has
+    # (a background job of a non-interactive shell, as CI may run the suite, ignores SIGINT, and
+    # children inherit that).
     proc = subprocess.Popen(
-        command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, start_new_session=True
+        command,
+        stderr=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.time() + 120
     while not list((out / "records").glob("*.json")) and time.time() < deadline:
