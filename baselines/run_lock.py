@@ -29,9 +29,9 @@ __all__ = ["LOCK_NAME", "FolderBusyError", "Holder", "holder", "writer_lock"]
 LOCK_NAME = ".writer.lock"
 """The lock's file name inside the run folder (not a result: ``--out``'s checks ignore it)."""
 
-# Locks this process holds: folder -> (token, depth). A command that locks ``--out`` and then
-# calls a library function that locks it again (evaluate inside a sweep cell) is one writer.
-_HELD: dict[Path, tuple[str, int]] = {}
+# Locks this process holds: folder -> token. A command that locks ``--out`` and then calls a
+# library function that locks it again (evaluate inside a sweep cell) is one writer.
+_HELD: dict[Path, str] = {}
 
 
 class FolderBusyError(RuntimeError):
@@ -190,21 +190,15 @@ def writer_lock(folder: Path, *, take_over: bool = False) -> Iterator[str | None
     false and the folder holds more than the lock). Re-entrant within one process.
     """
     folder = Path(os.path.abspath(folder))
-    if folder in _HELD:
-        token, depth = _HELD[folder]
-        _HELD[folder] = (token, depth + 1)
-        try:
-            yield None
-        finally:
-            token, depth = _HELD[folder]
-            _HELD[folder] = (token, depth - 1)
+    if folder in _HELD:  # the outer holder releases it
+        yield None
         return
     folder.mkdir(parents=True, exist_ok=True)
     token = secrets.token_hex(8)
     warning = _acquire(folder, token, take_over)
-    _HELD[folder] = (token, 1)
+    _HELD[folder] = token
     try:
         yield warning
     finally:
-        token, depth = _HELD.pop(folder)
+        del _HELD[folder]
         _release(folder, token)
