@@ -6,12 +6,15 @@ policies: [nmpc]
 actuators: [paper, realistic]
 plants:
   paper: paper
-  # Holtrop-Mennen resistance, Hoerner cross-flow drag, speed-scaled lift, 4 m of water.
+  # Holtrop-Mennen resistance, Hoerner cross-flow drag, speed-scaled lift, 4 m of water with
+  # Lackenby's shallow-water resistance, the Coriolis and centripetal terms.
   hydrodynamics:
     surge_resistance: holtrop_mennen
     cross_flow_drag: true
     speed_scaled_lift: true
     water_depth: 4.0
+    shallow_water_resistance: true
+    coriolis: true
   # 2 s thrust lag, one control step of dead time, bow thruster halving at 1.25 m/s.
   thrusters:
     thrust_time_constant: 2.0
