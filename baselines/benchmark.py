@@ -53,7 +53,7 @@ from baselines import cli
 from baselines.compare import peak_speed
 from baselines.distill import read_finished_run, read_run
 from baselines.engine import BACKENDS
-from baselines.files import plain, write_csv, write_json, write_text
+from baselines.files import plain, provenance, write_csv, write_json, write_text
 from baselines.intervals import (
     CONFIDENCE,
     RESAMPLES,
@@ -511,6 +511,7 @@ def aggregate(spec: BenchmarkSpec, out: Path, figures: bool = True) -> dict[str,
         "confidence": CONFIDENCE,
         "bootstrap_resamples": RESAMPLES,
         "rows": rows,
+        "provenance": provenance(),
     }
     write_json(out / "benchmark.json", plain(result))
     write_csv(out / "benchmark.csv", list(COLUMNS), [_flat(r) for r in rows])

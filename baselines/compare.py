@@ -28,7 +28,7 @@ import numpy as np
 import mooring_gym
 from baselines import cli
 from baselines.evaluate import EvalConfig, check_finished_run, evaluate, finished_records
-from baselines.files import write_csv, write_json, write_text
+from baselines.files import provenance, write_csv, write_json, write_text
 from baselines.plots import load_trajectory
 from baselines.policies import check_policy_spec
 from mooring_gym.ops import wrap_angle
@@ -347,7 +347,12 @@ def compare(
     rows = [row for label, run in folders.items() for row in run_rows(label, run)]
     write_json(
         out / "comparison.json",
-        {"metrics": METRICS, "rows": rows, "runs": {k: str(v) for k, v in folders.items()}},
+        {
+            "metrics": METRICS,
+            "rows": rows,
+            "runs": {k: str(v) for k, v in folders.items()},
+            "provenance": provenance(),
+        },
     )
     columns = [k for k in rows[0] if k != "outcomes"]
     write_csv(out / "comparison.csv", columns, [[row[k] for k in columns] for row in rows])

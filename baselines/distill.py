@@ -80,7 +80,7 @@ from baselines.distilled_policy import (
 )
 from baselines.engine import BACKENDS, make_backend, worker_env
 from baselines.evaluate import EvalConfig, add_world_arguments, world_options
-from baselines.files import write_bytes, write_json
+from baselines.files import provenance_history, write_bytes, write_json
 from baselines.policies import check_policy_spec
 from baselines.run_lock import writer_lock
 from mooring_gym.info import EPISODE_KPIS_KEY
@@ -500,6 +500,7 @@ def _distill(
     out.mkdir(parents=True, exist_ok=True)
     saved_fit: dict[str, Any] = {}
     saved_collection: dict[str, Any] = {}
+    saved: dict[str, Any] = {}
     if resume and (out / "config.json").is_file():  # the options of the iterations run so far
         saved = json.loads((out / "config.json").read_text())
         saved_fit = {k: saved.get(k, FIT_BEFORE_OPTION.get(k)) for k in FIT_OPTIONS}
@@ -507,7 +508,8 @@ def _distill(
             **{k: saved["world"].get(k) for k in COLLECTION_WORLD_OPTIONS},
             **{k: saved.get(k, getattr(DistillConfig, k)) for k in COLLECTION_OPTIONS},
         }
-    write_json(out / "config.json", {**config.as_dict(), "command": command})
+    made_by = provenance_history(saved.get("provenance"))
+    write_json(out / "config.json", {**config.as_dict(), "command": command, "provenance": made_by})
     history: list[dict[str, Any]] = []
     data: dict[str, np.ndarray] = {
         "observations": np.zeros((0, len(OBSERVATION_FIELDS)), np.float32),

@@ -29,7 +29,7 @@ import mooring_gym
 from baselines import cli
 from baselines.batching import Policy
 from baselines.engine import Backend, Job, JobResult, LocalBackend
-from baselines.files import plain, write_csv, write_json, write_text
+from baselines.files import plain, provenance_history, write_csv, write_json, write_text
 from baselines.policies import check_policy_spec
 from baselines.records import INDEX, file_hash, read_index, record_problems, write_index
 from baselines.report import render_report, summarize
@@ -261,11 +261,49 @@ def run_identity(config: EvalConfig) -> dict[str, Any]:
 
 
 def normalised_identity(identity: Any) -> Any:
-    """A run identity without the :data:`LATER_DEFAULTS` at their defaults."""
+    """A run identity without the :data:`LATER_DEFAULTS` at their defaults or its provenance."""
     if not isinstance(identity, dict) or not isinstance(identity.get("config"), dict):
         return identity
     config = {k: v for k, v in identity["config"].items() if LATER_DEFAULTS.get(k, object()) != v}
-    return {**identity, "config": config}
+    return {**{k: v for k, v in identity.items() if k != "provenance"}, "config": config}
+
+
+def run_provenance(out: Path) -> list[dict[str, Any]]:
+    """What wrote the folder's episodes, oldest first (:func:`baselines.files.provenance`).
+
+    One entry for the first run and one for each resume by other code; empty for a folder
+    written before runs recorded it.
+    """
+    try:
+        made_by = json.loads((out / RUN_FILE).read_text()).get("provenance", [])
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, AttributeError):
+        return []
+    return [p for p in made_by if isinstance(p, dict)] if isinstance(made_by, list) else []
+
+
+UNRECORDED = {"version": "unknown", "commit": "unknown", "note": "written before provenance"}
+"""The provenance of a resumed folder's episodes from before ``run.json`` recorded it."""
+
+
+def _record_provenance(out: Path, config: EvalConfig, resume: bool) -> list[dict[str, Any]]:
+    """Write ``run.json`` with this process's provenance added; returns the folder's list.
+
+    A resume by other code (another version, commit or platform) adds an entry and says so: the
+    folder's episodes then come from more than one build, and its summary lists each.
+    """
+    earlier = (run_provenance(out) or [UNRECORDED]) if resume else []
+    made_by = provenance_history(earlier)
+    if made_by == earlier:
+        return made_by
+    if earlier:
+        theirs, ours = earlier[-1], made_by[-1]
+        cli.warn(
+            f"{out}: resuming a run of mooring-gym {theirs.get('version')} (commit "
+            f"{str(theirs.get('commit'))[:12]}) with {ours['version']} (commit "
+            f"{str(ours['commit'])[:12]}); its summary lists both"
+        )
+    write_json(out / RUN_FILE, {**run_identity(config), "provenance": made_by})
+    return made_by
 
 
 LEGACY_NOTICE = "its records are checked, not hashed"
@@ -369,11 +407,16 @@ def verified_summary(out: Path, config: EvalConfig) -> tuple[dict[str, Any] | No
     if len(records) < planned:
         first = f" ({problems[0]})" if problems else ""
         return None, f"{planned - len(records)} of its {planned} episodes are missing{first}"
-    return _partial_summary(list(records.values()), config, planned, _previous_wall_time(out)), ""
+    wall, made_by = _previous_wall_time(out), run_provenance(out)
+    return _partial_summary(list(records.values()), config, planned, wall, made_by), ""
 
 
 def _partial_summary(
-    records: list[dict[str, Any]], config: EvalConfig, planned: int, wall: float
+    records: list[dict[str, Any]],
+    config: EvalConfig,
+    planned: int,
+    wall: float,
+    made_by: list[dict[str, Any]],
 ) -> dict[str, Any]:
     done = sorted(records, key=lambda r: (config.scenarios.index(r["scenario"]), r["episode"]))
     summary = summarize(done, config.scenarios) if done else {"scenarios": {}}
@@ -383,6 +426,7 @@ def _partial_summary(
     summary["episodes_done"] = len(done)
     summary["episodes_planned"] = planned
     summary["wall_time_s"] = wall
+    summary["provenance"] = made_by
     return summary
 
 
@@ -422,8 +466,7 @@ class RunFolder:
         ]
         finished = finished_records(out, config, report=cli.warn) if resume else {}
         out.mkdir(parents=True, exist_ok=True)
-        if not resume:
-            write_json(out / RUN_FILE, run_identity(config))
+        self.provenance = _record_provenance(out, config, resume)
         index = read_index(out) if resume else {}
         if index is None:  # a folder from before the index: its checked records join it now
             index = {name: _hashes(out, name) for name in finished}
@@ -451,7 +494,7 @@ class RunFolder:
     def summary(self) -> dict[str, Any]:
         """The summary of the episodes finished so far."""
         wall = self.wall_before + time.perf_counter() - self.start
-        return _partial_summary(self.records, self.config, len(self.jobs), wall)
+        return _partial_summary(self.records, self.config, len(self.jobs), wall, self.provenance)
 
     def finish(self, figures: bool = True) -> dict[str, Any]:
         """episodes.csv, summary.json, report.md (and the figures) of the finished run."""

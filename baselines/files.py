@@ -7,6 +7,7 @@ import io
 import json
 import math
 import os
+import platform
 import subprocess
 import tempfile
 from collections.abc import Iterable, Mapping, Sequence
@@ -19,6 +20,7 @@ __all__ = [
     "file_beside",
     "plain",
     "provenance",
+    "provenance_history",
     "read_format_json",
     "write_bytes",
     "write_csv",
@@ -28,38 +30,50 @@ __all__ = [
 
 
 def provenance() -> dict[str, Any]:
-    """The package version and, in a git checkout, the commit and whether its code had changes.
+    """What made a result: the package version, the commit, Python, NumPy and the platform.
 
-    Changes count in the code that makes results (the package, the baselines, the benchmark
-    scripts, the project file), not in ``results/``, which a run itself rewrites.
+    ``commit`` is ``"unknown"`` outside a git checkout (an installed wheel), and ``modified``
+    then None; in a checkout ``modified`` says whether the code that makes results (the package,
+    the baselines, the benchmark scripts, the project file) had uncommitted changes. Changes in
+    ``results/``, which a run itself rewrites, do not count.
     """
     from mooring_gym import __version__
 
+    made_by = {
+        "version": __version__,
+        "commit": "unknown",
+        "modified": None,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "platform": platform.platform(),
+    }
     here = Path(__file__).resolve().parents[1]  # the checkout (when installed editable)
+    if not (here / ".git").exists():
+        return made_by
     try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            [
-                "git",
-                "status",
-                "--porcelain",
-                "--untracked-files=no",
-                "--",
-                "mooring_gym",
-                "baselines",
-                "benchmarks",
-                "pyproject.toml",
-            ],
-            cwd=here,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
+        commit = _git(here, "rev-parse", "HEAD")
+        code = ("mooring_gym", "baselines", "benchmarks", "pyproject.toml")
+        dirty = _git(here, "status", "--porcelain", "--untracked-files=no", "--", *code)
     except (OSError, subprocess.CalledProcessError):
-        return {"version": __version__, "commit": None, "modified": None}
-    return {"version": __version__, "commit": commit, "modified": bool(dirty)}
+        return made_by
+    return {**made_by, "commit": commit, "modified": bool(dirty)}
+
+
+def provenance_history(earlier: Any) -> list[dict[str, Any]]:
+    """``earlier`` (a run's provenance list as read from its file) with this process's added.
+
+    Added only when it differs from the last entry, so a list has one entry per build that
+    wrote into the run; a value that is no list (a file from before provenance) counts as none.
+    """
+    made_by = [p for p in earlier if isinstance(p, dict)] if isinstance(earlier, list) else []
+    ours = provenance()
+    return made_by if made_by and made_by[-1] == ours else [*made_by, ours]
+
+
+def _git(checkout: Path, *arguments: str) -> str:
+    return subprocess.run(
+        ["git", *arguments], cwd=checkout, capture_output=True, text=True, check=True
+    ).stdout.strip()
 
 
 def file_beside(model: Path, name: str) -> Path | None:

@@ -31,7 +31,7 @@ import numpy as np
 
 from baselines import cli
 from baselines.compare import run_rows
-from baselines.files import plain, write_csv, write_json
+from baselines.files import plain, provenance, write_csv, write_json
 from baselines.plots import load_trajectory
 from mooring_gym import SCENARIOS
 from mooring_gym.berth import DEFAULT_PORT, MooringCriterion, mooring_success
@@ -230,7 +230,10 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
             kept + rows,
             key=lambda r: (r["cell"], order.get(r["scenario"], len(order)), r["scenario"]),
         )
-    write_json(args.out / "robustness.json", {"columns": list(COLUMNS), "rows": plain(rows)})
+    write_json(
+        args.out / "robustness.json",
+        {"columns": list(COLUMNS), "rows": plain(rows), "provenance": provenance()},
+    )
     write_csv(args.out / "robustness.csv", list(COLUMNS), [[r[c] for c in COLUMNS] for r in rows])
     if not args.no_figures and rows:
         plot_study(rows, args.out / "robustness.png", list(spec.get("effects", {})))

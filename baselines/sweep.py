@@ -57,7 +57,7 @@ from baselines.evaluate import (
     progress_line,
     verified_summary,
 )
-from baselines.files import plain, write_csv, write_json, write_text
+from baselines.files import plain, provenance, write_csv, write_json, write_text
 from baselines.nmpc import NMPCConfig
 from baselines.policies import check_policy_spec
 from baselines.run_lock import writer_lock
@@ -563,7 +563,10 @@ def sweep(
                     summaries[cell.name] = earlier
         table = SweepSpec(tuple(c for c in whole.cells if c.name in summaries), whole.source)
         rows = _table_rows(table, summaries)
-        write_json(out / "sweep.json", {"columns": list(TABLE_COLUMNS), "rows": plain(rows)})
+        write_json(
+            out / "sweep.json",
+            {"columns": list(TABLE_COLUMNS), "rows": plain(rows), "provenance": provenance()},
+        )
         write_csv(
             out / "sweep.csv", list(TABLE_COLUMNS), [[r[c] for c in TABLE_COLUMNS] for r in rows]
         )

@@ -44,7 +44,7 @@ import numpy as np
 import mooring_gym
 from baselines import cli
 from baselines.engine import BACKENDS
-from baselines.files import write_json
+from baselines.files import provenance, write_json
 from baselines.run_lock import writer_lock
 from mooring_gym import StartDistribution
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
@@ -451,6 +451,7 @@ def _train(plan: TrainingPlan) -> dict[str, Any]:
         "total_timesteps": plan.budget,
         "hyperparams": params,
         "command": plan.command,
+        "provenance": provenance(),
     }
     if residual is not None:
         config["residual"] = residual.as_dict()

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from baselines.engine import make_backend
-from baselines.files import plain, write_json
+from baselines.files import plain, provenance, write_json
 from baselines.intervals import CONFIDENCE, RESAMPLES, interval
 
 __all__ = ["aggregate", "learning_curves", "train_seeds"]
@@ -86,7 +86,7 @@ def aggregate(runs: Sequence[Path], out: Path, figure: bool = True) -> dict[str,
             **interval({"evaluation": final}, "mean").as_dict(),
         },
     }
-    write_json(out / "aggregate.json", plain(result))
+    write_json(out / "aggregate.json", plain({**result, "provenance": provenance()}))
     if figure:
         _plot(result, out / "learning_curves.png")
     return result

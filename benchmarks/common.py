@@ -12,6 +12,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from baselines.files import provenance
+
 
 def platform_info() -> dict[str, Any]:
     """Versions and machine, to read a figure against."""
@@ -50,7 +52,7 @@ def cartpole_steps_per_second(steps: int = 50_000) -> float:
 
 def emit(result: dict[str, Any], out: str | None) -> dict[str, Any]:
     """Print the result as JSON and, with ``out``, write it to that file too."""
-    result = {**result, **platform_info()}
+    result = {**result, **platform_info(), "provenance": provenance()}
     text = json.dumps(result, indent=2)
     print(text)
     if out:

@@ -264,6 +264,17 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
       the surge governor's creep floor (``SurgeProfile.creep``, "auto": only in episodes that
       start within L_d of the berth, where eq. 14 taken literally never moves a vessel at rest;
       the paper protocol's episodes are unchanged, curriculum starts near the berth are not).
+      The id stays v0 while its default options give the same episodes for the same seed; a
+      change of those raises it. Per package release (``CHANGELOG.md``):
+
+      - mooring-gym 0.1.0: the paper's world; the options ``plant``, ``gusts``, ``sensors``,
+        ``randomisation``, ``start`` and ``info="lean"`` added over it.
+      - 0.2.0: ``plant="realistic"`` gained the Coriolis terms and the shallow-water resistance,
+        ``actuators="realistic"`` the propeller's power model; realistic episodes differ, the
+        defaults' do not.
+      - 0.2.1: ``render_mode`` checked through ``gym.make``, integer actions beyond int64's
+        float range clipped like any other, a warning when an outer ``TimeLimit`` exceeds the
+        env's own step limit; no episode changed.
     """
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": 10}  # noqa: RUF012 (Gymnasium's)
