@@ -27,10 +27,11 @@ import numpy as np
 
 import mooring_gym
 from baselines import cli
-from baselines.evaluate import EvalConfig, check_finished_run, evaluate, finished_records
+from baselines.evaluate import check_finished_run, evaluate, finished_records
 from baselines.files import provenance, write_csv, write_json, write_text
 from baselines.plots import load_trajectory
 from baselines.policies import check_policy_spec
+from baselines.protocol import EvalConfig
 from mooring_gym.ops import wrap_angle
 from mooring_gym.task import CONTROL_DT
 from mooring_gym.thrusters import ACTUATOR_PRESETS

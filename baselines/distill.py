@@ -79,9 +79,10 @@ from baselines.distilled_policy import (
     policy_inputs,
 )
 from baselines.engine import BACKENDS, make_backend, worker_env
-from baselines.evaluate import EvalConfig, add_world_arguments, world_options
+from baselines.evaluate import add_world_arguments, world_options
 from baselines.files import provenance_history, write_bytes, write_json
 from baselines.policies import check_policy_spec
+from baselines.protocol import EvalConfig
 from baselines.run_lock import writer_lock
 from mooring_gym.info import EPISODE_KPIS_KEY
 from mooring_gym.observation import OBSERVATION_FIELDS

@@ -25,15 +25,13 @@ import sys
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict
-from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import gymnasium as gym
 
 import mooring_gym
 from baselines.policies import make_policy
-
-if TYPE_CHECKING:
-    from baselines.evaluate import EvalConfig
+from baselines.protocol import EvalConfig, run_episode
 
 __all__ = [
     "BACKENDS",
@@ -101,8 +99,6 @@ def worker_env(config: EvalConfig, scenario: str, seed: int) -> tuple[gym.Env, A
 
 def run_job(job: Job) -> JobResult:
     """Run one episode in this process (its env and policy cached for the next jobs)."""
-    from baselines.evaluate import run_episode  # the episode loop lives with the evaluation
-
     env, policy = worker_env(job.config, job.scenario, job.seed)
     record, rows = run_episode(env, policy, job.seed)
     record["scenario"], record["episode"] = job.scenario, job.episode

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from baselines import cli
-from baselines.distilled_ensemble import load_distilled
+from baselines.distilled_policy import load_distilled
 from baselines.normalization import (
     ObservationFilter,
     announce,

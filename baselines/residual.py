@@ -27,8 +27,7 @@ from typing import Any, TypeGuard
 
 import numpy as np
 
-from baselines.distilled_ensemble import load_distilled
-from baselines.distilled_policy import OutputPolicy
+from baselines.distilled_policy import OutputPolicy, load_distilled
 from baselines.files import file_beside, read_format_json, write_json
 from mooring_gym.thrusters import wrap_azimuth_command
 

@@ -50,8 +50,6 @@ from baselines.engine import BACKENDS, Job, make_backend
 from baselines.evaluate import (
     LATER_DEFAULTS,
     RUN_FILE,
-    START_CHOICES,
-    EvalConfig,
     RunFolder,
     finished_records,
     progress_line,
@@ -60,6 +58,7 @@ from baselines.evaluate import (
 from baselines.files import plain, provenance, write_csv, write_json, write_text
 from baselines.nmpc import NMPCConfig
 from baselines.policies import check_policy_spec
+from baselines.protocol import START_CHOICES, EvalConfig
 from baselines.run_lock import writer_lock
 from mooring_gym.disturbances import SCENARIOS
 from mooring_gym.gusts import GUST_PRESETS, resolve_gusts

@@ -711,7 +711,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     from baselines.train_sweep import aggregate, train_seeds
 
     with cli.writing(out, mode, overwrite=args.overwrite):
-        results = train_seeds(plans, backend, args.workers, args.address)
+        results = train_seeds(plans, run_training, backend, args.workers, args.address)
         figure = importlib.util.find_spec("matplotlib") is not None
         summary = aggregate([p.out for p in plans], out, figure=figure)
     final = summary["final_success_rate"]

@@ -10,7 +10,7 @@ with its interval.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -27,17 +27,19 @@ CURVES = {"success_rate": "successes", "mean_cte_m": "mean_cte_m"}
 ``successes``; ``mean_cte_m`` from ``TrackingEvalCallback``)."""
 
 
-def _run_plan(plan: Any) -> dict[str, Any]:
-    from baselines.train import run_training
-
-    return run_training(plan)
-
-
 def train_seeds(
-    plans: Sequence[Any], backend: str = "local", workers: int = 1, address: str | None = None
+    plans: Sequence[Any],
+    run: Callable[[Any], dict[str, Any]],
+    backend: str = "local",
+    workers: int = 1,
+    address: str | None = None,
 ) -> list[dict[str, Any]]:
-    """Run each :class:`~baselines.train.TrainingPlan` once on the backend; their results."""
-    results = list(make_backend(backend, workers, address).run(plans, _run_plan))
+    """``run`` of each plan on the backend, one job a seed; their results by seed.
+
+    ``run`` is :func:`baselines.train.run_training` for its plans (a module-level function, so
+    that the process pool and Ray pickle it by name).
+    """
+    results = list(make_backend(backend, workers, address).run(plans, run))
     return sorted(results, key=lambda r: r["seed"])
 
 

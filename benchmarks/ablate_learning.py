@@ -35,8 +35,9 @@ from typing import Any
 from common import emit
 
 from baselines.compare import peak_speed
-from baselines.evaluate import EvalConfig, evaluate
+from baselines.evaluate import evaluate
 from baselines.plots import load_trajectory
+from baselines.protocol import EvalConfig
 from baselines.train import load_hyperparams, train
 
 _PPO = load_hyperparams("ppo")

@@ -37,7 +37,7 @@ from common import emit
 
 from baselines.distill import LabelJob, LabelResult, label_episode
 from baselines.distilled_policy import DistilledPolicy
-from baselines.evaluate import EvalConfig
+from baselines.protocol import EvalConfig
 from mooring_gym.thrusters import wrap_azimuth_command
 
 COMPONENTS = ("azimuth_force", "bow_force", "azimuth_command")

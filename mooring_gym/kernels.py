@@ -205,7 +205,8 @@ def _observation(task: Task) -> casadi.Function:
     z = casadi.SX.sym("z", _OBSERVATION_INPUTS)
     v = [z[i] for i in range(_OBSERVATION_INPUTS)]
     terms = observation_terms(
-        task,
+        task.port,
+        task.criterion,
         VesselState(*v[0:6]),
         tuple(v[6:13]),
         v[13],
@@ -253,7 +254,7 @@ def _assess(task: Task) -> casadi.Function:
     wind, current, (floor,) = take(2), take(2), take(1)
 
     kin = reference_errors(task, state, surge, sway, s, point, CASADI, floor)
-    berth_x, berth_y = task.berth
+    berth_x, berth_y = task.port.berth
     berth_distance = CASADI.hypot(state.x - berth_x, state.y - berth_y)
     dense = dense_reward_terms(
         task.reward_weights,
@@ -288,7 +289,8 @@ def _assess(task: Task) -> casadi.Function:
         reward = reward + terms[name]
     psi_r = kin.reference.psi
     observation = observation_terms(
-        task,
+        task.port,
+        task.criterion,
         state,
         (kin.cte, kin.he, kin.remaining, s, surge, sway, kin.desired_surge),
         wrap_angle(ahead[0] - psi_r),

@@ -6,15 +6,12 @@ One definition for floats and arrays (``ops``), so the single and the batched en
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from mooring_gym.berth import hook_positions
+from mooring_gym.berth import MooringCriterion, PortLayout, hook_positions
 from mooring_gym.ops import to_body, wrap_angle
-
-if TYPE_CHECKING:
-    from mooring_gym.task import Task
 
 __all__ = [
     "LOOKAHEAD_DISTANCES",
@@ -114,7 +111,8 @@ def observation_bounds(
 
 
 def observation_terms(
-    task: Task,
+    port: PortLayout,
+    criterion: MooringCriterion,
     state: Any,
     kinematics: Any,
     turn_25m: Any,
@@ -129,19 +127,20 @@ def observation_terms(
 ) -> list[Any]:
     """The observation's elements in the order of ``OBSERVATION_FIELDS`` (floats or arrays).
 
-    ``kinematics`` is (CTE, HE, d, s*, u, v, u_d); the constants (berth, bollards, hook offsets,
-    hold duration) come from the ``task``. Shared by the single and the batched env.
+    ``kinematics`` is (CTE, HE, d, s*, u, v, u_d); the constants come from the ``port`` (berth,
+    bollards) and the ``criterion`` (hook offsets, hold duration). Shared by the single and the
+    batched env.
     """
     x, y, psi, u_r, v_r, r = state
     cte, he, remaining, s_star, surge, sway, u_d = kinematics
     c, s = ops.cos(psi), ops.sin(psi)
-    berth_x, berth_y = task.berth
+    berth_x, berth_y = port.berth
     bx, by = berth_x - x, berth_y - y
     cn, ce = current
     # eq. (5) in the body frame: R(ψ)ᵀ (v_a − v_c) − ν_r.
     air_x, air_y = to_body(c, s, wind[0] - cn, wind[1] - ce)
-    (ax, ay), (sx, sy) = hook_positions(x, y, psi, task.criterion, ops)
-    pa, pb = task.port.bollard_bow, task.port.bollard_stern
+    (ax, ay), (sx, sy) = hook_positions(x, y, psi, criterion, ops)
+    pa, pb = port.bollard_bow, port.bollard_stern
     return [
         cte,
         he,
@@ -154,7 +153,7 @@ def observation_terms(
         turn_25m,
         turn_50m,
         *to_body(c, s, bx, by),
-        wrap_angle(psi - task.berth_heading),
+        wrap_angle(psi - port.berth_heading),
         air_x - u_r,
         air_y - v_r,
         *to_body(c, s, cn, ce),
@@ -164,5 +163,5 @@ def observation_terms(
         *to_body(c, s, pa[0] - ax, pa[1] - ay),
         *to_body(c, s, pb[0] - sx, pb[1] - sy),
         ops.where(hold, 1.0, 0.0),
-        ops.minimum(hold_elapsed / task.criterion.hold_duration, 1.0),
+        ops.minimum(hold_elapsed / criterion.hold_duration, 1.0),
     ]

@@ -5,16 +5,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from mooring_gym.dynamics import VesselState
 from mooring_gym.ops import SCALAR, to_body, wrap_angle
+from mooring_gym.path import Route
 from mooring_gym.validation import as_number, require_range
-
-if TYPE_CHECKING:
-    from mooring_gym.task import Task
 
 __all__ = [
     "START_DRAWS",
@@ -117,7 +115,13 @@ def start_state_option(value: Any, berth: tuple[float, float]) -> VesselState:
 
 
 def start_state(
-    task: Task, along: Any, side: Any, dpsi: Any, current: Any, ops: Any
+    start: StartDistribution,
+    route: Route,
+    along: Any,
+    side: Any,
+    dpsi: Any,
+    current: Any,
+    ops: Any,
 ) -> tuple[VesselState, Any]:
     """The start state [x, y, ψ, u_r, v_r, r] from three U(−1, 1) numbers (see StartDistribution).
 
@@ -129,7 +133,6 @@ def start_state(
     normal there, so that parameter is where the closest-point search of the first step starts
     (it is the closest point while the offset is below the route's radius of curvature).
     """
-    start, route = task.start, task.route
     arc = 0.5 * (along + 1.0) * start.along_track
     s0 = route.parameter_at(route.arc_length - arc if start.from_berth else arc)
     x0, y0, dx, dy, _, _ = route.evaluate(s0) if ops is SCALAR else route.evaluate_batch(s0)

@@ -149,16 +149,6 @@ class Task:
         )
 
     @cached_property
-    def berth(self) -> tuple[float, float]:
-        """The berth point (the CoG at the berth) [m]."""
-        return self.port.berth
-
-    @cached_property
-    def berth_heading(self) -> float:
-        """The heading at the berth [rad]."""
-        return self.port.berth_heading
-
-    @cached_property
     def hull_radius(self) -> float:
         """Radius of the hull's circumscribed circle [m]: the quay test is skipped beyond it."""
         return 0.5 * math.hypot(self.loa, self.beam)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-import baselines.evaluate as evaluate_module
+import baselines.engine as engine_module
 from baselines import compare, evaluate, train
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -88,7 +88,7 @@ def test_interrupted_run_leaves_a_partial_summary_and_resume_completes_it(
     full = tmp_path / "full"
     evaluate.main([*PD, "--episodes", "3", "--out", str(full)])
     out = tmp_path / "interrupted"
-    real = evaluate_module.run_episode
+    real = engine_module.run_episode
     calls = []
 
     def interrupt_third(*args, **kwargs):
@@ -97,7 +97,7 @@ def test_interrupted_run_leaves_a_partial_summary_and_resume_completes_it(
             raise KeyboardInterrupt
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(evaluate_module, "run_episode", interrupt_third)
+    monkeypatch.setattr(engine_module, "run_episode", interrupt_third)
     capsys.readouterr()
     with pytest.raises(SystemExit) as stopped:
         evaluate.main([*PD, "--episodes", "3", "--out", str(out)])
@@ -109,7 +109,7 @@ def test_interrupted_run_leaves_a_partial_summary_and_resume_completes_it(
     partial = json.loads((out / "summary.json").read_text())
     assert partial["complete"] is False and partial["episodes_done"] == 2
     assert partial["episodes_planned"] == 3 and partial["scenarios"]["none"]["episodes"] == 2
-    monkeypatch.setattr(evaluate_module, "run_episode", real)
+    monkeypatch.setattr(engine_module, "run_episode", real)
     summary = evaluate.main([*PD, "--episodes", "3", "--out", str(out), "--resume"])
     assert summary["complete"] is True and summary["episodes_done"] == 3
     # The duration covers both invocations, not only the resumed one's episode.

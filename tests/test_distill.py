@@ -12,7 +12,7 @@ import pytest
 import mooring_gym
 from baselines import cli
 from baselines.distilled_policy import FIELDS, DistilledPolicy
-from baselines.evaluate import EvalConfig
+from baselines.protocol import EvalConfig
 
 SIZE = len(FIELDS)
 

@@ -12,8 +12,14 @@ import pytest
 import yaml
 
 import mooring_gym
-from baselines.distilled_ensemble import DistilledEnsemble, load_distilled, main
-from baselines.distilled_policy import FIELDS, NEAR_BERTH_FEATURES, DistilledPolicy
+from baselines.distilled_ensemble import main
+from baselines.distilled_policy import (
+    FIELDS,
+    NEAR_BERTH_FEATURES,
+    DistilledEnsemble,
+    DistilledPolicy,
+    load_distilled,
+)
 from baselines.policies import check_policy_spec, make_policy
 
 SIZE = len(FIELDS)

@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from baselines.evaluate import TRAJECTORY_COLUMNS, EvalConfig, evaluate, main
+from baselines.evaluate import evaluate, main
 from baselines.plots import load_trajectory
+from baselines.protocol import TRAJECTORY_COLUMNS, EvalConfig
 from mooring_gym.metrics import cross_track_error, heading_error
 
 

@@ -228,7 +228,8 @@ def test_offpolicy_exploration_script_counts_the_noises_episodes(tmp_path, capsy
 
 @pytest.mark.slow
 def test_nmpc_action_noise_script_perturbs_by_sigma_and_labels_the_learners_states(tmp_path):
-    from baselines.evaluate import EvalConfig, evaluate
+    from baselines.evaluate import evaluate
+    from baselines.protocol import EvalConfig
 
     script = _benchmark("nmpc_action_noise")
     learner = ROOT / "results" / "distilled-fourth" / "policy.npz"

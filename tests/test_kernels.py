@@ -114,8 +114,8 @@ def test_observation_kernel_has_the_bits_of_the_float_terms_clipped_in_float32(e
         prev_action = tuple(rng.uniform(-1, 1, 3))
         azimuth, hold, elapsed = rng.uniform(-4, 4), bool(rng.integers(2)), rng.uniform(0, 90)
         terms = observation_terms(
-            task, state, kinematics, *turns, wind, current, prev_action, azimuth, hold, elapsed,
-            SCALAR,
+            task.port, task.criterion, state, kinematics, *turns, wind, current, prev_action,
+            azimuth, hold, elapsed, SCALAR,
         )  # fmt: skip
         expected = np.array(terms, dtype=np.float32)
         np.minimum(expected, task.observation_high, out=expected)
@@ -153,7 +153,7 @@ def test_assessment_kernel_has_the_bits_of_the_float_functions(env):
         xr, yr, dxr, dyr, _, _ = route.evaluate(s)
         # Near the route, or near the berth (arrivals), with a random record and phase.
         at_berth = rng.random() < 0.3
-        near, spread = (task.berth, 0.7) if at_berth else ((xr, yr), 2.0)
+        near, spread = (task.port.berth, 0.7) if at_berth else ((xr, yr), 2.0)
         state = VesselState(
             near[0] + rng.normal(0, spread),
             near[1] + rng.normal(0, spread),
@@ -174,7 +174,7 @@ def test_assessment_kernel_has_the_bits_of_the_float_functions(env):
         time, limit = steps * task.control_dt, int(rng.integers(1, 1001))
         # The float path, function by function, in the env's order.
         kin = reference_errors(task, state, surge, sway, s, (xr, yr, dxr, dyr), SCALAR, floor)
-        berth = SCALAR.hypot(state.x - task.berth[0], state.y - task.berth[1])
+        berth = SCALAR.hypot(state.x - task.port.berth[0], state.y - task.port.berth[1])
         dense = dense_reward_terms(
             task.reward_weights, d_prev - kin.remaining, kin.cte, kin.he,
             surge - kin.desired_surge, task.surge_profile.cruise_speed, action, prev, berth, SCALAR,
@@ -188,7 +188,7 @@ def test_assessment_kernel_has_the_bits_of_the_float_functions(env):
         psi_r = kin.reference[2]
         obs = np.array(
             observation_terms(
-                task, state,
+                task.port, task.criterion, state,
                 (kin.cte, kin.he, kin.remaining, s, surge, sway, kin.desired_surge),
                 wrap_angle(ahead[0] - psi_r), wrap_angle(ahead[1] - psi_r), wind, current, action,
                 azimuth, end.record.hold, end.record.hold_elapsed, SCALAR,

@@ -10,8 +10,9 @@ from scipy.integrate import quad
 
 import mooring_gym
 from baselines.compare import compare, episode_metrics
-from baselines.evaluate import EvalConfig, evaluate
+from baselines.evaluate import evaluate
 from baselines.policies import make_policy
+from baselines.protocol import EvalConfig
 from baselines.train import ALGORITHMS, env_options, load_hyperparams, train
 from mooring_gym import StartDistribution
 from mooring_gym.berth import DEFAULT_PORT
@@ -236,7 +237,7 @@ def test_train_command_line_with_overrides(tmp_path):
 def test_shipped_ppo_models_moor_from_the_protocol_start(model, scenario, seed):
     from pathlib import Path
 
-    from baselines.evaluate import run_episode
+    from baselines.protocol import run_episode
 
     path = Path(__file__).resolve().parents[1] / "examples" / "models" / f"{model}.zip"
     config = EvalConfig(policy=f"ppo:{path}", scenarios=(scenario,))

@@ -543,7 +543,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         series = self.draw_series(rng, disturbance)
         # The start moves with the water at t = 0 (the gusts' current, else the mean).
         current = disturbance.current if series.gusts is None else tuple(series.gusts.current[0])
-        state, s_start = start_state(self.task, along, side, dpsi, current, SCALAR)
+        state, s_start = start_state(
+            self.task.start, self.task.route, along, side, dpsi, current, SCALAR
+        )
         if "state" in options:
             state = start_state_option(options["state"], self.port.berth)
             s_start = None

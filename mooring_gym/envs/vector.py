@@ -384,7 +384,7 @@ class InlineMooringVectorEnv(VectorEnv):
 
         w, crit = env.reward_weights, env.criterion
         x, y, psi = vessels.x, vessels.y, vessels.psi
-        berth_x, berth_y = self.task.berth
+        berth_x, berth_y = self.task.port.berth
         berth_distance = ARRAY.hypot(x - berth_x, y - berth_y)
         speed = ARRAY.hypot(surge, sway)
         terms: dict[str, Any] = dict.fromkeys(REWARD_TERMS)  # the order; every term is set below
@@ -644,7 +644,9 @@ class InlineMooringVectorEnv(VectorEnv):
             # Copy on write: earlier infos hold rows of the previous array.
             self._disturbance_rows = self._disturbance_rows.copy()
             self._disturbance_rows[:, idx] = [summary[key] for key in _DISTURBANCE_KEYS]
-        state, s_start = start_state(self.task, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY)
+        state, s_start = start_state(
+            self.task.start, self.task.route, nums[:, 5], nums[:, 6], nums[:, 7], (cn, ce), ARRAY
+        )
         self._state[:, idx] = state
         if self._sensed:
             self._history[:, :, idx] = self._state[:, idx]
@@ -685,7 +687,8 @@ class InlineMooringVectorEnv(VectorEnv):
         route = env.route
         turn_25m, turn_50m = wrap_angle(route.heading_ahead_batch(s, self._lookahead) - psi_r)
         terms = observation_terms(
-            self.task,
+            self.task.port,
+            self.task.criterion,
             VesselState(*state),
             (k.cte, k.he, k.remaining, s, k.surge, k.sway, k.desired_surge),
             turn_25m,
