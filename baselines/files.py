@@ -19,6 +19,7 @@ import numpy as np
 __all__ = [
     "file_beside",
     "plain",
+    "print_json",
     "provenance",
     "provenance_history",
     "read_format_json",
@@ -140,6 +141,14 @@ def plain(value: Any) -> Any:
 def write_json(path: Path, data: Any) -> None:
     """Write ``data`` as indented strict JSON (``allow_nan=False`` after :func:`plain`)."""
     write_text(path, json.dumps(plain(data), indent=2, allow_nan=False, default=str) + "\n")
+
+
+def print_json(result: dict[str, Any], out: Path | None) -> dict[str, Any]:
+    """Print ``result`` as strict JSON and, with ``out``, write it there too (atomically)."""
+    print(json.dumps(plain(result), indent=2, allow_nan=False, default=str))
+    if out is not None:
+        write_json(out, result)
+    return result
 
 
 def write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> None:

@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from baselines.files import provenance
+from baselines.files import print_json, provenance
 
 
 def platform_info() -> dict[str, Any]:
@@ -51,14 +51,6 @@ def cartpole_steps_per_second(steps: int = 50_000) -> float:
 
 
 def emit(result: dict[str, Any], out: str | None) -> dict[str, Any]:
-    """Print the result as JSON and, with ``out``, write it to that file too."""
-    result = {**result, **platform_info(), "provenance": provenance()}
-    text = json.dumps(result, indent=2)
-    print(text)
-    if out:
-        # Atomically: an interrupted run leaves the previous file whole.
-        tmp = f"{out}.tmp"
-        with open(tmp, "w") as fh:
-            fh.write(text + "\n")
-        os.replace(tmp, out)
-    return result
+    """Print the result as JSON with the machine and, with ``out``, write it to that file too."""
+    made = {**result, **platform_info(), "provenance": provenance()}
+    return print_json(made, Path(out) if out else None)

@@ -10,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from baselines.results_tables import (
+from mooring_gym import OBSERVATION_FIELDS
+from studies.results_tables import (
     ROOT,
     documents,
     lookup,
@@ -18,7 +19,6 @@ from baselines.results_tables import (
     render,
     value_matches,
 )
-from mooring_gym import OBSERVATION_FIELDS
 
 README = (ROOT / "README.md").read_text()
 
@@ -51,7 +51,7 @@ def test_links_to_files_of_the_project_resolve(path):
 @pytest.mark.parametrize("path", documents(), ids=lambda p: p.name)
 def test_generated_tables_equal_their_result_files(path):
     text = path.read_text()
-    assert render(text) == text, f"stale tables in {path.name}: python -m baselines.results_tables"
+    assert render(text) == text, f"stale tables in {path.name}: python -m studies.results_tables"
 
 
 def test_every_quoted_number_matches_its_file():
@@ -114,7 +114,7 @@ def test_every_reference_page_is_linked_from_the_readme():
 
 def test_the_layout_page_names_every_module():
     page = (ROOT / "docs" / "layout.md").read_text()
-    for folder in ("mooring_gym", "mooring_gym/envs", "baselines", "benchmarks"):
+    for folder in ("mooring_gym", "mooring_gym/envs", "baselines", "benchmarks", "studies"):
         for module in sorted((ROOT / folder).glob("*.py")):
             if module.name != "__init__.py":
                 assert f"`{folder}/{module.name}`" in page, module.name

@@ -120,7 +120,7 @@ def test_ppo_on_the_batched_env_example_saves_a_loadable_model(tmp_path, monkeyp
 @pytest.mark.slow
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_learning_ablation_script_writes_its_json(tmp_path, capsys, algo):
-    ablate_learning = _benchmark("ablate_learning")
+    ablate_learning = importlib.import_module("studies.ablate_learning")
     out = tmp_path / "ablation"
     result = ablate_learning.main(
         ["--algo", algo, "--steps", "64", "--seeds", "0", "--workers", "1", "--out", str(out)]
@@ -202,7 +202,7 @@ def test_learning_ablation_script_writes_its_json(tmp_path, capsys, algo):
 
 
 def test_offpolicy_exploration_script_counts_the_noises_episodes(tmp_path, capsys):
-    explore = _benchmark("explore_offpolicy")
+    explore = importlib.import_module("studies.explore_offpolicy")
     out = tmp_path / "explore.json"
     result = explore.main(["--steps", "6400", "--out", str(out)])
     saved = json.loads(out.read_text())
@@ -231,7 +231,7 @@ def test_nmpc_action_noise_script_perturbs_by_sigma_and_labels_the_learners_stat
     from baselines.evaluate import evaluate
     from baselines.protocol import EvalConfig
 
-    script = _benchmark("nmpc_action_noise")
+    script = importlib.import_module("studies.nmpc_action_noise")
     learner = ROOT / "results" / "distilled-fourth" / "policy.npz"
     out = tmp_path / "noise.json"
     argv = ["--sigmas", "0", "0.02", "--time-constant", "0", "--scenarios", "mild",

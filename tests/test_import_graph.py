@@ -9,7 +9,10 @@ module's idea. An import of ``package.module`` is an arrow to that module; impor
 from __future__ import annotations
 
 import ast
+import fnmatch
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("mooring_gym", "baselines")
@@ -99,3 +102,22 @@ def test_the_graph_sees_deferred_and_type_checking_imports():
 
 def test_the_package_and_the_baselines_have_no_import_circles():
     assert circles(import_graph()) == []
+
+
+def test_the_studies_are_not_installed_and_nothing_installed_imports_them():
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    included = project["tool"]["setuptools"]["packages"]["find"]["include"]
+    assert not any(fnmatch.fnmatch("studies", pattern) for pattern in included)
+    for package in PACKAGES:
+        for path in (ROOT / package).rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text())):
+                names = (
+                    [a.name for a in node.names]
+                    if isinstance(node, ast.Import)
+                    else [node.module or ""]
+                    if isinstance(node, ast.ImportFrom)
+                    else []
+                )
+                assert not any(n.split(".")[0] == "studies" for n in names), path

@@ -333,7 +333,7 @@ def test_the_robustness_study_spec_in_miniature(tmp_path):
     # and the berth itself leaves them 1 m outside it (7 m from the quay against 6 m).
     import csv
 
-    from baselines.robustness import main as report
+    from studies.robustness import main as report
 
     rows = report([str(tmp_path / "mini"), "--out", str(tmp_path / "report"), "--no-figures"])
     rtk = next(r for r in rows if r["effects"] == "rtk")

@@ -4,7 +4,7 @@
 # two model choices of the realistic plant switched off (docs/plant.md, "Which assumptions
 # matter"). Mild and heavy scenarios, 4 episodes each, the same seeds in every cell:
 #   python -m baselines.sweep examples/sweeps/sensitivity.yaml --out runs/sensitivity --workers 2
-#   python benchmarks/sensitivity_table.py runs/sensitivity --out results/sensitivity
+#   python -m studies.sensitivity_table runs/sensitivity --out results/sensitivity
 # (the actuators' [A] numbers, the randomisation widths and DGPS's correlation time do not act in
 # this world: the paper's thrusters have no power model, the plant no randomisation, RTK no
 # correlated error.)

@@ -1,7 +1,7 @@
 """The tables of the README and docs/, generated from the result files under ``results/``.
 
-    python -m baselines.results_tables           # rewrite the tables in README.md and docs/
-    python -m baselines.results_tables --check   # exit 1 if any table differs from its files
+    python -m studies.results_tables           # rewrite the tables in README.md and docs/
+    python -m studies.results_tables --check   # exit 1 if any table differs from its files
 
 A table stands between ``<!-- table: NAME -->`` and ``<!-- /table -->``; NAME is a key of
 :data:`TABLES`. A number quoted in the prose is a link to its file, with the JSON path of the
@@ -422,7 +422,7 @@ def robustness_study(actuators: str) -> Callable[[], str]:
     """The robustness study for one thruster set: per effect, each controller's moorings."""
 
     def table() -> str:
-        from baselines.robustness import CONTROLLER_NAMES  # the study's names (heavy imports)
+        from studies.robustness import CONTROLLER_NAMES  # the study's names (heavy imports)
 
         data = _load("robustness/robustness.json")["rows"]
         rows = [r for r in data if r["actuators"] == actuators]
@@ -639,7 +639,7 @@ def documents() -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     """Rewrite (or ``--check``) the generated tables of the README and docs/."""
-    parser = argparse.ArgumentParser(prog="python -m baselines.results_tables")
+    parser = argparse.ArgumentParser(prog="python -m studies.results_tables")
     parser.add_argument("--check", action="store_true", help="only report stale tables")
     args = parser.parse_args(argv)
     stale = []

@@ -7,7 +7,7 @@ m = ρ C_B L B T; this script evaluates those formulas at every draught between 
 in T between its 0.82 and 0.85, the data sheet's [D] values) and writes their ratio to the line,
 as JSON and a figure.
 
-    python benchmarks/loading_line.py --out results/randomisation
+    python -m studies.loading_line --out results/randomisation
 
 The regressions here are a check, not the model: the env's vessel is the line (see
 ``mooring_gym.randomisation``). The ballast preset's symmetrised N_v̇ and both presets' rounding
@@ -73,6 +73,7 @@ def compare(draughts: np.ndarray) -> dict[str, Any]:
 
 
 def figure(result: dict[str, Any], path: Path) -> None:
+    """The figure of the loading line, drawn to ``path``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -99,6 +100,7 @@ def figure(result: dict[str, Any], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
+    """The command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("results/randomisation"))
     parser.add_argument("--no-figures", action="store_true")

@@ -5,7 +5,7 @@ propeller's thrust envelope, top speeds, beam-current forces, shallow-water fact
 Coriolis terms, bow-thruster loss, thrust lag), written to JSON, and the resistance curves with
 the thrust envelope as a figure.
 
-    python benchmarks/plant_figures.py --out results/plant
+    python -m studies.plant_figures --out results/plant
 """
 
 from __future__ import annotations
@@ -154,7 +154,7 @@ def figures() -> dict[str, Any]:
     half = REALISTIC_PLANT.bow_half_speed or math.inf
     tau = REALISTIC_PLANT.thrust_time_constant
     return {
-        "command": "python benchmarks/plant_figures.py --out results/plant",
+        "command": "python -m studies.plant_figures --out results/plant",
         "provenance": provenance(),
         "vessels": {name: _vessel_figures(v) for name, v in VESSEL_PRESETS.items()},
         "propulsion": _propulsion(),
@@ -215,6 +215,7 @@ def plot(data: dict[str, Any], path: Path) -> None:
 
 
 def main() -> None:
+    """The command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("results/plant"))
     args = parser.parse_args()

@@ -1,6 +1,6 @@
 """Which assumptions matter: the sensitivity sweep's cells ranked by their effect, as JSON and CSV.
 
-    python benchmarks/sensitivity_table.py runs/sensitivity --out results/sensitivity
+    python -m studies.sensitivity_table runs/sensitivity --out results/sensitivity
 
 Reads the sweep folder of ``examples/sweeps/sensitivity.yaml`` (cells labelled ``baseline``,
 ``<number>-low``, ``<number>-high`` and ``<choice>-off``) and writes ``sensitivity.json`` and
@@ -175,6 +175,7 @@ def plot(table: list[dict[str, Any]], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
+    """The command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
         "run", type=Path, help="the sweep folder of examples/sweeps/sensitivity.yaml"
@@ -193,8 +194,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         args.out / "sensitivity.json",
         plain(
             {
-                "command": "python benchmarks/sensitivity_table.py "
-                + " ".join(argv or sys.argv[1:]),
+                "command": "python -m studies.sensitivity_table " + " ".join(argv or sys.argv[1:]),
                 "provenance": provenance(),
                 "columns": list(COLUMNS),
                 "rows": table,

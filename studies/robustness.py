@@ -1,6 +1,6 @@
 """The robustness study's figures from a sweep folder: per cell and scenario, what the report needs.
 
-    python -m baselines.robustness runs/robustness --out results/robustness [--merge]
+    python -m studies.robustness runs/robustness --out results/robustness [--merge]
                                    [--no-figures]
 
 Reads each cell of a finished (or partly finished) sweep run with its trajectories (the study's
@@ -196,8 +196,8 @@ def plot_study(rows: list[dict[str, Any]], path: Path, order: list[str] | None =
 
 def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     """The command line: the report files of a sweep folder; returns the rows."""
-    prog = "python -m baselines.robustness"
-    parser = cli.parser(prog, "python -m baselines.robustness", __doc__.splitlines()[0])
+    prog = "python -m studies.robustness"
+    parser = cli.parser(prog, "python -m studies.robustness", __doc__.splitlines()[0])
     parser.add_argument("run", type=Path, help="a sweep folder with its cells' trajectories")
     parser.add_argument("--out", type=Path, required=True, help="folder for the report files")
     parser.add_argument(

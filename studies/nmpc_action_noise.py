@@ -1,6 +1,6 @@
 """How precise must an imitation of the NMPC be? The NMPC's own success with its action perturbed.
 
-    python benchmarks/nmpc_action_noise.py [--sigmas 0 0.005 0.01 0.02] [--time-constant 10]
+    python -m studies.nmpc_action_noise [--sigmas 0 0.005 0.01 0.02] [--time-constant 10]
         [--scenarios mild heavy] [--episodes 30] [--seed 100] [--workers 2]
         [--learner results/distilled-fourth/policy.npz] [--out results/nmpc_action_noise.json]
 
@@ -33,10 +33,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from common import emit
 
 from baselines.distill import LabelJob, LabelResult, label_episode
 from baselines.distilled_policy import DistilledPolicy
+from baselines.files import print_json, provenance
 from baselines.protocol import EvalConfig
 from mooring_gym.thrusters import wrap_azimuth_command
 
@@ -44,6 +44,7 @@ COMPONENTS = ("azimuth_force", "bow_force", "azimuth_command")
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
+    """The command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sigmas", type=float, nargs="+", default=[0.0, 0.005, 0.01, 0.02])
     parser.add_argument("--time-constant", type=float, default=10.0, help="τ [s]")
@@ -146,7 +147,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     }
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-    return emit(out, str(args.out) if args.out else None)
+    return print_json({**out, "provenance": provenance()}, args.out)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """What an off-policy agent's first exploration meets: episodes under undirected action noise.
 
-    python benchmarks/explore_offpolicy.py [--steps 64000] [--out results/explore_offpolicy.json]
+    python -m studies.explore_offpolicy [--steps 64000] [--out results/explore_offpolicy.json]
 
 SAC and TQC act uniformly at random for their first ``learning_starts`` steps and then from a
 tanh-Gaussian whose spread starts near that of the uniform draw; PPO starts from a Gaussian of
@@ -21,8 +21,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from common import emit
 
+from baselines.files import print_json, provenance
 from baselines.train import load_hyperparams
 from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
 from mooring_gym.observation import OBSERVATION_INDEX
@@ -57,7 +57,8 @@ def explore(plant: str, sigma: float | None, steps: int, seed: int) -> dict[str,
             action = rng.uniform(-1.0, 1.0, (VESSELS, 3))
         else:
             action = np.clip(rng.normal(0.0, sigma, (VESSELS, 3)), -1.0, 1.0)
-        obs, reward, done, infos = env.step(action.astype(np.float32))
+        observed, reward, done, infos = env.step(action.astype(np.float32))
+        obs = np.asarray(observed)
         running += 1
         for i in range(VESSELS):
             final = infos[i].get("terminal_observation") if done[i] else None
@@ -65,7 +66,7 @@ def explore(plant: str, sigma: float | None, steps: int, seed: int) -> dict[str,
             peak = max(peak, float(np.hypot(speed_obs[_SURGE], speed_obs[_SWAY])))
             if done[i]:
                 outcomes[infos[i]["outcome"]] += 1
-                where.setdefault(infos[i]["outcome"], []).append(float(final[_REMAINING]))
+                where.setdefault(infos[i]["outcome"], []).append(float(speed_obs[_REMAINING]))
                 lengths.append(int(running[i]))
                 running[i] = 0
                 terminal_rewards.append(float(reward[i]))
@@ -89,6 +90,7 @@ def explore(plant: str, sigma: float | None, steps: int, seed: int) -> dict[str,
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
+    """The command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=64_000, help="env steps per noise and plant")
     parser.add_argument("--seed", type=int, default=0)
@@ -106,7 +108,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "steps_per_run": args.steps,
         "runs": runs,
     }
-    return emit(out, str(args.out))
+    return print_json({**out, "provenance": provenance()}, args.out)
 
 
 if __name__ == "__main__":

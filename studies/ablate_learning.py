@@ -1,6 +1,6 @@
 """What makes an agent learn InlineMooring-v0: short training runs with one setting changed.
 
-    python benchmarks/ablate_learning.py [--algo ppo|sac|tqc] [--steps 1500000] [--seeds 0 1]
+    python -m studies.ablate_learning [--algo ppo|sac|tqc] [--steps 1500000] [--seeds 0 1]
                                          [--workers 2] [--out runs/ablation] [--variants 0 7]
 
 Each variant trains ``--algo`` with its packaged hyperparameters (``baselines/hyperparams/``) and
@@ -29,13 +29,13 @@ import json
 import multiprocessing
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from common import emit
-
 from baselines.compare import peak_speed
 from baselines.evaluate import evaluate
+from baselines.files import print_json, provenance
 from baselines.plots import load_trajectory
 from baselines.protocol import EvalConfig
 from baselines.train import load_hyperparams, train
@@ -60,7 +60,7 @@ _OFF_POLICY_VARIANTS: dict[str, dict[str, Any]] = {
         "env_kwargs": {**_OFF_POLICY["env_kwargs"], "plant": "realistic"}
     },
     # Undirected exploration ends every early episode on a -100 crash, the quay contacts in the
-    # last 100 m (benchmarks/explore_offpolicy.py); a tenth of it against the same shaping.
+    # last 100 m (studies/explore_offpolicy.py); a tenth of it against the same shaping.
     "crash penalties a tenth (-10)": {
         "env_kwargs": {
             **_OFF_POLICY["env_kwargs"],
@@ -158,6 +158,7 @@ def _run(task: tuple[str, str, int, int, str]) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
+    """The command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--algo", choices=sorted(VARIANTS), default="ppo")
     parser.add_argument("--steps", type=int, default=1_500_000)
@@ -187,6 +188,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             if budget != steps:
                 parser.error(f"{finished.parent}: a run of {budget} steps, not --steps {steps}")
     runs: list[dict[str, Any]] = []
+    results: Iterator[dict[str, Any]]
     with contextlib.ExitStack() as stack:
         if args.workers > 1:
             pool = stack.enter_context(multiprocessing.get_context("spawn").Pool(args.workers))
@@ -215,7 +217,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         }
         for name in variants
     }
-    out = {
+    result = {
         "benchmark": f"{args.algo}_learning_ablation",
         "scenario": "none",
         "steps_per_run": args.steps,
@@ -224,7 +226,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "runs": runs,
     }
     args.out.mkdir(parents=True, exist_ok=True)
-    return emit(out, str(args.out / "ablation.json"))
+    return print_json({**result, "provenance": provenance()}, args.out / "ablation.json")
 
 
 if __name__ == "__main__":

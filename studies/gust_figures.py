@@ -4,7 +4,7 @@ The figures docs/gusts.md quotes (Harris integral time scales, the variance the 
 holds, the direction wander, the sample statistics of a long series), written to JSON, and ten
 minutes of the heavy scenario's wind and current as a figure.
 
-    python benchmarks/gust_figures.py --out results/gusts
+    python -m studies.gust_figures --out results/gusts
 """
 
 from __future__ import annotations
@@ -112,6 +112,7 @@ def plot(path: Path) -> None:
 
 
 def main() -> None:
+    """The command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("results/gusts"))
     args = parser.parse_args()
