@@ -503,12 +503,32 @@ def plot_trials(results: dict[str, dict[str, Any]], out: Path) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    keys = ("turning_circle", "zigzag_10", "zigzag_20", "crash_stop")
+    runs = {key: _trial_runs(results, key) for key in keys}
+    return [
+        _speed_power_figure(plt, results, out),
+        _turning_figure(plt, runs["turning_circle"], out),
+        _zigzag_figure(plt, runs, out),
+        _crash_stop_figure(plt, runs["crash_stop"], out),
+    ]
+
+
+def _trial_runs(results: dict[str, dict[str, Any]], key: str) -> list[tuple[str, dict[str, Any]]]:
+    """(label, trial ``key``) of each vessel and depth."""
+    found = []
+    for name in results:
+        for where, trials in results[name]["trials"].items():
+            depth = "deep" if where == "deep" else f"h = {trials['water_depth_m']:g} m"
+            found.append((f"{name}, {depth}", trials[key]))
+    return found
+
+
+def _speed_power_figure(plt: Any, results: dict[str, dict[str, Any]], out: Path) -> Path:
+    """The speed–power curves of each vessel, deep and at the plant's depth."""
     from baselines.plots import caption, save_figure
 
-    paths = []
     names = list(results)
     plant = results[names[0]]["plant"]
-    # speed–power
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for name in names:
         for where, curve in results[name]["speed_power"].items():
@@ -530,19 +550,15 @@ def plot_trials(results: dict[str, dict[str, Any]], out: Path) -> list[Path]:
         f"Speed–power, plant '{plant}': steady speed at each azimuth command "
         "(10 %–100 % of its limit), deep water and the plant's depth.",
     )
-    paths.append(save_figure(fig, out / "speed_power.png"))
+    return save_figure(fig, out / "speed_power.png")
 
-    def runs(key: str) -> list[tuple[str, dict[str, Any]]]:
-        """(label, trial) of each vessel and depth."""
-        out = []
-        for name in names:
-            for where, trials in results[name]["trials"].items():
-                depth = "deep" if where == "deep" else f"h = {trials['water_depth_m']:g} m"
-                out.append((f"{name}, {depth}", trials[key]))
-        return out
+
+def _turning_figure(plt: Any, runs: list[tuple[str, dict[str, Any]]], out: Path) -> Path:
+    """The turning circles' tracks."""
+    from baselines.plots import caption, save_figure
 
     fig, ax = plt.subplots(figsize=(6.5, 6.5))
-    for label, trial in runs("turning_circle"):
+    for label, trial in runs:
         run = trial["run"]
         ax.plot(
             run["y"],
@@ -557,10 +573,16 @@ def plot_trials(results: dict[str, dict[str, Any]], out: Path) -> list[Path]:
     caption(
         fig, "Turning circle: azimuth to 35° from the test speed (MSC.137 §4.2); the CoG's track."
     )
-    paths.append(save_figure(fig, out / "turning_circle.png"))
+    return save_figure(fig, out / "turning_circle.png")
+
+
+def _zigzag_figure(plt: Any, runs: dict[str, list[tuple[str, dict[str, Any]]]], out: Path) -> Path:
+    """The 10°/10° and 20°/20° zig-zags' headings."""
+    from baselines.plots import caption, save_figure
+
     fig, axes = plt.subplots(2, 1, figsize=(7.5, 7), sharex=True)
     for ax, key in zip(axes, ("zigzag_10", "zigzag_20"), strict=True):
-        for label, trial in runs(key):
+        for label, trial in runs[key]:
             run = trial["run"]
             ax.plot(
                 run["t"],
@@ -575,9 +597,15 @@ def plot_trials(results: dict[str, dict[str, Any]], out: Path) -> list[Path]:
     axes[-1].set_xlabel("time [s]")
     axes[-1].set_xlim(0, 400)
     caption(fig, "Zig-zag: heading from the test speed, the helm reversed at ±δ (MSC.137 §4.2).")
-    paths.append(save_figure(fig, out / "zigzag.png"))
+    return save_figure(fig, out / "zigzag.png")
+
+
+def _crash_stop_figure(plt: Any, runs: list[tuple[str, dict[str, Any]]], out: Path) -> Path:
+    """The crash stops' surge speed over time, both ways of stopping."""
+    from baselines.plots import caption, save_figure
+
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
-    for label, stops in runs("crash_stop"):
+    for label, stops in runs:
         for mode, trial in stops.items():
             run = trial["run"]
             keep = run["t"] <= trial["time_to_stop_s"] + 20.0
@@ -597,8 +625,7 @@ def plot_trials(results: dict[str, dict[str, Any]], out: Path) -> list[Path]:
         "Crash stop from the test speed: propeller reversed (full astern) or "
         "azimuth turned 180° at full thrust.",
     )
-    paths.append(save_figure(fig, out / "crash_stop.png"))
-    return paths
+    return save_figure(fig, out / "crash_stop.png")
 
 
 PROG = "python -m baselines.manoeuvres"

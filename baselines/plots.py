@@ -25,7 +25,7 @@ from baselines.files import write_bytes
 from baselines.report import PAPER_TABLE3
 from mooring_gym.berth import DEFAULT_PORT, MooringCriterion, hook_positions, hull_outline
 from mooring_gym.path import Route
-from mooring_gym.vessel import resolve_vessel
+from mooring_gym.vessel import VesselParams, resolve_vessel
 
 __all__ = ["draw_quay", "load_trajectory", "map_axes", "plot_run", "save_figure"]
 
@@ -42,6 +42,10 @@ def load_trajectory(path: Path) -> dict[str, np.ndarray]:
         else:
             out[key] = np.array([float(v) if v != "" else np.nan for v in values])
     return out
+
+
+Trajectories = dict[str, list[dict[str, np.ndarray]]]
+"""A run's trajectories by scenario, each a mapping of column to array (:func:`load_trajectory`)."""
 
 
 def _trajectories(run: Path, scenario: str) -> list[dict[str, np.ndarray]]:
@@ -114,13 +118,24 @@ def plot_run(run: Path) -> list[Path]:
     scenarios = list(summary["scenarios"])
     # The run's own vessel (the evaluation runs the default port and criterion).
     vessel = resolve_vessel(summary.get("config", {}).get("vessel", "loaded"))
-    port, crit = DEFAULT_PORT, MooringCriterion()
-    route = Route(port.waypoints).sample(800)
     trajs = {sc: _trajectories(run, sc) for sc in scenarios}
-    written = []
+    with open(run / "episodes.csv", newline="") as fh:
+        episodes = list(csv.DictReader(fh))
+    return [
+        _route_figure(plt, run, trajs),
+        _time_figure(plt, run, trajs),
+        _heading_figure(plt, run, summary, episodes),
+        _hold_figure(plt, run, trajs, episodes, vessel),
+    ]
 
-    # Fig. 1: routes followed against the reference, and the cross-track error along the route
-    # (the route at full scale hides errors of centimetres).
+
+def _route_figure(plt: Any, run: Path, trajs: Trajectories) -> Path:
+    """Fig. 1: the routes followed against the reference, and the CTE along the route.
+
+    The route at full scale hides errors of centimetres, hence the second row.
+    """
+    scenarios, port = list(trajs), DEFAULT_PORT
+    route = Route(port.waypoints).sample(800)
     fig, axes = plt.subplots(
         2,
         len(scenarios),
@@ -154,9 +169,12 @@ def plot_run(run: Path) -> list[Path]:
         "the bollards with the arms' reach and the hooks' safety margin. Bottom: the cross-track "
         "error along the route; each colour is one episode (seed).",
     )
-    written.append(save_figure(fig, run / "fig1_route.png"))
+    return save_figure(fig, run / "fig1_route.png")
 
-    # Fig. 2: velocities and inputs over time, first episode of each scenario.
+
+def _time_figure(plt: Any, run: Path, trajs: Trajectories) -> Path:
+    """Fig. 2: velocities and inputs over time, the first episode of each scenario."""
+    scenarios = list(trajs)
     fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex=True)
     for sc in scenarios:
         if not trajs[sc]:
@@ -197,9 +215,14 @@ def plot_run(run: Path) -> list[Path]:
         "F_T < 0 is reverse thrust along the azimuth angle α. α is drawn unwrapped: the thruster "
         "turns continuously, so a value beyond ±180° is the same direction as that angle ∓ 360°.",
     )
-    written.append(save_figure(fig, run / "fig2_time.png"))
+    return save_figure(fig, run / "fig2_time.png")
 
-    # Fig. 3: mean |HE| over the approach per scenario.
+
+def _heading_figure(
+    plt: Any, run: Path, summary: dict[str, Any], episodes: list[dict[str, str]]
+) -> Path:
+    """Fig. 3: the mean |HE| over the approach per scenario, beside the paper's."""
+    scenarios = list(summary["scenarios"])
     fig, ax = plt.subplots(figsize=(6, 4))
     x = np.arange(len(scenarios))
     ours = [summary["scenarios"][sc]["mean_he_deg"] or 0.0 for sc in scenarios]
@@ -207,8 +230,6 @@ def plot_run(run: Path) -> list[Path]:
     ax.bar(x - 0.2, ours, 0.4, label="ours (mean over episodes)")
     ax.bar(x + 0.2, paper, 0.4, label="paper, Table 3")
     # Each dot is one episode's KPI, as episodes.csv holds it.
-    with open(run / "episodes.csv", newline="") as fh:
-        episodes = list(csv.DictReader(fh))
     for i, sc in enumerate(scenarios):
         per_episode = [
             float(r["mean_he_deg"])
@@ -222,15 +243,19 @@ def plot_run(run: Path) -> list[Path]:
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, axis="y")
     caption(fig, "Mean |HE| over the approach phase (eq. 19): bars are means over episodes.")
-    written.append(save_figure(fig, run / "fig3_mean_he.png"))
+    return save_figure(fig, run / "fig3_mean_he.png")
 
-    # Fig. 4: the hold phase at the berth.
+
+def _hold_figure(
+    plt: Any, run: Path, trajs: Trajectories, episodes: list[dict[str, str]], vessel: VesselParams
+) -> Path:
+    """Fig. 4: the hold phase at the berth, the first episode of each scenario."""
+    scenarios, crit = list(trajs), MooringCriterion()
     fig, axes = plt.subplots(1, len(scenarios), figsize=(5 * len(scenarios), 4), squeeze=False)
-    bn, be = port.berth
-    with open(run / "episodes.csv", newline="") as fh:
-        first_outcome: dict[str, str] = {}
-        for r in csv.DictReader(fh):
-            first_outcome.setdefault(r["scenario"], r["outcome"])
+    bn, be = DEFAULT_PORT.berth
+    first_outcome: dict[str, str] = {}
+    for r in episodes:
+        first_outcome.setdefault(r["scenario"], r["outcome"])
     for ax, sc in zip(axes[0], scenarios, strict=True):
         draw_quay(ax)
         for t in trajs[sc][:1]:
@@ -266,8 +291,7 @@ def plot_run(run: Path) -> list[Path]:
         "hooks at every check (eq. 20). Success (eq. 21): each hook within the reach of its "
         "bollard and beyond the safety margin at every check.",
     )
-    written.append(save_figure(fig, run / "fig4_hold.png"))
-    return written
+    return save_figure(fig, run / "fig4_hold.png")
 
 
 def main(argv: list[str] | None = None) -> None:

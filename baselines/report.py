@@ -100,8 +100,16 @@ def _fmt(value: float | None, digits: int = 4) -> str:
 def render_report(summary: dict[str, Any]) -> str:
     """The Markdown report: Tables 3 and 4 and the time per control iteration, with the paper's."""
     scs = list(summary["scenarios"])
+    lines = ["# Evaluation report", "", *_run_lines(summary)]
+    lines += _approach_table(summary, scs) + _hold_table(summary, scs)
+    lines += _timing_table(summary, scs)
+    return "\n".join(lines)
+
+
+def _run_lines(summary: dict[str, Any]) -> list[str]:
+    """What ran (policy, world, episodes) and the code that ran it."""
     cfg = summary.get("config", {})
-    lines = ["# Evaluation report", ""]
+    lines = []
     if cfg:
         lines += [
             f"Policy `{cfg.get('policy')}`, actuators `{cfg.get('actuators')}`, vessel "
@@ -111,25 +119,41 @@ def render_report(summary: dict[str, Any]) -> str:
             + ".",
             "",
         ]
-    lines += [
+    made_by = [
+        f"mooring-gym {p.get('version')} (commit {str(p.get('commit'))[:12]}"
+        + (", with uncommitted changes" if p.get("modified") else "")
+        + ")"
+        for p in summary.get("provenance", [])
+    ]
+    if made_by:
+        lines += [f"Made by {' then '.join(made_by)}.", ""]
+    return lines
+
+
+_KPI_NAMES = {
+    "max_cte_m": "max CTE [m]",
+    "mean_cte_m": "mean CTE [m]",
+    "max_he_deg": "max HE [°]",
+    "mean_he_deg": "mean HE [°]",
+}
+
+
+def _approach_table(summary: dict[str, Any], scs: list[str]) -> list[str]:
+    """Table 3: the approach KPIs beside the paper's, and the worst episode per scenario."""
+    lines = [
         "## Table 3: approach phase (ours / paper)",
         "",
         "| KPI | " + " | ".join(scs) + " |",
         "|---|" + "---|" * len(scs),
     ]
-    names = {
-        "max_cte_m": "max CTE [m]",
-        "mean_cte_m": "mean CTE [m]",
-        "max_he_deg": "max HE [°]",
-        "mean_he_deg": "mean HE [°]",
-    }
     for k in KPIS:
         cells = []
         for sc in scs:
             paper = PAPER_TABLE3.get(sc, {}).get(k)
             cells.append(f"{_fmt(summary['scenarios'][sc][k])} / {_fmt(paper)}")
-        lines.append(f"| {names[k]} | " + " | ".join(cells) + " |")
-    lines += [
+        lines.append(f"| {_KPI_NAMES[k]} | " + " | ".join(cells) + " |")
+    return [
+        *lines,
         "",
         "Means over episodes of each episode's KPI; worst episode: "
         + ", ".join(
@@ -140,7 +164,11 @@ def render_report(summary: dict[str, Any]) -> str:
         + ".",
         "",
     ]
-    lines += [
+
+
+def _hold_table(summary: dict[str, Any], scs: list[str]) -> list[str]:
+    """Table 4: the hold phase's outcomes and the holdable episodes."""
+    lines = [
         "## Table 4: hold phase",
         "",
         "| scenario | episodes | successes | failures | MS rate | outcomes | holdable | paper |",
@@ -153,11 +181,18 @@ def render_report(summary: dict[str, Any]) -> str:
             f"| {sc} | {e['episodes']} | {e['successes']} | {e['failures']} | "
             f"{e['mooring_success_rate']:.0%} | {outcomes} | {e['holding_feasible']} | 30 / 0 |"
         )
-    lines += [
+    return [
+        *lines,
         "",
         "*holdable*: episodes whose wind and current the thrusters can balance at the berth at "
         "all (static force balance at rest over ground, within the actuator limits).",
         "",
+    ]
+
+
+def _timing_table(summary: dict[str, Any], scs: list[str]) -> list[str]:
+    """The time per control iteration per scenario and over all, beside the paper's."""
+    lines = [
         "## Time per control iteration",
         "",
         "| scenario | median [ms] | p95 [ms] | max [ms] | solver failures | mean arrival [s] |",
@@ -171,7 +206,8 @@ def render_report(summary: dict[str, Any]) -> str:
             f"{e['solver_failures']} | {_fmt(e['mean_arrival_time_s'], 1)} |"
         )
     t = summary["decision_time_ms"]
-    lines += [
+    return [
+        *lines,
         f"| all | {t['median']:.2f} | {t['p95']:.2f} | {t['max']:.1f} | | |",
         "",
         f"The paper: {PAPER_TIME_PER_ITERATION_S * 1e3:.0f} ms mean per control iteration "
@@ -180,4 +216,3 @@ def render_report(summary: dict[str, Any]) -> str:
         "largest single call.",
         "",
     ]
-    return "\n".join(lines)
