@@ -268,7 +268,8 @@ class RunFolder:
         ]
         finished = finished_records(out, config, report=cli.warn) if resume else {}
         out.mkdir(parents=True, exist_ok=True)
-        self.provenance = _record_provenance(out, config, resume)
+        # A folder none of whose episodes is kept starts its provenance afresh.
+        self.provenance = _record_provenance(out, config, resume and bool(finished))
         index = read_index(out) if resume else {}
         if index is None:  # a folder from before the index: its checked records join it now
             index = {name: _hashes(out, name) for name in finished}

@@ -10,6 +10,9 @@ Python memory per vessel of the native env. Run it pinned to one core for the si
 figures:
 
     taskset -c 1 python benchmarks/bench_vector.py [--seconds 2] [--repeats 7] [--out results.json]
+
+``--large`` and ``--memory-envs`` shrink the N = 1024 comparisons and the memory count (the keys
+name the N used) for a smoke run.
 """
 
 from __future__ import annotations
@@ -119,42 +122,47 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     parser.add_argument("--scenario", default="heavy", choices=sorted(mooring_gym.SCENARIOS))
     parser.add_argument("--sizes", type=int, nargs="+", default=list(NATIVE_SIZES))
     parser.add_argument("--repeats", type=int, default=7, help="native runs per size (median)")
+    parser.add_argument(
+        "--large", type=int, default=1024, help="N of the zero-thrust, lean, realistic, sync runs"
+    )
+    parser.add_argument("--memory-envs", type=int, default=4096, help="N of the memory count")
     parser.add_argument("--out", help="also write the JSON to this file")
     args = parser.parse_args(argv)
+    big = args.large
     native = []
     for n in args.sizes:
         print(f"native N={n} ...", file=sys.stderr, flush=True)
         native.append(vector("vector_entry_point", n, args.seconds, args.scenario, args.repeats))
     # Random actions end an episode every ~60 steps, so resets run every step; with zero thrust
     # (a drifting vessel) episodes last hundreds of steps, closer to a trained agent's.
-    print("native N=1024, zero thrust ...", file=sys.stderr, flush=True)
-    zero_1024 = vector("vector_entry_point", 1024, args.seconds, args.scenario, args.repeats, True)
-    print('native N=1024, info="lean" ...', file=sys.stderr, flush=True)
+    print(f"native N={big}, zero thrust ...", file=sys.stderr, flush=True)
+    zero_1024 = vector("vector_entry_point", big, args.seconds, args.scenario, args.repeats, True)
+    print(f'native N={big}, info="lean" ...', file=sys.stderr, flush=True)
     lean_1024 = vector(
-        "vector_entry_point", 1024, args.seconds, args.scenario, args.repeats, info="lean"
+        "vector_entry_point", big, args.seconds, args.scenario, args.repeats, info="lean"
     )
-    print('native N=1024, plant="realistic" ...', file=sys.stderr, flush=True)
+    print(f'native N={big}, plant="realistic" ...', file=sys.stderr, flush=True)
     realistic_1024 = vector(
-        "vector_entry_point", 1024, args.seconds, args.scenario, args.repeats, plant="realistic"
+        "vector_entry_point", big, args.seconds, args.scenario, args.repeats, plant="realistic"
     )
     print("sync / async N=16, SB3 adapter N=256 ...", file=sys.stderr, flush=True)
     sync = vector("sync", 16, args.seconds, args.scenario)
     async_ = vector("async", 16, args.seconds, args.scenario)
-    print("sync N=1024 ...", file=sys.stderr, flush=True)
-    sync_1024 = vector("sync", 1024, args.seconds, args.scenario, 3)
+    print(f"sync N={big} ...", file=sys.stderr, flush=True)
+    sync_1024 = vector("sync", big, args.seconds, args.scenario, 3)
     native16 = next((r for r in native if r["num_envs"] == 16), None)
-    native_1024 = next((r for r in native if r["num_envs"] == 1024), None)
+    native_1024 = next((r for r in native if r["num_envs"] == big), None)
     by_n = {r["num_envs"]: r["env_steps_per_s"] for r in native}
     out = {
         "benchmark": "vector_env_throughput",
         "scenario": args.scenario,
         "actions": "uniform random",
         "native": native,
-        "native_1024_zero_thrust": zero_1024,
-        "native_1024_lean_info": lean_1024,
-        "native_1024_realistic_plant": realistic_1024,
+        f"native_{big}_zero_thrust": zero_1024,
+        f"native_{big}_lean_info": lean_1024,
+        f"native_{big}_realistic_plant": realistic_1024,
         # Each measurement's median ratio to CartPole in the same process, then their quotient.
-        "realistic_over_paper_at_1024": (
+        f"realistic_over_paper_at_{big}": (
             realistic_1024["over_cartpole"] / native_1024["over_cartpole"] if native_1024 else None
         ),
         "sync_16": sync,
@@ -163,11 +171,11 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "native_over_sync_at_16": (
             native16["env_steps_per_s"] / sync["env_steps_per_s"] if native16 else None
         ),
-        "sync_1024": sync_1024,
-        "native_over_sync_at_1024": (
-            by_n[1024] / sync_1024["env_steps_per_s"] if 1024 in by_n else None
+        f"sync_{big}": sync_1024,
+        f"native_over_sync_at_{big}": (
+            by_n[big] / sync_1024["env_steps_per_s"] if big in by_n else None
         ),
-        "python_bytes_per_env": memory_per_env(),
+        "python_bytes_per_env": memory_per_env(args.memory_envs),
         "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         "cartpole_steps_per_s": cartpole_steps_per_second(),
         "targets": {

@@ -81,15 +81,17 @@ def test_distilled_benchmark_times_a_policy_spec_too(capsys):
 def test_vector_benchmark_prints_and_saves_its_json(tmp_path, capsys):
     bench_vector = _benchmark("bench_vector")
     out = tmp_path / "bench.json"
-    args = ["--seconds", "0.01", "--sizes", "16", "--repeats", "2", "--out", str(out)]
+    args = ["--seconds", "0.01", "--sizes", "16", "64", "--repeats", "2", "--large", "64",
+            "--memory-envs", "64", "--out", str(out)]  # fmt: skip
     result = bench_vector.main(args)
     assert json.loads(capsys.readouterr().out) == json.loads(out.read_text()) == result
-    (native,) = result["native"]
+    native, _ = result["native"]
     assert native["num_envs"] == 16 and len(native["runs"]) == 2
     ratios = np.array(native["runs"]) / np.array(native["cartpole_steps_per_s"])
     assert native["over_cartpole"] == pytest.approx(float(np.median(ratios)))
-    for key in ("sync_16", "async_16", "sb3_adapter_256", "sync_1024"):
+    for key in ("sync_16", "async_16", "sb3_adapter_256", "sync_64", "native_64_zero_thrust"):
         assert result[key]["env_steps_per_s"] > 0
+    assert result["native_over_sync_at_64"] > 0 and result["realistic_over_paper_at_64"] > 0
     assert result["python_bytes_per_env"] > 0
 
 

@@ -97,3 +97,14 @@ def test_a_folder_from_before_provenance_says_its_episodes_are_unrecorded(run, t
     evaluate.main([*PD, "--episodes", "2", "--out", str(out), "--resume"])
     made_by = json.loads((out / "summary.json").read_text())["provenance"]
     assert made_by[0]["version"] == "unknown" and made_by[1] == files.provenance()
+
+
+def test_a_resumed_folder_without_kept_episodes_names_only_the_build_that_ran_them(run, tmp_path):
+    out = tmp_path / "run"
+    shutil.copytree(run, out)
+    identity = json.loads((out / "run.json").read_text())
+    del identity["provenance"]
+    (out / "run.json").write_text(json.dumps(identity))
+    shutil.rmtree(out / "records")
+    evaluate.main([*PD, "--episodes", "2", "--out", str(out), "--resume"])
+    assert json.loads((out / "summary.json").read_text())["provenance"] == [files.provenance()]
