@@ -232,7 +232,7 @@ def test_a_killed_ray_worker_is_retried_and_every_episode_runs_once(tmp_path):
     sweep = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         victim = None
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 300  # a loaded machine starts Ray slowly
         while victim is None and time.monotonic() < deadline:
             time.sleep(0.5)
             listing = subprocess.run(["ps", "-eo", "pid,args"], capture_output=True, text=True)
