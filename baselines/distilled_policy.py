@@ -43,6 +43,8 @@ __all__ = [
     "OutputPolicy",
     "as_action",
     "as_targets",
+    "build_policy",
+    "check_policy",
     "feature_map",
     "load_distilled",
     "policy_inputs",
@@ -432,3 +434,15 @@ def load_distilled(path: Path) -> OutputPolicy:
     if str(np.asarray(data.get("format", ""))) == ENSEMBLE_FORMAT:
         kind = DistilledEnsemble
     return kind.from_file(path, data)
+
+
+def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None:
+    """``--policy distilled:PATH``: the file exists and loads (ValueError otherwise)."""
+    if not Path(argument).is_file():
+        raise ValueError(f"--policy {kind}:{argument}: no such policy file")
+    load_distilled(Path(argument))
+
+
+def build_policy(kind: str, argument: str, env: Any, seed: int | None, nmpc_options: Any) -> Any:
+    """``--policy distilled:PATH``: one learner or an ensemble, as the file holds."""
+    return load_distilled(Path(argument))

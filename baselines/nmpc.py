@@ -80,7 +80,14 @@ from mooring_gym.task import MAX_EPISODE_STEPS
 from mooring_gym.thrusters import lag_constants
 from mooring_gym.validation import as_count, as_flag, as_number, require_choice, require_numbers
 
-__all__ = ["NMPCConfig", "NMPCPolicy", "cache_dir", "compiled_library"]
+__all__ = [
+    "NMPCConfig",
+    "NMPCPolicy",
+    "build_policy",
+    "cache_dir",
+    "check_policy",
+    "compiled_library",
+]
 
 SOLVERS = ("ipopt", "fatrop")
 PREDICTION_MODELS = ("paper", "plant")
@@ -788,3 +795,13 @@ class NMPCPolicy:
         if self._warm is not None:
             self._warm = self._shifted(self._warm)
         return self._plan[0].copy()
+
+
+def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None:
+    """``--policy nmpc``: its options make an :class:`NMPCConfig` (ValueError otherwise)."""
+    NMPCConfig(**nmpc_options)
+
+
+def build_policy(kind: str, argument: str, env: Any, seed: int | None, nmpc_options: Any) -> Any:
+    """``--policy nmpc``: the NMPC of ``env`` with the given :class:`NMPCConfig` options."""
+    return NMPCPolicy(env, NMPCConfig(**nmpc_options))

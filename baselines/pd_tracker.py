@@ -24,7 +24,7 @@ from mooring_gym.thrusters import ActuatorLimits, allocate_thrust
 from mooring_gym.vessel import VesselParams
 from mooring_gym.wind import WindCoefficients, wind_load
 
-__all__ = ["PDGains", "PDPathTracker"]
+__all__ = ["PDGains", "PDPathTracker", "build_policy", "check_policy"]
 
 
 @dataclass(frozen=True)
@@ -126,3 +126,12 @@ class PDPathTracker:
         return np.clip(
             [f_t / lim.max_azimuth_force, f_b / lim.max_bow_force, alpha / math.pi], -1.0, 1.0
         )
+
+
+def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None:
+    """``--policy pd`` takes nothing to check (see :mod:`baselines.policies`)."""
+
+
+def build_policy(kind: str, argument: str, env: Any, seed: int | None, nmpc_options: Any) -> Any:
+    """``--policy pd``: the tracker of ``env``'s vessel and thrusters."""
+    return PDPathTracker.from_env(env)

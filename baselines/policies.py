@@ -1,193 +1,89 @@
 """Turn a ``--policy`` spec into an object with stable-baselines3's ``predict``.
 
-Specs: ``nmpc``, ``pd``, ``random``, ``ALGO:PATH[@STATS]`` for a stable-baselines3 model file,
-``distilled:PATH`` for a policy of ``baselines.distill`` or an ensemble of them
-(``baselines.distilled_ensemble``; an ``.npz`` of plain arrays, read without pickle), or
-``package.module:factory`` for a user's callable ``factory(env) -> policy``.
+Specs: ``nmpc``, ``pd``, ``random``, ``ALGO:PATH[@STATS]`` for a stable-baselines3 model file
+(:mod:`baselines.sb3_policy`), ``distilled:PATH`` for a policy of ``baselines.distill`` or an
+ensemble of them (an ``.npz`` of plain arrays, read without pickle), or ``package.module:factory``
+for a user's callable ``factory(env) -> policy``.
 
-``ALGO`` is one of ``SB3_ALGORITHMS`` and must be the algorithm the file was saved by. The
-observation normalisation comes from ``STATS`` if given (a ``normalization.json`` written by
-``baselines.train``, a stable-baselines3 ``vecnormalize.pkl`` the user trusts, or ``none``),
-otherwise from the JSON beside the model (``<stem>_normalization.json`` or the folder's
-``normalization.json``), otherwise none. A model trained as a residual (``baselines.train
---residual-on``) acts on the base policy named by the ``residual.json`` beside it
-(:mod:`baselines.residual`). A pickle is never loaded unless named. Loading the model
-zip itself uses stable-baselines3's ``load``, which unpickles parts of the file: load only models
-you trust.
+Each kind is an entry of :data:`POLICY_KINDS`: the module that checks and builds it, imported
+by name only when a spec of that kind is read, so that reading a spec loads one controller.
+A kind's module defines ``check_policy(kind, argument, nmpc_options)`` (raises ValueError, builds
+nothing heavy) and ``build_policy(kind, argument, env, seed, nmpc_options)``.
 """
 
 from __future__ import annotations
 
 import importlib
-import json
-import zipfile
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from baselines import cli
-from baselines.distilled_policy import load_distilled
-from baselines.normalization import (
-    ObservationFilter,
-    announce,
-    find_statistics,
-    load_statistics,
-)
-from baselines.pd_tracker import PDPathTracker
-from baselines.random_policy import RandomPolicy
-from baselines.residual import ResidualPolicy, find_residual, load_residual
-from mooring_gym.observation import OBSERVATION_FIELDS
 
-__all__ = [
-    "BUILTIN_POLICIES",
-    "SB3_ALGORITHMS",
-    "SB3Policy",
-    "check_policy_spec",
-    "load_sb3",
-    "make_policy",
-]
+__all__ = ["POLICY_KINDS", "SB3_ALGORITHMS", "PolicyKind", "check_policy_spec", "make_policy"]
 
-BUILTIN_POLICIES = ("nmpc", "pd", "random")
-DISTILLED = "distilled"
-"""The head of ``distilled:PATH``."""
+
+@dataclass(frozen=True)
+class PolicyKind:
+    """One kind of ``--policy`` spec.
+
+    Attributes:
+        module: The module with its ``check_policy`` and ``build_policy``.
+        argument: Whether the spec is ``KIND:ARGUMENT`` (a file) rather than the bare ``KIND``.
+        extras: Modules it needs, named in the error when one is missing (with its extra).
+    """
+
+    module: str
+    argument: bool = False
+    extras: tuple[str, ...] = ()
+
+
 SB3_ALGORITHMS = ("a2c", "ddpg", "ppo", "sac", "td3", "tqc")
+"""The stable-baselines3 (and sb3-contrib) algorithms a model spec may name."""
+
+POLICY_KINDS: dict[str, PolicyKind] = {
+    "nmpc": PolicyKind("baselines.nmpc", extras=("casadi",)),
+    "pd": PolicyKind("baselines.pd_tracker"),
+    "random": PolicyKind("baselines.random_policy"),
+    "distilled": PolicyKind("baselines.distilled_policy", argument=True),
+    **{algo: PolicyKind("baselines.sb3_policy", argument=True) for algo in SB3_ALGORITHMS},
+}
+"""The spec kinds by name (an SB3 algorithm's name is its kind)."""
 
 
-class SB3Policy:
-    """A stable-baselines3 model, with the observation filter it was trained under, if any."""
+def _kind(spec: str) -> tuple[str, PolicyKind | None, str]:
+    """(kind, its entry or None for a user's ``module:factory``, the argument after the colon).
 
-    def __init__(self, model: Any, normalize: ObservationFilter | None = None) -> None:
-        self.model = model
-        self.normalize = normalize
-
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: Any = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        """The model's action for a (normalised) observation, batched as SB3's ``predict``."""
-        obs = np.asarray(observation, dtype=np.float32)
-        if self.normalize is not None:
-            obs = self.normalize(obs)
-        return self.model.predict(
-            obs, state=state, episode_start=episode_start, deterministic=deterministic
-        )
-
-
-# Keys of a model zip's "data" JSON that tell its algorithm (read as data, nothing unpickled).
-_ALGORITHM_MARKS = (
-    ("top_quantiles_to_drop_per_net", ("tqc",)),
-    ("policy_delay", ("td3", "ddpg")),
-    ("target_entropy", ("sac",)),
-    ("clip_range", ("ppo",)),
-    ("n_steps", ("a2c",)),
-)
-
-
-def saved_algorithm(path: Path) -> tuple[str, ...]:
-    """The algorithm(s) a stable-baselines3 model zip was saved by, from its parameter names."""
-    try:
-        with zipfile.ZipFile(path) as archive:
-            data = json.loads(archive.read("data"))
-    except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError, UnicodeDecodeError):
-        raise ValueError(f"{path}: not a stable-baselines3 model file") from None
-    for key, algorithms in _ALGORITHM_MARKS:
-        if key in data:
-            return algorithms
-    raise ValueError(f"{path}: not a model of {list(SB3_ALGORITHMS)}")
-
-
-def sb3_files(algo: str, path: str, statistics: str | None) -> tuple[Path, Path | None]:
-    """The model file of ``ALGO:PATH[@STATS]`` and its statistics file, checked (ValueError).
-
-    The model must exist and be saved by ``algo``; the statistics are ``STATS`` if given
-    (``none``: no normalisation), else the JSON beside the model, if any.
+    ValueError for a spec of no kind.
     """
-    file = Path(path)
-    if not file.is_file():
-        raise ValueError(f"--policy {algo}:{path}: no such model file")
-    found = saved_algorithm(file)
-    if algo not in found:
-        raise ValueError(f"--policy {algo}:{path}: the file holds a {found[0].upper()} model")
-    if statistics is None:
-        return file, find_statistics(file)
-    if statistics.lower() == "none":
-        return file, None
-    stats = Path(statistics)
-    if not stats.is_file():
-        raise ValueError(f"--policy {algo}:{path}@{statistics}: no such statistics file")
-    return file, stats
-
-
-def load_sb3(algo: str, path: str, statistics: str | None = None) -> Any:
-    """Load ``ALGO:PATH[@STATS]`` (see the module docstring); says what it loaded from where.
-
-    A model trained as a residual (a ``residual.json`` beside it) acts on its base policy:
-    a :class:`~baselines.residual.ResidualPolicy`.
-    """
-    file, stats_path = sb3_files(algo, path, statistics)
-    residual = find_residual(file)
-    base = load_residual(residual) if residual is not None else None
-    size = len(OBSERVATION_FIELDS)
-    normalize = None if stats_path is None else load_statistics(stats_path, size)
-    module = importlib.import_module("sb3_contrib" if algo == "tqc" else "stable_baselines3")
-    model = getattr(module, algo.upper()).load(str(file), device="cpu")
-    announce(
-        f"loaded {algo.upper()} model {file}"
-        + (
-            f" with observation normalization from {stats_path}"
-            if normalize is not None
-            else " without observation normalization"
-        )
-        + (f", a residual on the base policy of {residual}" if residual is not None else "")
-    )
-    if base is not None:
-        return ResidualPolicy(base[0], SB3Policy(model, normalize), base[1])
-    return SB3Policy(model, normalize)
+    if spec in POLICY_KINDS and not POLICY_KINDS[spec].argument:
+        return spec, POLICY_KINDS[spec], ""
+    head, sep, tail = spec.partition(":")
+    if not sep:
+        raise ValueError(_UNKNOWN_SPEC.format(spec=spec))
+    entry = POLICY_KINDS.get(head.lower())
+    if entry is not None and entry.argument:
+        return head.lower(), entry, tail
+    return head, None, tail
 
 
 def check_policy_spec(spec: str, nmpc_options: dict[str, Any] | None = None) -> None:
     """Raise UsageError (one line) unless ``spec`` can build a policy; builds nothing heavy.
 
-    Checks the NMPC options, an SB3 model file (exists, saved by that algorithm, its extra
-    installed, its statistics readable) or a factory (importable, callable), so that a run fails
-    before its first episode rather than in it.
+    Checks the NMPC options, a policy file (exists, of its kind, its extra installed, its
+    statistics readable) or a factory (importable, callable), so that a run fails before its
+    first episode rather than in it.
     """
+    head = spec
     try:
-        if spec == "nmpc":
-            cli.require_extra("casadi", "--policy nmpc")
-            from baselines.nmpc import NMPCConfig
-
-            NMPCConfig(**(nmpc_options or {}))
+        head, entry, argument = _kind(spec)
+        if entry is None:
+            factory = getattr(importlib.import_module(head), argument, None)
+            if not callable(factory):
+                raise ValueError(f"--policy {spec}: {head} has no callable {argument!r}")
             return
-        if spec in BUILTIN_POLICIES:
-            return
-        head, sep, tail = spec.partition(":")
-        if not sep:
-            raise ValueError(_UNKNOWN_SPEC.format(spec=spec))
-        if head.lower() == DISTILLED:
-            if not Path(tail).is_file():
-                raise ValueError(f"--policy {spec}: no such policy file")
-            load_distilled(Path(tail))
-            return
-        if head.lower() in SB3_ALGORITHMS:
-            algo = head.lower()
-            for module in ("stable_baselines3", "torch") + (("sb3_contrib",) * (algo == "tqc")):
-                cli.require_extra(module, f"--policy {algo}:...")
-            model, _, statistics = tail.partition("@")
-            file, stats_path = sb3_files(algo, model, statistics or None)
-            residual = find_residual(file)
-            if residual is not None:
-                load_residual(residual)  # its base policy must load
-            if stats_path is not None:  # a .pkl is opened only when the user named it
-                load_statistics(stats_path, len(OBSERVATION_FIELDS))
-            return
-        factory = getattr(importlib.import_module(head), tail, None)
-        if not callable(factory):
-            raise ValueError(f"--policy {spec}: {head} has no callable {tail!r}")
+        for module in entry.extras:
+            cli.require_extra(module, f"--policy {head}")
+        importlib.import_module(entry.module).check_policy(head, argument, nmpc_options or {})
     except ImportError as exc:
         raise cli.UsageError(f"--policy {spec}: cannot import {exc.name or head!r}") from None
     except (ValueError, TypeError) as exc:
@@ -202,24 +98,12 @@ _UNKNOWN_SPEC = (
 
 def make_policy(spec: str, env: Any, seed: int | None = None, **nmpc_options: Any) -> Any:
     """Build the policy named by ``spec`` for ``env`` (see the module docstring)."""
-    if spec == "nmpc":
-        from baselines.nmpc import NMPCConfig, NMPCPolicy
-
-        return NMPCPolicy(env, NMPCConfig(**nmpc_options))
-    if spec == "pd":
-        return PDPathTracker.from_env(env)
-    if spec == "random":
-        return RandomPolicy(env.action_space, seed)
-    if ":" in spec:
-        head, tail = spec.split(":", 1)
-        if head.lower() == DISTILLED:
-            return load_distilled(Path(tail))
-        if head.lower() in SB3_ALGORITHMS:
-            model, _, statistics = tail.partition("@")
-            return load_sb3(head.lower(), model, statistics or None)
-        try:
-            factory = getattr(importlib.import_module(head), tail)
-        except (ImportError, AttributeError) as exc:
-            raise ValueError(f"--policy {spec}: cannot import {tail!r} from {head!r}") from exc
-        return factory(env)
-    raise ValueError(_UNKNOWN_SPEC.format(spec=spec))
+    head, entry, argument = _kind(spec)
+    if entry is not None:
+        build = importlib.import_module(entry.module).build_policy
+        return build(head, argument, env, seed, nmpc_options)
+    try:
+        factory = getattr(importlib.import_module(head), argument)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"--policy {spec}: cannot import {argument!r} from {head!r}") from exc
+    return factory(env)

@@ -9,7 +9,7 @@ import numpy as np
 
 from baselines.batching import act_on_each
 
-__all__ = ["RandomPolicy"]
+__all__ = ["RandomPolicy", "build_policy", "check_policy"]
 
 
 class RandomPolicy:
@@ -41,3 +41,12 @@ class RandomPolicy:
     ) -> tuple[np.ndarray, None]:
         """A random action (a batch of them for a batch of observations)."""
         return act_on_each(observation, lambda _: self.action_space.sample(), "RandomPolicy"), None
+
+
+def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None:
+    """``--policy random`` takes nothing to check (see :mod:`baselines.policies`)."""
+
+
+def build_policy(kind: str, argument: str, env: Any, seed: int | None, nmpc_options: Any) -> Any:
+    """``--policy random``: uniform actions of ``env``'s action space, seeded."""
+    return RandomPolicy(env.action_space, seed)

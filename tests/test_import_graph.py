@@ -121,3 +121,19 @@ def test_the_studies_are_not_installed_and_nothing_installed_imports_them():
                     else []
                 )
                 assert not any(n.split(".")[0] == "studies" for n in names), path
+
+
+def test_a_policy_spec_imports_its_own_kind_only():
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys; from baselines.policies import check_policy_spec\n"
+        "check_policy_spec('pd')\n"
+        "heavy = ('baselines.nmpc', 'baselines.sb3_policy', 'baselines.distilled_policy')\n"
+        "print([m for m in heavy if m in sys.modules])"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT, check=True
+    )
+    assert done.stdout.strip() == "[]"

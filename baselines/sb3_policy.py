@@ -1,0 +1,162 @@
+"""A stable-baselines3 model as a policy: ``--policy ALGO:PATH[@STATS]``.
+
+``ALGO`` is one of :data:`baselines.policies.SB3_ALGORITHMS` and must be the algorithm the file
+was saved by (read from the zip's parameter names, nothing unpickled). The observation
+normalisation comes from ``STATS`` if given (a ``normalization.json`` written by
+``baselines.train``, a stable-baselines3 ``vecnormalize.pkl`` the user trusts, or ``none``),
+otherwise from the JSON beside the model (``<stem>_normalization.json`` or the folder's
+``normalization.json``), otherwise none. A model trained as a residual (``baselines.train
+--residual-on``) acts on the base policy named by the ``residual.json`` beside it
+(:mod:`baselines.residual`). A pickle is never loaded unless named. Loading the model zip itself
+uses stable-baselines3's ``load``, which unpickles parts of the
+file: load only models you trust.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from baselines import cli
+from baselines.normalization import (
+    ObservationFilter,
+    announce,
+    find_statistics,
+    load_statistics,
+)
+from baselines.policies import SB3_ALGORITHMS
+from baselines.residual import ResidualPolicy, find_residual, load_residual
+from mooring_gym.observation import OBSERVATION_FIELDS
+
+__all__ = [
+    "SB3Policy",
+    "build_policy",
+    "check_policy",
+    "load_sb3",
+    "saved_algorithm",
+    "sb3_files",
+]
+
+
+def extras(algo: str) -> tuple[str, ...]:
+    """The modules a model of ``algo`` needs (TQC is sb3-contrib's)."""
+    return ("stable_baselines3", "torch") + (("sb3_contrib",) if algo == "tqc" else ())
+
+
+class SB3Policy:
+    """A stable-baselines3 model, with the observation filter it was trained under, if any."""
+
+    def __init__(self, model: Any, normalize: ObservationFilter | None = None) -> None:
+        self.model = model
+        self.normalize = normalize
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        """The model's action for a (normalised) observation, batched as SB3's ``predict``."""
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.normalize is not None:
+            obs = self.normalize(obs)
+        return self.model.predict(
+            obs, state=state, episode_start=episode_start, deterministic=deterministic
+        )
+
+
+# Keys of a model zip's "data" JSON that tell its algorithm (read as data, nothing unpickled).
+_ALGORITHM_MARKS = (
+    ("top_quantiles_to_drop_per_net", ("tqc",)),
+    ("policy_delay", ("td3", "ddpg")),
+    ("target_entropy", ("sac",)),
+    ("clip_range", ("ppo",)),
+    ("n_steps", ("a2c",)),
+)
+
+
+def saved_algorithm(path: Path) -> tuple[str, ...]:
+    """The algorithm(s) a stable-baselines3 model zip was saved by, from its parameter names."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+    except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError, UnicodeDecodeError):
+        raise ValueError(f"{path}: not a stable-baselines3 model file") from None
+    for key, algorithms in _ALGORITHM_MARKS:
+        if key in data:
+            return algorithms
+    raise ValueError(f"{path}: not a model of {list(SB3_ALGORITHMS)}")
+
+
+def sb3_files(algo: str, path: str, statistics: str | None) -> tuple[Path, Path | None]:
+    """The model file of ``ALGO:PATH[@STATS]`` and its statistics file, checked (ValueError).
+
+    The model must exist and be saved by ``algo``; the statistics are ``STATS`` if given
+    (``none``: no normalisation), else the JSON beside the model, if any.
+    """
+    file = Path(path)
+    if not file.is_file():
+        raise ValueError(f"--policy {algo}:{path}: no such model file")
+    found = saved_algorithm(file)
+    if algo not in found:
+        raise ValueError(f"--policy {algo}:{path}: the file holds a {found[0].upper()} model")
+    if statistics is None:
+        return file, find_statistics(file)
+    if statistics.lower() == "none":
+        return file, None
+    stats = Path(statistics)
+    if not stats.is_file():
+        raise ValueError(f"--policy {algo}:{path}@{statistics}: no such statistics file")
+    return file, stats
+
+
+def load_sb3(algo: str, path: str, statistics: str | None = None) -> Any:
+    """Load ``ALGO:PATH[@STATS]`` (see the module docstring); says what it loaded from where.
+
+    A model trained as a residual (a ``residual.json`` beside it) acts on its base policy:
+    a :class:`~baselines.residual.ResidualPolicy`.
+    """
+    file, stats_path = sb3_files(algo, path, statistics)
+    residual = find_residual(file)
+    base = load_residual(residual) if residual is not None else None
+    size = len(OBSERVATION_FIELDS)
+    normalize = None if stats_path is None else load_statistics(stats_path, size)
+    module = importlib.import_module("sb3_contrib" if algo == "tqc" else "stable_baselines3")
+    model = getattr(module, algo.upper()).load(str(file), device="cpu")
+    announce(
+        f"loaded {algo.upper()} model {file}"
+        + (
+            f" with observation normalization from {stats_path}"
+            if normalize is not None
+            else " without observation normalization"
+        )
+        + (f", a residual on the base policy of {residual}" if residual is not None else "")
+    )
+    if base is not None:
+        return ResidualPolicy(base[0], SB3Policy(model, normalize), base[1])
+    return SB3Policy(model, normalize)
+
+
+def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None:
+    """ValueError unless ``kind:argument`` loads: its extras, file, algorithm, statistics, base."""
+    for module in extras(kind):
+        cli.require_extra(module, f"--policy {kind}:...")
+    model, _, statistics = argument.partition("@")
+    file, stats_path = sb3_files(kind, model, statistics or None)
+    residual = find_residual(file)
+    if residual is not None:
+        load_residual(residual)  # its base policy must load
+    if stats_path is not None:  # a .pkl is opened only when the user named it
+        load_statistics(stats_path, len(OBSERVATION_FIELDS))
+
+
+def build_policy(kind: str, argument: str, env: Any, seed: int | None, nmpc_options: Any) -> Any:
+    """The model of ``kind:argument`` (see the module docstring)."""
+    model, _, statistics = argument.partition("@")
+    return load_sb3(kind, model, statistics or None)
