@@ -20,6 +20,10 @@ SPEC = {
 }
 
 
+# Ray's tests share one pytest-xdist worker: a cluster's `ray stop` ends every Ray on the machine.
+RAY_GROUP = pytest.mark.xdist_group("ray")
+
+
 def _write(tmp_path, spec=SPEC):
     path = tmp_path / "spec.json"
     path.write_text(json.dumps(spec))
@@ -183,6 +187,7 @@ def test_an_occupied_folder_is_refused_without_overwrite_or_resume(tmp_path, cap
 
 
 @pytest.mark.slow
+@RAY_GROUP
 def test_local_ray_gives_the_serial_records_and_names_its_node(tmp_path):
     pytest.importorskip("ray")
     serial, _ = _run(tmp_path, "serial")
@@ -200,6 +205,7 @@ def _ray_cli():
 
 
 @pytest.mark.slow
+@RAY_GROUP
 def test_a_two_node_cluster_runs_the_sweep_on_both_nodes_with_the_serial_records(
     tmp_path,
 ):
@@ -223,6 +229,7 @@ def test_a_two_node_cluster_runs_the_sweep_on_both_nodes_with_the_serial_records
 
 
 @pytest.mark.slow
+@RAY_GROUP
 def test_a_killed_ray_worker_is_retried_and_every_episode_runs_once(tmp_path):
     pytest.importorskip("ray")
     spec = {"policies": ["nmpc"], "scenarios": ["none", "mild"], "episodes": 3}

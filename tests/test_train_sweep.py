@@ -35,7 +35,11 @@ def test_aggregate_of_hand_made_evaluations(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("backend", ["local", "ray"])
+# Ray's tests share one pytest-xdist worker (see tests/test_sweep.py): a cluster's `ray stop` ends
+# every Ray on the machine.
+@pytest.mark.parametrize(
+    "backend", ["local", pytest.param("ray", marks=pytest.mark.xdist_group("ray"))]
+)
 def test_two_seeds_train_on_the_backend_into_run_folders_and_aggregate(tmp_path, backend):
     pytest.importorskip("stable_baselines3")
     if backend == "ray":
