@@ -25,6 +25,7 @@ __all__ = [
     "StepEnd",
     "advance",
     "approach_kpis",
+    "episode_summary",
     "new_record",
 ]
 
@@ -171,3 +172,27 @@ def approach_kpis(record: EpisodeRecord, empty: float, ops: Any) -> dict[str, An
         ops.where(has, ops.degrees(record.max_he), empty),
     )
     return dict(zip(APPROACH_KPIS, values, strict=True))
+
+
+def episode_summary(
+    record: EpisodeRecord, outcome: Any, steps: Any, duration: Any, ops: Any
+) -> dict[str, Any]:
+    """An episode's KPIs of the paper's §5 and its counters (the ``episode_kpis`` of its end).
+
+    Mean/max |CTE| and |HE| over the approach (NaN without approach steps), the ``outcome``
+    (an ``OUTCOMES`` string, None while it runs; arrays of them for the batched env) and mooring
+    success, then the record's counters, the ``duration`` [s] and the ``steps``.
+    """
+    summary: dict[str, Any] = approach_kpis(record, math.nan, ops)
+    summary.update(
+        outcome=outcome,
+        mooring_success=outcome == "moored",
+        approach_steps=record.approach_steps,
+        arrival_time_s=record.arrival_time,
+        hold_checks_passed=record.hold_checks,
+        hold_elapsed_s=record.hold_elapsed,
+        quay_contacts=record.quay_contacts,
+        duration_s=duration,
+        steps=steps,
+    )
+    return summary

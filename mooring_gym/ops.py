@@ -127,9 +127,10 @@ SCALAR = SimpleNamespace(
     logical_or=operator.or_,
     degrees=math.degrees,
     wrap_angle=wrap_angle,
+    dynamics=math,
 )
 """Python floats: ``where`` and ``clip`` as conditionals; ``index`` truncates a number ≥ 0; the
-logical operations on bools (``&``, ``|``)."""
+logical operations on bools (``&``, ``|``); ``dynamics``: the module the dynamics take."""
 
 ARRAY = SimpleNamespace(
     sin=np.sin,
@@ -148,5 +149,6 @@ ARRAY = SimpleNamespace(
     logical_or=np.logical_or,
     degrees=np.degrees,
     wrap_angle=wrap_angle,
+    dynamics=np,
 )
 """NumPy arrays, element-wise."""

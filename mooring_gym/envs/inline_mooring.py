@@ -41,17 +41,20 @@ from mooring_gym.dynamics import (
 from mooring_gym.episode import (
     APPROACH_KPIS,
     OUTCOME_CODES,
-    EpisodeRecord,
     approach_kpis,
+    episode_summary,
     new_record,
 )
 from mooring_gym.governor import NO_FLOOR, SurgeProfile
 from mooring_gym.gusts import GustModel, GustSeries, gust_series, gusts_at, resolve_gusts
 from mooring_gym.hydrodynamics import HullForces
 from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, OUTCOMES, step_info
-from mooring_gym.kernels import StepKernels, as_record
+from mooring_gym.kernels import (
+    StepKernels,
+    Surroundings,
+)
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS
-from mooring_gym.ops import SCALAR, wrap_angle
+from mooring_gym.ops import SCALAR
 from mooring_gym.plant import PlantModel, resolve_plant
 from mooring_gym.randomisation import EpisodeParameters, draw_parameters
 from mooring_gym.rewards import (
@@ -412,12 +415,11 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._pending: list[tuple[float, float, float]] = []
         self._command = (0.0, 0.0)
         # The route tracking of the current state (see Kinematics), set by every reset and step.
-        self._surge = self._sway = self._s = self._route_distance = 0.0
-        self._cte = self._he = self._remaining = self._u_d = 0.0
-        self._ref = Reference(0.0, 0.0, 0.0)
-        self._at_s: tuple[float, ...] = ()  # Route.evaluate at s*
-        self._kpis: list[float] = []  # approach KPIs (APPROACH_KPIS) and HE [deg] of the step
-        self._record_values: list[Any] = list(new_record())  # EpisodeRecord's fields, untyped
+        # (route_point: where the next step's closest-point search starts)
+        zero = Reference(0.0, 0.0, 0.0)
+        self._kin = Kinematics(0.0, 0.0, 0.0, zero, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0,) * 6)
+        self._kpis: tuple[float, ...] = ()  # approach KPIs (APPROACH_KPIS) and HE [deg]
+        self._record = new_record()
         self._needs_reset = True
         self._floor = NO_FLOOR  # the episode's creep floor of u_d (SurgeProfile.episode_floor)
         self._watch_stalls = self.surge_profile.watches_stalls
@@ -474,7 +476,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         state with its closest point and surge speed. The disturbance is the wind and current
         of the last step (with ``gusts``, their values then; else the episode's).
         """
-        state, s, surge = self._state, self._s, self._surge
+        state, s, surge = self._state, self._kin.path_parameter, self._kin.surge
         if self._meas_kin is not None:  # set by every reset with sensors, never without
             state, s, surge = self._meas, self._meas_kin.path_parameter, self._meas_kin.surge
         disturbance = self._disturbance
@@ -495,7 +497,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     @property
     def phase(self) -> str:
         """``"approach"`` until arrival, then ``"hold"``."""
-        return "hold" if self._record_values[0] else "approach"
+        return "hold" if self._record.hold else "approach"
 
     def observe(self) -> np.ndarray:
         """The observation of the current state (what the last ``reset`` or ``step`` returned)."""
@@ -596,12 +598,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         disturbance, self._state, s_start, self._series = self.draw_episode(self.np_random, options)
         # A given state is located on the route by the global search; a drawn one knows its
         # route parameter, and the first tracking searches locally from there.
-        self._s = (
-            self.route.closest_point_global(self._state.x, self._state.y)
-            if s_start is None
-            else s_start
-        )
-        self._floor = self.surge_profile.episode_floor(self.route.remaining_distance(self._s))
+        s = self.route.closest_point_global(*self._state[:2]) if s_start is None else s_start
+        self._floor = self.surge_profile.episode_floor(self.route.remaining_distance(s))
         if self._series.parameters is not None:
             self._set_vessel(self._series.parameters)
         self._set_disturbance(disturbance)
@@ -613,17 +611,17 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._prev_action = (0.0, 0.0, 0.0)
         self._time = 0.0
         self._steps = 0
-        self._record_values = list(new_record())
+        self._record = new_record()
         self._hold_check = NO_HOLD_CHECK
         self._track = [(self._state.x, self._state.y)]
         self._needs_reset = False
-        self._update_kinematics()
+        self._kin = track_route(self.task, self._state, self._current, s, SCALAR, None, self._floor)
         if self._series.sensor_noise is not None:
             self._history = [self._state] * (self.sensors.delay_steps + 1)
             self._sense(None)
-        self._terms = [0.0] * len(REWARD_TERMS)
-        record = self._episode_record()
-        self._kpis = [*approach_kpis(record, 0.0, SCALAR).values(), math.degrees(self._he)]
+        self._terms: tuple[float, ...] = (0.0,) * len(REWARD_TERMS)
+        kpis = approach_kpis(self._record, 0.0, SCALAR)
+        self._kpis = (*kpis.values(), math.degrees(self._kin.he))
         info = self._info() if self._full_info else {}
         if self.render_mode == "human":
             self.render()
@@ -633,25 +631,32 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         """Apply the action for one 0.8 s control interval (two RK4 plant steps of 0.4 s)."""
         if self._needs_reset:
             raise RuntimeError("InlineMooring-v0: call reset() before step() after an episode ends")
-        a0, a1, a2 = self._check_action(action)
+        action_ = self._check_action(action)
         kernels = self._kernels or self._step_kernels()
+        kin = self._kin
         if self._series.gusts is not None:
             self._gust(self._steps)  # the wind and current of this step's interval
         if (
             self._floor == NO_FLOOR
             and self._watch_stalls
-            and self.surge_profile.stalled(self._remaining, self._surge)
+            and self.surge_profile.stalled(kin.remaining, kin.surge)
         ):  # eq. (14) has stalled the vessel within L_d: the creep floor from this step on
             self._floor = self.surge_profile.creep_speed
             kernels.set_floor(self._floor)
-        acting = (a0, a1, a2)
+        acting = action_
         if self._pending:  # the plant's dead time: the oldest pending command acts now
             self._pending.append(acting)
             acting = self._pending.pop(0)
-        # scale_action, then the azimuth's rate limit (the paper's |Δα| ≤ 15 °/s · T_s: the angle
-        # is held over the control interval, like the NMPC's inputs), then the plant.
+        # The control interval (transition.actuate) and the new state's first search move.
         # (Unpacked into locals: a NamedTuple's attribute is a descriptor call each time.)
-        plant = kernels.plant(self._state, acting, self._alpha, self._s, self._at_s, self._forces)
+        plant = kernels.plant(
+            state=self._state,
+            command=acting,
+            azimuth=self._alpha,
+            path_parameter=kin.path_parameter,
+            route_point=kin.route_point,
+            thrust=self._forces,
+        )
         state, surge, sway, window, quay_distance, f_t, f_b, alpha_cmd, alpha, search = plant
         x, y, psi = state.x, state.y, state.psi
         if self.render_mode is not None:
@@ -659,33 +664,39 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         steps = self._steps + 1
         now = steps * self.control_dt  # no round-off build-up over an episode
         route = self.route
-        s = route.closest_point_local(x, y, self._s, window, first=search)
-        self._at_s = at_s = route.evaluate(s)
-        xr, yr, dxr, dyr, _, _ = at_s
-        ahead_25m, ahead_50m = route.headings_ahead(s, LOOKAHEAD_DISTANCES)
+        s = route.closest_point_local(x, y, kin.path_parameter, window, first=search)
         # The expensive tests only where they can matter: eq. (21) in the hold phase, the hull
         # outline near the quay (the hull lies within its circumscribed circle).
-        rec = self._record_values
-        moorable = rec[0] and mooring_success(self.port, self.criterion, x, y, psi)[0]
+        rec = self._record
+        moorable = rec.hold and mooring_success(self.port, self.criterion, x, y, psi)[0]
         contact = quay_distance <= self.task.hull_radius and quay_contact(
             self.port, hull_outline(x, y, psi, self.vessel.loa, self.vessel.beam)
         )
-        (psi_r, route_distance, cte, he, remaining, u_d, terms, reward, record, outcome_code,
-         hold_check, kpis, observation) = kernels.assess(
-            (*state, surge, sway, s, xr, yr, dxr, dyr, ahead_25m, ahead_50m, self._remaining,
-             a0, a1, a2, *self._prev_action, alpha, *rec, steps, now, moorable, contact,
-             self._step_limit)
-        )  # fmt: skip
-        self._state, self._alpha, self._alpha_cmd = state, alpha, alpha_cmd
-        self._forces, self._prev_action = (f_t, f_b), (a0, a1, a2)
-        self._command = (
-            (f_t, f_b) if self._plain_thrust else scale_action(a0, a1, a2, self.actuators)[:2]
+        (kin, terms, reward, record, outcome_code, hold_check, kpis, observation) = kernels.assess(
+            state=state,
+            surge=surge,
+            sway=sway,
+            path_parameter=s,
+            route_point=route.evaluate(s),
+            headings_ahead=route.headings_ahead(s, LOOKAHEAD_DISTANCES),
+            previous_remaining=kin.remaining,
+            action=action_,
+            previous_action=self._prev_action,
+            azimuth=alpha,
+            record=rec,
+            steps=steps,
+            time=now,
+            moorable=moorable,
+            contact=contact,
+            step_limit=self._step_limit,
         )
-        self._steps, self._time = steps, now
-        self._surge, self._sway, self._s, self._ref = surge, sway, s, Reference(xr, yr, psi_r)
-        self._route_distance, self._cte, self._he = route_distance, cte, he
-        self._remaining, self._u_d, self._kpis = remaining, u_d, kpis
-        self._record_values, self._hold_check, self._terms = record, hold_check, terms
+        self._state, self._alpha, self._alpha_cmd = state, alpha, alpha_cmd
+        self._forces, self._prev_action = (f_t, f_b), action_
+        self._command = (
+            (f_t, f_b) if self._plain_thrust else scale_action(*action_, self.actuators)[:2]
+        )
+        self._steps, self._time, self._kin, self._kpis = steps, now, kin, kpis
+        self._record, self._hold_check, self._terms = record, hold_check, terms
         if self._series.sensor_noise is not None:
             self._history.append(state)
             del self._history[0]
@@ -706,20 +717,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def episode_summary(self, outcome: str | None = None) -> dict[str, Any]:
         """The KPIs of the paper's §5 so far: mean/max |CTE| and |HE| over the approach, MS."""
-        rec = self._episode_record()
-        summary: dict[str, Any] = approach_kpis(rec, math.nan, SCALAR)
-        summary.update(
-            outcome=outcome,
-            mooring_success=outcome == "moored",
-            approach_steps=rec.approach_steps,
-            arrival_time_s=rec.arrival_time,
-            hold_checks_passed=rec.hold_checks,
-            hold_elapsed_s=rec.hold_elapsed,
-            quay_contacts=rec.quay_contacts,
-            duration_s=self._time,
-            steps=self._steps,
-        )
-        return summary
+        return episode_summary(self._record, outcome, self._steps, self._time, SCALAR)
 
     def render(self) -> np.ndarray | None:
         """Draw the top-down view: an RGB array (``rgb_array``) or a window (``human``)."""
@@ -762,7 +760,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         self._disturbance_info = disturbance.as_dict()
         if self._kernels is not None:
-            self._kernels.set_episode(self._wind, self._current, self._coeffs, self._floor)
+            self._kernels.set_surroundings(self._surroundings())
+
+    def _surroundings(self) -> Surroundings:
+        return Surroundings(self._wind, self._current, self._coeffs, self._floor)
 
     def _set_vessel(self, parameters: EpisodeParameters) -> None:
         """The episode's drawn vessel and hull terms (``plant.randomisation``)."""
@@ -794,16 +795,12 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         assert noise is not None
         self._meas = VesselState(*reported_state(self._history[0], noise[:, self._steps].tolist()))
         if previous is None:
-            s_prev, at_prev = self._s, None
+            s_prev, at_prev = self._kin.path_parameter, None
         else:
             s_prev, at_prev = previous.path_parameter, previous.route_point
         self._meas_kin = track_route(
             self.task, self._meas, self._current, s_prev, SCALAR, at_prev, self._floor
         )
-
-    def _episode_record(self) -> EpisodeRecord:
-        """The episode's counters so far, typed (a bool and ints, as ``new_record``)."""
-        return as_record(self._record_values)
 
     def _step_kernels(self) -> StepKernels:
         """This env's compiled plant step and observation (see ``mooring_gym.kernels``)."""
@@ -811,7 +808,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             # Built for the env's vessel (the kernel's structure); the episode's numbers follow.
             self._kernels = StepKernels(self.task, self.actuators, self.plant, self.vessel)
             self._kernels.set_hull(self._hull)
-            self._kernels.set_episode(self._wind, self._current, self._coeffs, self._floor)
+            self._kernels.set_surroundings(self._surroundings())
         return self._kernels
 
     def _check_action(self, action: Any) -> tuple[float, float, float]:
@@ -832,56 +829,34 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"action must be finite, got {arr.tolist()}")
         return (min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0), min(max(a2, -1.0), 1.0))
 
-    def _update_kinematics(self) -> None:
-        """Closest point, reference, errors and over-ground speeds of the current state."""
-        k = track_route(self.task, self._state, self._current, self._s, SCALAR, None, self._floor)
-        self._surge, self._sway, self._s, self._ref = k.surge, k.sway, k.path_parameter, k.reference
-        self._route_distance, self._cte, self._he = k.route_distance, k.cte, k.he
-        self._remaining, self._u_d = k.remaining, k.desired_surge
-        self._at_s = k.route_point  # where the next step's search starts
-
     def _observation(self) -> np.ndarray:
-        # The inputs of observation_terms, in its order; the kernel evaluates and clips them.
         # With sensors, the reported state and its tracking; else the truth's.
-        k = self._meas_kin
-        if k is None:
-            state = self._state
-            tracked = (self._cte, self._he, self._remaining, self._s, self._surge, self._sway)
-            psi_r, u_d = self._ref.psi, self._u_d
-        else:
-            state = self._meas
-            tracked = (k.cte, k.he, k.remaining, k.path_parameter, k.surge, k.sway)
-            psi_r, u_d = k.reference.psi, k.desired_surge
-        ahead_25m, ahead_50m = self.route.headings_ahead(tracked[3], LOOKAHEAD_DISTANCES)
-        rec = self._episode_record()
+        state, kin = self._state, self._kin
+        if self._meas_kin is not None:
+            state, kin = self._meas, self._meas_kin
+        rec, s = self._record, kin.path_parameter
         return self._step_kernels().observe(
-            (
-                *state,
-                *tracked,
-                u_d,
-                wrap_angle(ahead_25m - psi_r),
-                wrap_angle(ahead_50m - psi_r),
-                *self._wind,
-                *self._current,
-                *self._prev_action,
-                self._alpha,
-                rec.hold,
-                rec.hold_elapsed,
-            )
+            state=state,
+            kinematics=kin,
+            headings_ahead=self.route.headings_ahead(s, LOOKAHEAD_DISTANCES),
+            previous_action=self._prev_action,
+            azimuth=self._alpha,
+            hold=rec.hold,
+            hold_elapsed=rec.hold_elapsed,
         )
 
     def _info(self) -> dict[str, Any]:
-        rec = self._episode_record()
+        rec, kin = self._record, self._kin
         return step_info(
             time=self._time,
             phase=self.phase,
             state=self._state,
-            surge=self._surge,
-            sway=self._sway,
-            reference=self._ref,
-            desired_surge=self._u_d,
-            path_parameter=self._s,
-            remaining=self._remaining,
+            surge=kin.surge,
+            sway=kin.sway,
+            reference=kin.reference,
+            desired_surge=kin.desired_surge,
+            path_parameter=kin.path_parameter,
+            remaining=kin.remaining,
             forces=self._forces,
             azimuth_angle=self._alpha,
             azimuth_command=self._alpha_cmd,
@@ -889,7 +864,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             disturbance=dict(self._disturbance_info),
             reward_terms=dict(zip(REWARD_TERMS, self._terms, strict=True)),
             kpis={
-                "cte_m": self._cte,
+                "cte_m": kin.cte,
                 "he_deg": self._kpis[-1],
                 **dict(zip(APPROACH_KPIS, self._kpis, strict=False)),
                 "hold_checks_passed": rec.hold_checks,
@@ -906,7 +881,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             track=self._track,
             azimuth_angle=self._alpha,
             forces=self._forces,
-            reference=self._ref,
+            reference=self._kin.reference,
             wind=self._wind,
             current=self._current,
             time=self._time,

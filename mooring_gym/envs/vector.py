@@ -30,19 +30,20 @@ from mooring_gym.disturbances import (
     disturbance_summary,
     disturbance_vectors,
 )
-from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
+from mooring_gym.dynamics import ModelCoefficients, VesselState
 from mooring_gym.envs.inline_mooring import RENDER_MODES, InlineMooringEnv
-from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, advance, approach_kpis
+from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, approach_kpis, episode_summary
 from mooring_gym.governor import NO_FLOOR
 from mooring_gym.gusts import gusts_at, wind_speed_at
 from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, step_info
-from mooring_gym.observation import LOOKAHEAD_DISTANCES, observation_terms
-from mooring_gym.ops import ARRAY, wrap_angle
-from mooring_gym.rewards import REWARD_TERMS, dense_reward_terms
+from mooring_gym.observation import LOOKAHEAD_DISTANCES
+from mooring_gym.ops import ARRAY
+from mooring_gym.rewards import REWARD_TERMS
 from mooring_gym.sensors import reported_state
 from mooring_gym.start import START_DRAWS, start_numbers, start_state
-from mooring_gym.thrusters import lag_constants, rate_limit_azimuth, scale_action
+from mooring_gym.thrusters import lag_constants
 from mooring_gym.tracking import Kinematics, Reference, track_route
+from mooring_gym.transition import actuate, observe, score
 from mooring_gym.wind import WindCoefficients
 
 __all__ = ["InlineMooringVectorEnv"]
@@ -312,7 +313,6 @@ class InlineMooringVectorEnv(VectorEnv):
             raise ValueError(f"actions must be finite; envs {bad} are not")
         a = ARRAY.clip(a, -1.0, 1.0)
         restart = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
-        lim = env.actuators
         acting = a.T
         if len(self._pending):  # the plant's dead time: the oldest pending commands act now
             acting = self._pending[0]
@@ -325,23 +325,21 @@ class InlineMooringVectorEnv(VectorEnv):
             stalled = (self._floor == NO_FLOOR) & profile.stalled(kin.remaining, kin.surge, ARRAY)
             if stalled.any():  # (vessels restarting this step draw their own floor below)
                 self._floor = np.where(stalled, profile.creep_speed, self._floor)
-        f_t, f_b, alpha_cmd = scale_action(acting[0], acting[1], acting[2], lim)
-        alpha = rate_limit_azimuth(
-            self._alpha, alpha_cmd, lim.max_azimuth_rate * env.control_dt, ARRAY
-        )
-        state, f_t, f_b = control_interval(
+        act = actuate(
+            self.task,
+            env.actuators,
             VesselState(*self._state),
-            (f_t, f_b, alpha),
+            acting,
+            self._alpha,
             (self._forces[0], self._forces[1]),
             self._wind,
             self._current,
             self._model,
-            env.plant_dt,
-            np,
-            self.task.substeps,
             self._hull,
             self._lag,
+            ARRAY,
         )
+        state, f_t, f_b, alpha_cmd, alpha = act
         self._state = np.array(state)
         if self.render_mode is not None:
             self._track0.append((float(self._state[0, 0]), float(self._state[1, 0])))
@@ -379,38 +377,14 @@ class InlineMooringVectorEnv(VectorEnv):
                 for part, value in zip(at_meas, at_prev, strict=True):
                     part[restart_idx] = value[restart_idx]
             self._sense(self._all, index, s_meas, at_meas)
-        surge, sway, cte, he = kin.surge, kin.sway, kin.cte, kin.he
-        route_distance, remaining, u_d = kin.route_distance, kin.remaining, kin.desired_surge
-
-        w, crit = env.reward_weights, env.criterion
         x, y, psi = vessels.x, vessels.y, vessels.psi
-        berth_x, berth_y = self.task.port.berth
-        berth_distance = ARRAY.hypot(x - berth_x, y - berth_y)
-        speed = ARRAY.hypot(surge, sway)
-        terms: dict[str, Any] = dict.fromkeys(REWARD_TERMS)  # the order; every term is set below
-        terms.update(
-            dense_reward_terms(
-                w,
-                d_prev - remaining,
-                cte,
-                he,
-                surge - u_d,
-                env.surge_profile.cruise_speed,
-                tuple(a.T),
-                tuple(self._prev_action),
-                berth_distance,
-                ARRAY,
-            )
-        )
-        self._prev_action = a.T.copy()
-
         # The expensive tests only for the vessels they can matter for: eq. (21) for those in
         # the hold phase, the hull outline for those near the quay (its circumscribed circle).
         moorable = np.zeros(n, dtype=bool)
         holding = np.flatnonzero(self._hold)
         if holding.size:
             moorable[holding] = mooring_success(
-                env.port, crit, x[holding], y[holding], psi[holding], ARRAY
+                env.port, env.criterion, x[holding], y[holding], psi[holding], ARRAY
             )[0]
         contact = np.zeros(n, dtype=bool)
         near = np.flatnonzero(env.port.quay.distance(x, y, ARRAY) <= self.task.hull_radius)
@@ -419,25 +393,26 @@ class InlineMooringVectorEnv(VectorEnv):
                 env.port,
                 hull_outline(x[near], y[near], psi[near], env.vessel.loa, env.vessel.beam, np),
             )
-        end = advance(
+        scored = score(
             self.task,
+            vessels,
+            kin,
+            d_prev,
+            tuple(a.T),
+            tuple(self._prev_action),
             self._episode_record(),
             steps=self._steps,
             time=self._steps * env.control_dt,
-            cte=cte,
-            he=he,
-            berth_distance=berth_distance,
-            speed=speed,
-            route_distance=route_distance,
             moorable=moorable,
             contact=contact,
             step_limit=self.task.step_limit,
             ops=ARRAY,
         )
+        self._prev_action = a.T.copy()
+        end = scored.end
         for name, value in zip(_RECORD_FIELDS, end.record, strict=True):
             setattr(self, name, value)
         self._hold_check = end.hold_check
-        terms.update(end.terms)
         # Outcomes as indices into _OUTCOMES (OUTCOME_CODES); strings are only formed for the
         # vessels that ended.
         outcome = end.outcome
@@ -447,8 +422,8 @@ class InlineMooringVectorEnv(VectorEnv):
         truncated = timed_out.copy()
         if self.max_episode_steps is not None:
             truncated |= ~terminated & (self._steps >= self.max_episode_steps)
-        reward: np.ndarray = sum(terms.values())  # type: ignore[assignment]  # arrays
-        self._terms = terms
+        reward = scored.reward
+        self._terms = dict(zip(REWARD_TERMS, scored.terms, strict=True))
         ended = terminated | truncated
 
         if restart is not None and restart_idx is not None and restart_idx.size:
@@ -680,19 +655,15 @@ class InlineMooringVectorEnv(VectorEnv):
             v[idx] = 0.0
 
     def _observation(self) -> np.ndarray:
-        env, k, state = self.env, self._kin, self._state
+        k, state = self._kin, self._state
         if self._sensed:  # the reported states and their tracking
             k, state = self._meas_kin, self._meas_state
-        s, psi_r = k.path_parameter, k.reference.psi
-        route = env.route
-        turn_25m, turn_50m = wrap_angle(route.heading_ahead_batch(s, self._lookahead) - psi_r)
-        terms = observation_terms(
-            self.task.port,
-            self.task.criterion,
+        ahead = self.env.route.heading_ahead_batch(k.path_parameter, self._lookahead)
+        terms = observe(
+            self.task,
             VesselState(*state),
-            (k.cte, k.he, k.remaining, s, k.surge, k.sway, k.desired_surge),
-            turn_25m,
-            turn_50m,
+            k,
+            ahead,
             tuple(self._wind),
             tuple(self._current),
             tuple(self._prev_action),
@@ -754,43 +725,12 @@ class InlineMooringVectorEnv(VectorEnv):
         ``outcome`` holds indices into ``_OUTCOMES``; ``moored`` marks the vessels that ended
         moored.
         """
-        env = self.env
-        steps = self._approach_steps
-        kpis = approach_kpis(self._episode_record(), math.nan, ARRAY)
-        # Gymnasium's zero (None for the outcome) for the vessels that did not end: the float
-        # and the integer KPIs are blanked as one array each.
-        (mean_cte, max_cte, mean_he, max_he, arrival, hold_elapsed, duration) = np.where(
-            ended,
-            [
-                kpis["mean_cte_m"],
-                kpis["max_cte_m"],
-                kpis["mean_he_deg"],
-                kpis["max_he_deg"],
-                self._arrival_time,
-                self._hold_elapsed,
-                self._steps * env.control_dt,
-            ],
-            0.0,
-        )
-        approach_steps, hold_checks, quay_contacts, total_steps = np.where(
-            ended, [steps, self._hold_checks, self._quay_contacts, self._steps], 0
-        )
         out = _OUTCOMES[np.where(ended, outcome, 0)]
-        episode = {
-            "mean_cte_m": mean_cte,
-            "max_cte_m": max_cte,
-            "mean_he_deg": mean_he,
-            "max_he_deg": max_he,
-            "outcome": out,
-            "mooring_success": moored,
-            "approach_steps": approach_steps,
-            "arrival_time_s": arrival,
-            "hold_checks_passed": hold_checks,
-            "hold_elapsed_s": hold_elapsed,
-            "quay_contacts": quay_contacts,
-            "duration_s": duration,
-            "steps": total_steps,
-        }
+        summary = episode_summary(
+            self._episode_record(), out, self._steps, self._steps * self.env.control_dt, ARRAY
+        )
+        # Gymnasium's zero (None for the outcome) for the vessels that did not end.
+        episode = {key: _blank(value, ended) for key, value in summary.items()}
         info.update(
             _with_masks(
                 {"outcome": out, EPISODE_KPIS_KEY: episode, "is_success": moored & ended},
