@@ -379,6 +379,11 @@ class NMPCPolicy:
         plant = self.env.plant if self.config.prediction_model == "plant" else None
         self._lag = plant is not None and plant.thrust_time_constant > 0.0
         self._delay = 0 if plant is None else plant.dead_time_steps
+        hull = None if plant is None else plant.hull_forces(vessel, self.env.actuators)
+        # The thrust envelope of a power model: a constraint on the commands, not the plant's
+        # clamp (see _stage_model).
+        self._envelope = None if hull is None else hull.propeller
+        self._l_azimuth = vessel.l_azimuth
         # z = [x, u_prev, (F_T, F_B) actual if a lag, pending commands if a dead time]
         self._nz = _NX + _NU + (2 if self._lag else 0) + _NU * self._delay
         # The parameters: the disturbance and q, and the estimator's lumped force if it runs.
@@ -433,6 +438,12 @@ class NMPCPolicy:
         wind, current = (env_p[0], env_p[1]), (env_p[2], env_p[3])
         h = self._dt / cfg.stage_substeps
         hull = None if plant is None else plant.hull_forces(vessel, self.env.actuators)
+        if hull is not None and hull.propeller is not None:
+            # The plant clamps F_T to the envelope T_max(V); the clamp has no gradient beyond
+            # it and a kink on it, where the optimum of a full-thrust manoeuvre lies, and IPOPT
+            # stalls there (100 iterations at every solve from rest, measured). The model
+            # predicts unclamped thrust, and _nlp holds the commands within the envelope.
+            hull = dataclasses.replace(hull, propeller=None)
         extra = (env_p[7], env_p[8], env_p[9]) if self._np > _NP else None
         x_next, f_t, f_b = control_interval(
             x,
@@ -507,6 +518,11 @@ class NMPCPolicy:
             lbg.append(-max_turn)
             ubg.append(max_turn)
             equality.append(False)
+            if self._envelope is not None:
+                g += self._envelope_margins(zs[k], us[k])
+                lbg += [-np.inf, -np.inf]
+                ubg += [0.0, 0.0]
+                equality += [False, False]
             blocks.append((start, len(lbg)))
             du = us[k] - zs[k][6:9]
             cost += s_force * (du[0] ** 2 + du[1] ** 2) + s_alpha * du[2] ** 2
@@ -524,6 +540,21 @@ class NMPCPolicy:
             "g": casadi.vertcat(*g),
         }
         return nlp, (lbw, ubw, lbg, ubg), equality, blocks
+
+    def _envelope_margins(self, z: Any, u: Any) -> list[Any]:
+        """F_T − T_max(V) and −a T_max(−V) − F_T of a stage, in force units (both ≤ 0).
+
+        V = u_r cos α + (v_r + l_T r) sin α is the propeller's axial inflow at the stage's start
+        with its commanded angle, as the plant's ``HullForces.thrust`` forms it; a the astern
+        factor. With a dead time or a thrust lag the command acts later than the stage whose
+        inflow bounds it: a small mismatch against the plant's clamp, which stays the truth.
+        """
+        envelope, fu = self._envelope, self.config.force_unit
+        assert envelope is not None
+        inflow = z[3] * casadi.cos(u[2]) + (z[4] + self._l_azimuth * z[5]) * casadi.sin(u[2])
+        ahead = envelope.ahead(inflow) / fu
+        astern = envelope.astern_factor * envelope.ahead(-inflow) / fu
+        return [u[0] - ahead, -astern - u[0]]
 
     def _solver_options(self) -> dict[str, Any]:
         """CasADi's nlpsol options for the configured solver."""

@@ -86,6 +86,32 @@ def test_one_step_prediction_equals_the_env_step(scenario, plant, actuators):
         assert np.max(np.abs(mispredicted - base.physical_state)) > 1e-4
 
 
+def test_the_plant_model_nmpc_plans_within_the_power_models_envelope():
+    """From rest the NMPC wants full thrust, which lies on the envelope T_max(V).
+
+    With the envelope as the plant's clamp inside the prediction, IPOPT stalled there at every
+    solve (100 iterations, zero thrust applied, the vessel never left w_0); as a constraint on
+    the commands every solve succeeds and the command stays within what the engine gives.
+    """
+    env = make_env("none", plant="paper", actuators="realistic")
+    obs, _ = env.reset(seed=0)
+    base = env.unwrapped
+    policy = NMPCPolicy(env, NMPCConfig(prediction_model="plant"))
+    envelope = base.plant.hull_forces(base.vessel, base.actuators).propeller
+    assert envelope is not None
+    for _ in range(4):
+        m = base.measurement()
+        action, _ = policy.predict(obs)
+        assert policy.last_info["solver_success"], policy.last_info["solver_status"]
+        f_t, _, alpha = policy.last_applied[:3]
+        x = m.state
+        inflow = x.u_r * math.cos(alpha) + (x.v_r + base.vessel.l_azimuth * x.r) * math.sin(alpha)
+        assert f_t <= envelope.ahead(inflow) * (1 + 1e-6)
+        obs, *_ = env.step(action)
+    assert f_t > 0.9 * envelope.ahead(0.0)  # full ahead, as the paper's model asks
+    assert base.physical_state.u_r > 0.05  # under way
+
+
 def test_reference_advances_by_desired_surge_times_step():
     route = Route(gym.make("InlineMooring-v0").unwrapped.port.waypoints)
     profile = SurgeProfile()
