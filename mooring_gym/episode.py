@@ -111,8 +111,7 @@ def advance(
     the batched env evaluates them on the vessels that need them only. ``step_limit``
     truncates.
     """
-    (arrival_distance, arrival_speed, checks_needed, corridor, dt, w_arrival, w_hold, w_success,
-     p_contact, p_left) = task.episode_constants  # fmt: skip
+    k = task.episode_constants
     not_, and_, or_, maximum = ops.logical_not, ops.logical_and, ops.logical_or, ops.maximum
     was_holding = record.hold
     approach = not_(was_holding)
@@ -120,12 +119,12 @@ def advance(
     # the mask, a sum by the masked value, and a maximum of non-negative values by
     # max(m, a · mask), which is m where the mask is off. The same bits as the conditionals.
     abs_cte, abs_he = ops.abs(cte) * approach, ops.abs(he) * approach
-    arrive = and_(and_(approach, berth_distance <= arrival_distance), speed <= arrival_speed)
+    arrive = and_(and_(approach, berth_distance <= k.arrival_distance), speed <= k.arrival_speed)
     check = and_(was_holding, moorable)
     hold_checks = record.hold_checks + check
-    moored = and_(check, hold_checks >= checks_needed)
+    moored = and_(check, hold_checks >= k.hold_checks_needed)
     failed = and_(was_holding, not_(moorable))
-    left = and_(not_(contact), route_distance > corridor)
+    left = and_(not_(contact), route_distance > k.corridor_half_width)
     timed_out = and_(not_(or_(or_(moored, failed), or_(contact, left))), steps >= step_limit)
     # Codes grow with precedence (a contact ends a mooring that the same step completed), so
     # the outcome is the largest code whose mask is on.
@@ -140,17 +139,17 @@ def advance(
         record.sum_he + abs_he,
         maximum(record.max_he, abs_he),
         hold_checks,
-        record.hold_elapsed + dt * check,
+        record.hold_elapsed + k.control_dt * check,
         ops.where(arrive, time, record.arrival_time),
         record.quay_contacts + contact,
     )
     terms = {
-        "arrival": w_arrival * arrive,
-        "hold": w_hold * check,
-        "success": w_success * moored,
+        "arrival": k.arrival_reward * arrive,
+        "hold": k.hold_reward * check,
+        "success": k.success_reward * moored,
         # where, not a product: a product would give −0.0 for no contact.
-        "quay_contact": ops.where(contact, p_contact, 0.0),
-        "left_area": ops.where(left, p_left, 0.0),
+        "quay_contact": ops.where(contact, k.contact_penalty, 0.0),
+        "left_area": ops.where(left, k.left_area_penalty, 0.0),
     }
     hold_check = ops.where(was_holding, moorable * 1, NO_HOLD_CHECK)
     return StepEnd(new, outcome, hold_check, terms)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -29,6 +30,7 @@ __all__ = [
     "MAX_DURATION",
     "MAX_EPISODE_STEPS",
     "PLANT_DT",
+    "EpisodeConstants",
     "Task",
 ]
 
@@ -43,6 +45,31 @@ MAX_EPISODE_STEPS = 1000
 about 500 s including the hold)."""
 DEFAULT_MAX_DURATION = MAX_EPISODE_STEPS * CONTROL_DT
 """The env's own time limit by default [s]: the same episode end as the registration's."""
+
+
+class EpisodeConstants(NamedTuple):
+    """The task's constants of the episode's phase machine (``episode.advance``).
+
+    Attributes:
+        arrival_distance: CoG to berth point for arrival [m].
+        arrival_speed: Speed over ground below which the vessel has arrived [m/s].
+        hold_checks_needed: Passed eq. (21) checks that moor the vessel.
+        corridor_half_width: Distance from the route that ends the episode [m].
+        control_dt: The control step [s].
+        arrival_reward, hold_reward, success_reward: The event rewards.
+        contact_penalty, left_area_penalty: The event penalties (negative rewards).
+    """
+
+    arrival_distance: float
+    arrival_speed: float
+    hold_checks_needed: int
+    corridor_half_width: float
+    control_dt: float
+    arrival_reward: float
+    hold_reward: float
+    success_reward: float
+    contact_penalty: float
+    left_area_penalty: float
 
 
 @dataclass(frozen=True, eq=False)
@@ -105,27 +132,20 @@ class Task:
         return math.ceil(self.criterion.hold_duration / self.control_dt - 1e-9)
 
     @cached_property
-    def episode_constants(
-        self,
-    ) -> tuple[float, float, int, float, float, float, float, float, float, float]:
-        """The constants ``episode.advance`` reads every step, gathered once.
-
-        Arrival distance [m] and speed [m/s], hold checks needed, corridor half-width [m], the
-        step [s], the arrival, hold and success rewards and the contact and left-area penalties
-        (negative).
-        """
+    def episode_constants(self) -> EpisodeConstants:
+        """The constants ``episode.advance`` reads every step, gathered once."""
         c, w = self.criterion, self.reward_weights
-        return (
-            c.arrival_distance,
-            c.arrival_speed,
-            self.hold_checks_needed,
-            self.port.corridor_half_width,
-            self.control_dt,
-            w.arrival,
-            w.hold,
-            w.success,
-            -w.quay_contact,
-            -w.left_area,
+        return EpisodeConstants(
+            arrival_distance=c.arrival_distance,
+            arrival_speed=c.arrival_speed,
+            hold_checks_needed=self.hold_checks_needed,
+            corridor_half_width=self.port.corridor_half_width,
+            control_dt=self.control_dt,
+            arrival_reward=w.arrival,
+            hold_reward=w.hold,
+            success_reward=w.success,
+            contact_penalty=-w.quay_contact,
+            left_area_penalty=-w.left_area,
         )
 
     @cached_property

@@ -145,9 +145,10 @@ def test_ctrl_c_is_one_line_exit_130_and_the_run_resumes(workers, tmp_path):
         start_new_session=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
-    deadline = time.time() + 120
+    deadline = time.time() + 300  # a loaded machine (the suite on every core) is slow
     while not list((out / "records").glob("*.json")) and time.time() < deadline:
         time.sleep(0.2)
+    assert list((out / "records").glob("*.json")), "no episode finished before the deadline"
     os.killpg(proc.pid, signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=60)
     done = subprocess.CompletedProcess(command, proc.returncode, stdout, stderr)
