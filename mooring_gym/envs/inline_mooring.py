@@ -9,14 +9,13 @@ import numbers
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar, NamedTuple
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from mooring_gym.berth import (
-    DEFAULT_PORT,
     MooringCriterion,
     PortLayout,
     hull_outline,
@@ -24,19 +23,15 @@ from mooring_gym.berth import (
     quay_contact,
 )
 from mooring_gym.disturbances import (
-    MAX_CURRENT_SPEED,
     MAX_WIND_SPEED,
     Disturbance,
     Scenario,
-    as_velocity,
     disturbance_summary,
-    resolve_scenario,
     sample_disturbance,
 )
 from mooring_gym.dynamics import (
     ModelCoefficients,
     VesselState,
-    require_stable_integration,
 )
 from mooring_gym.episode import (
     APPROACH_KPIS,
@@ -46,7 +41,7 @@ from mooring_gym.episode import (
     new_record,
 )
 from mooring_gym.governor import NO_FLOOR, SurgeProfile
-from mooring_gym.gusts import GustModel, GustSeries, gust_series, gusts_at, resolve_gusts
+from mooring_gym.gusts import GustModel, gusts_at
 from mooring_gym.hydrodynamics import HullForces
 from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, OUTCOMES, step_info
 from mooring_gym.kernels import (
@@ -55,14 +50,13 @@ from mooring_gym.kernels import (
 )
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS
 from mooring_gym.ops import SCALAR
-from mooring_gym.plant import PlantModel, resolve_plant
-from mooring_gym.randomisation import EpisodeParameters, draw_parameters
+from mooring_gym.plant import PlantModel
+from mooring_gym.randomisation import EpisodeParameters
 from mooring_gym.rewards import (
     REWARD_TERMS,
     RewardWeights,
-    resolve_reward_weights,
 )
-from mooring_gym.sensors import SensorModel, reported_state, resolve_sensors, sensor_noise
+from mooring_gym.sensors import SensorModel, reported_state
 from mooring_gym.start import (
     START_DRAWS,
     StartDistribution,
@@ -73,13 +67,13 @@ from mooring_gym.start import (
 from mooring_gym.task import CONTROL_DT, DEFAULT_MAX_DURATION, PLANT_DT, Task
 from mooring_gym.thrusters import (
     ActuatorLimits,
-    resolve_actuators,
     scale_action,
 )
 from mooring_gym.tracking import Kinematics, Reference, track_route
 from mooring_gym.validation import as_number, resolve_option
-from mooring_gym.vessel import VesselParams, resolve_vessel
+from mooring_gym.vessel import VesselParams
 from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
+from mooring_gym.world import EpisodeSeries, draw_series, resolve_options
 
 __all__ = [
     "CONTROL_DT",
@@ -125,22 +119,6 @@ class Measurement:
     pending: tuple[tuple[float, float, float], ...] = ()
 
 
-class EpisodeSeries(NamedTuple):
-    """An episode's draws after its start: time series from t = 0, and the drawn vessel.
-
-    None where the option is off.
-
-    Attributes:
-        gusts: The wind's harmonics and direction and the current of the ``gusts`` option.
-        sensor_noise: (6, steps) noise of the reported [x, y, ψ, u_r, v_r, r] (``sensors``).
-        parameters: The vessel and hull factors of ``plant.randomisation``.
-    """
-
-    gusts: GustSeries | None
-    sensor_noise: np.ndarray | None
-    parameters: EpisodeParameters | None = None
-
-
 # Rendering needs pygame (the ``render`` extra); without it the env declares no render modes, so
 # that Gymnasium's checker, which renders every declared mode, passes on the base install.
 class RenderModes(list[str]):
@@ -182,6 +160,22 @@ def outer_step_limit(env: gym.Env[Any, Any]) -> int | None:
         frame = frame.f_back
         depth += 1
     return limit
+
+
+def require_known_options(options: Mapping[str, Any]) -> None:
+    """Raise ValueError naming the options that are not InlineMooring-v0's."""
+    unknown = sorted(set(options) - set(InlineMooringEnv.ACCEPTED_KWARGS))
+    if unknown:
+        raise ValueError(
+            f"InlineMooring-v0: unknown option(s) {unknown}; accepted: "
+            f"{sorted(InlineMooringEnv.ACCEPTED_KWARGS)}"
+        )
+
+
+def spaces_of(task: Task) -> tuple[spaces.Box, spaces.Box]:
+    """The observation space (the task's bounds) and the action space of one vessel."""
+    observation = spaces.Box(task.observation_low, task.observation_high, dtype=np.float32)
+    return observation, spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
 
 
 def _action_number(index: int, value: Any) -> float:
@@ -326,11 +320,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         render_mode: str | None = None,
         **unknown: Any,
     ) -> None:
-        if unknown:
-            raise ValueError(
-                f"InlineMooring-v0: unknown option(s) {sorted(unknown)}; accepted: "
-                f"{sorted(self.ACCEPTED_KWARGS)}"
-            )
+        require_known_options(unknown)
         if render_mode is not None and render_mode not in ("human", "rgb_array"):
             raise ValueError(
                 f"render_mode must be one of ['human', 'rgb_array'] or None, got {render_mode!r}"
@@ -341,57 +331,35 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         if not isinstance(info, str) or info not in INFO_LEVELS:
             raise ValueError(f"info must be one of {list(INFO_LEVELS)}, got {info!r}")
-        duration = as_number("max_duration", max_duration)  # its range: the Task checks it
-        if not isinstance(randomize_wind_coefficients, bool | np.bool_):
-            raise ValueError(
-                "randomize_wind_coefficients must be True or False, got "
-                f"{randomize_wind_coefficients!r}"
-            )
-        self.scenario = resolve_scenario(scenario)
-        self.vessel = resolve_vessel(vessel)
-        self.actuators = resolve_actuators(actuators)
-        self.plant = resolve_plant(plant)
-        # The vessel (and with randomisation every corner of its draws) must fit the plant.
-        extremes = self.plant.fit_vessel(self.vessel)
-        self.hull = self.plant.hull_forces(self.vessel, self.actuators)
-        self.gusts = resolve_gusts(gusts)
-        self.sensors = resolve_sensors(sensors)
-        self.task = Task(
-            port=DEFAULT_PORT if port is None else resolve_option("port", port, PortLayout),
-            criterion=(
-                MooringCriterion()
-                if criterion is None
-                else resolve_option("criterion", criterion, MooringCriterion)
-            ),
-            surge_profile=(
-                SurgeProfile()
-                if surge_profile is None
-                else resolve_option("surge_profile", surge_profile, SurgeProfile)
-            ),
-            reward_weights=resolve_reward_weights(reward_weights),
-            start=(
-                StartDistribution()
-                if start is None
-                else resolve_option("start", start, StartDistribution)
-            ),
-            loa=self.vessel.loa,
-            beam=self.vessel.beam,
-            max_duration=duration,
+        self.task, self.world = task, world = resolve_options(
+            scenario=scenario,
+            vessel=vessel,
+            actuators=actuators,
+            plant=plant,
+            gusts=gusts,
+            sensors=sensors,
+            port=port,
+            wind=wind,
+            current=current,
+            wind_coefficients=wind_coefficients,
+            randomize_wind_coefficients=randomize_wind_coefficients,
+            criterion=criterion,
+            surge_profile=surge_profile,
+            reward_weights=reward_weights,
+            start=start,
+            max_duration=max_duration,
         )
-        task = self.task
-        # The task's parts, under the names the env has always had.
+        # The world's and the task's parts, under the names the env has always had.
+        self.scenario, self.vessel, self.actuators = world.scenario, world.vessel, world.actuators
+        self.plant, self.hull = world.plant, world.hull
+        self.gusts, self.sensors = world.gusts, world.sensors
+        self.wind_coefficients = world.wind_coefficients
+        self.randomize_wind_coefficients = world.randomize_wind_coefficients
+        self.fixed_wind, self.fixed_current = world.fixed_wind, world.fixed_current
         self.port, self.criterion, self.route = task.port, task.criterion, task.route
         self.surge_profile, self.reward_weights = task.surge_profile, task.reward_weights
         self.start, self.max_duration = task.start, task.max_duration
         self.control_dt, self.plant_dt = task.control_dt, task.plant_dt
-        self.wind_coefficients = resolve_option(
-            "wind_coefficients", wind_coefficients, WindCoefficients
-        )
-        self.randomize_wind_coefficients = bool(randomize_wind_coefficients)
-        self.fixed_wind = None if wind is None else as_velocity("wind", wind, MAX_WIND_SPEED)
-        self.fixed_current = (
-            None if current is None else as_velocity("current", current, MAX_CURRENT_SPEED)
-        )
         self.info_level = info
         self._full_info = info == "full"
         self._step_limit = task.step_limit
@@ -401,14 +369,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._plain_thrust = (
             self.plant.thrust_time_constant == 0.0 and self.plant.dead_time_steps == 0
         )
-        for params in extremes:
-            require_stable_integration(params.vessel, task.plant_dt)
         self.render_mode = render_mode
 
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
-        self.observation_space = spaces.Box(
-            task.observation_low, task.observation_high, dtype=np.float32
-        )
+        self.observation_space, self.action_space = spaces_of(task)
         self._renderer: Any = None
         self._kernels: StepKernels | None = None  # built at the first reset (buffers: per env)
         # Commands not yet acting (the plant's dead time), oldest first, and the last command.
@@ -556,26 +519,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     def draw_series(self, rng: np.random.Generator, disturbance: Disturbance) -> EpisodeSeries:
         """The gusts' wind and current, the sensors' noise and the vessel of an episode.
 
-        Drawn from ``rng`` in this order, each only where its option is on (the paper's
-        episodes draw nothing here); the series for every step of the episode's time limit.
+        :func:`~mooring_gym.world.draw_series` of this env's world and task.
         """
-        steps = self.task.step_limit + 1
-        gusts = noise = None
-        if not self.gusts.is_steady:
-            gusts = gust_series(
-                self.gusts,
-                disturbance.wind,
-                disturbance.current,
-                rng,
-                steps,
-                self.control_dt,
-                MAX_CURRENT_SPEED,
-            )
-        if not self.sensors.is_ideal:
-            noise = sensor_noise(self.sensors, rng, steps, self.control_dt)
-        drawn = self.plant.randomisation
-        parameters = None if drawn is None else draw_parameters(drawn, self.vessel, rng)
-        return EpisodeSeries(gusts, noise, parameters)
+        return draw_series(self.world, self.task, rng, disturbance)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None

@@ -97,15 +97,17 @@ class InlineMooringSB3VecEnv(VecEnv):
         """The first vessel's view (the others are not drawn)."""
         return [self.venv.render()]
 
-    # The vessels share one configuration: attributes are those of the template single env.
+    # The vessels share one configuration: the batched env's, its world's and its task's.
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        """An attribute of the (shared) single-env configuration, once per index."""
-        value = (
-            self.venv.render_mode
-            if attr_name == "render_mode"
-            else getattr(self.venv.env, attr_name)
-        )
-        return [value for _ in self._indices(indices)]
+        """An attribute of the (shared) configuration, once per index.
+
+        Looked up on the batched env, then its ``World``, then its ``Task``.
+        """
+        for source in (self.venv, self.venv.world, self.venv.task):
+            if hasattr(source, attr_name):
+                value = getattr(source, attr_name)
+                return [value for _ in self._indices(indices)]
+        raise AttributeError(f"InlineMooringSB3VecEnv: no attribute {attr_name!r}")
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         """Not supported: the vessels share one configuration."""
@@ -121,8 +123,8 @@ class InlineMooringSB3VecEnv(VecEnv):
         indices: VecEnvIndices = None,
         **method_kwargs: Any,
     ) -> list[Any]:
-        """Call a method of the shared single-env configuration, once per index."""
-        method = getattr(self.venv.env, method_name)
+        """Call a method of the batched env (the vessels share its configuration), per index."""
+        method = getattr(self.venv, method_name)
         return [method(*method_args, **method_kwargs) for _ in self._indices(indices)]
 
     def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:

@@ -1,13 +1,14 @@
 """The native batched InlineMooring-v0: N vessels stepped with NumPy array operations.
 
 ``gymnasium.make_vec("InlineMooring-v0", num_envs=N, vectorization_mode="vector_entry_point",
-...)`` builds it. It takes the single env's keyword arguments, and it uses the single env's
-functions throughout: the dynamics (``rk4_step`` on arrays), the episode draw (the disturbance
-and start-state functions of ``InlineMooringEnv.draw_episode``), route tracking, observation and
-reward terms. Only the episode's control flow (phases, outcomes, autoreset) is written here, with
-masks instead of ``if``s. Env i of a vector reset with seed s behaves like a single env reset
-with seed s + i (each vessel has its own random generator), and the tests pin the two to each
-other.
+...)`` builds it. It takes the single env's keyword arguments, resolved into the same ``Task``
+and ``World`` values (``mooring_gym.world.resolve_options``), and it runs the single env's
+functions throughout: the step's stages of ``mooring_gym.transition`` on arrays, the episode
+draw (the disturbance and start-state functions of ``InlineMooringEnv.draw_episode`` and
+``world.draw_series``), route tracking. Only the episode's control flow (phases, outcomes,
+autoreset) is written here, with masks instead of ``if``s. Env i of a vector reset with seed s
+behaves like a single env reset with seed s + i (each vessel has its own random generator), and
+the tests pin the two to each other.
 """
 
 from __future__ import annotations
@@ -31,20 +32,21 @@ from mooring_gym.disturbances import (
     disturbance_vectors,
 )
 from mooring_gym.dynamics import ModelCoefficients, VesselState
-from mooring_gym.envs.inline_mooring import RENDER_MODES, InlineMooringEnv
+from mooring_gym.envs.inline_mooring import RENDER_MODES, require_known_options, spaces_of
 from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, approach_kpis, episode_summary
 from mooring_gym.governor import NO_FLOOR
 from mooring_gym.gusts import gusts_at, wind_speed_at
-from mooring_gym.info import EPISODE_KPIS_KEY, NO_HOLD_CHECK, step_info
+from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, step_info
 from mooring_gym.observation import LOOKAHEAD_DISTANCES
 from mooring_gym.ops import ARRAY
 from mooring_gym.rewards import REWARD_TERMS
 from mooring_gym.sensors import reported_state
 from mooring_gym.start import START_DRAWS, start_numbers, start_state
-from mooring_gym.thrusters import lag_constants
+from mooring_gym.thrusters import lag_constants, scale_action
 from mooring_gym.tracking import Kinematics, Reference, track_route
 from mooring_gym.transition import actuate, observe, score
 from mooring_gym.wind import WindCoefficients
+from mooring_gym.world import draw_series, resolve_options
 
 __all__ = ["InlineMooringVectorEnv"]
 
@@ -159,19 +161,21 @@ class InlineMooringVectorEnv(VectorEnv):
             raise ValueError(
                 f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}"
             )
-        # The template single env validates the options and holds every constant of the task.
-        self.env = env = InlineMooringEnv(**kwargs)  # validates the options; never stepped
-        self.task = env.task
+        info = kwargs.pop("info", "full")
+        require_known_options(kwargs)
+        if not isinstance(info, str) or info not in INFO_LEVELS:
+            raise ValueError(f"info must be one of {list(INFO_LEVELS)}, got {info!r}")
+        self.info_level = info
+        self.task, self.world = task, world = resolve_options(**kwargs)
         self._renderer: Any = None
         self.num_envs = n = int(num_envs)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.autoreset_mode = mode
         self.max_episode_steps = max_episode_steps
-        self.single_observation_space = env.observation_space
-        self.single_action_space = env.action_space
-        self.observation_space = batch_space(env.observation_space, n)
-        self.action_space = batch_space(env.action_space, n)
+        self.single_observation_space, self.single_action_space = spaces_of(task)
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self.action_space = batch_space(self.single_action_space, n)
         self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
         self._state = np.zeros((6, n))  # the rows of VesselState, one column per vessel
         self._wind = np.zeros((2, n))
@@ -183,11 +187,11 @@ class InlineMooringVectorEnv(VectorEnv):
         self._alpha_cmd = np.zeros(n)
         self._forces = np.zeros((2, n))  # the actual thrusts (F_T, F_B)
         # The plant's dead time: commands not yet acting, oldest first (k, 3, N).
-        self._pending = np.zeros((env.plant.dead_time_steps, 3, n))
+        self._pending = np.zeros((world.plant.dead_time_steps, 3, n))
         self._prev_action = np.zeros((3, n))
         self._s = np.zeros(n)
         self._floor = np.full(n, NO_FLOOR)  # each episode's creep floor of u_d
-        self._watch_stalls = env.surge_profile.watches_stalls
+        self._watch_stalls = task.surge_profile.watches_stalls
         self._steps = np.zeros(n, dtype=np.int64)
         self._hold = np.zeros(n, dtype=bool)
         self._hold_elapsed = np.zeros(n)
@@ -222,23 +226,23 @@ class InlineMooringVectorEnv(VectorEnv):
         self._obs_high_col = self.task.observation_high[:, None]
         # The vessel's coefficients with per-vessel wind constants: rows of _q, which the episode
         # draws update in place, so this one object stays current.
-        base = ModelCoefficients.from_params(env.vessel, env.wind_coefficients, env.plant)
+        base = ModelCoefficients.from_params(world.vessel, world.wind_coefficients, world.plant)
         self._model = dataclasses.replace(base, q_x=self._q[0], q_y=self._q[1], q_n=self._q[2])
-        self._hull = env.hull
+        self._hull = world.hull
         # plant.randomisation: every vessel's coefficients and hull terms, one array entry per
         # vessel, which its episode draws overwrite in place.
-        self._randomised = env.plant.randomisation is not None
+        self._randomised = world.plant.randomisation is not None
         if self._randomised:
             self._model = _per_vessel(base, n)
-            self._hull = _per_vessel(env.hull, n)
-        tau = env.plant.thrust_time_constant
-        self._lag = lag_constants(tau, env.plant_dt) if tau > 0.0 else None
+            self._hull = _per_vessel(world.hull, n)
+        tau = world.plant.thrust_time_constant
+        self._lag = lag_constants(tau, task.plant_dt) if tau > 0.0 else None
         # The episodes' series (see InlineMooringEnv.draw_series), one row per vessel: the
         # gusts' wind and current (N, steps, 2) and the sensors' noise (N, 6, steps).
         steps = self.task.step_limit + 1
-        self._gusty = not env.gusts.is_steady
-        self._sensed = not env.sensors.is_ideal
-        m = env.gusts.components if self._gusty else 0
+        self._gusty = not world.gusts.is_steady
+        self._sensed = not world.sensors.is_ideal
+        m = world.gusts.components if self._gusty else 0
         self._gust_amplitudes, self._gust_phases = np.zeros((n, m)), np.zeros((n, m))
         self._gust_mean = np.zeros(n)
         self._gust_direction = np.zeros((n, steps, 2) if self._gusty else (0, 0, 2))
@@ -248,7 +252,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._noise = np.zeros((n, 6, steps) if self._sensed else (0, 6, 0))
         # The sensors: the true states of the delay, oldest first (k + 1, 6, N); the reported
         # state (6, N) and its route tracking.
-        self._history = np.zeros((env.sensors.delay_steps + 1, 6, n))
+        self._history = np.zeros((world.sensors.delay_steps + 1, 6, n))
         self._meas_state = np.zeros((6, n))
         self._meas_kin = self._kin
         self._all = np.arange(n)
@@ -297,7 +301,7 @@ class InlineMooringVectorEnv(VectorEnv):
         """Step every vessel by 0.8 s; vessels that ended last step are reset (NEXT_STEP)."""
         if self._needs_reset:
             raise RuntimeError("InlineMooringVectorEnv: call reset() before step()")
-        n, env = self.num_envs, self.env
+        n, world, task = self.num_envs, self.world, self.task
         raw = np.asarray(actions)
         if raw.dtype.kind not in "fiu":  # bools, strings, complex numbers, objects
             raise ValueError(f"actions must be real numbers, got an array of {raw.dtype}")
@@ -320,14 +324,14 @@ class InlineMooringVectorEnv(VectorEnv):
         if self._gusty:  # the wind and current of this step's interval
             self._gust_step(self._steps)
         if self._watch_stalls:  # eq. (14) stalled these vessels within L_d: the creep floor on
-            profile = env.surge_profile
+            profile = task.surge_profile
             kin = self._kin
             stalled = (self._floor == NO_FLOOR) & profile.stalled(kin.remaining, kin.surge, ARRAY)
             if stalled.any():  # (vessels restarting this step draw their own floor below)
                 self._floor = np.where(stalled, profile.creep_speed, self._floor)
         act = actuate(
             self.task,
-            env.actuators,
+            world.actuators,
             VesselState(*self._state),
             acting,
             self._alpha,
@@ -355,7 +359,7 @@ class InlineMooringVectorEnv(VectorEnv):
             s_prev = s_prev.copy()  # the previous info holds it
             s_prev[restart_idx] = self._draw_episodes(restart_idx)
             at_prev = tuple(a.copy() for a in at_prev)
-            fresh = env.route.evaluate_batch(s_prev[restart_idx])
+            fresh = task.route.evaluate_batch(s_prev[restart_idx])
             for part, value in zip(at_prev, fresh, strict=True):
                 part[restart_idx] = value
         vessels = VesselState(*self._state)
@@ -384,14 +388,14 @@ class InlineMooringVectorEnv(VectorEnv):
         holding = np.flatnonzero(self._hold)
         if holding.size:
             moorable[holding] = mooring_success(
-                env.port, env.criterion, x[holding], y[holding], psi[holding], ARRAY
+                task.port, task.criterion, x[holding], y[holding], psi[holding], ARRAY
             )[0]
         contact = np.zeros(n, dtype=bool)
-        near = np.flatnonzero(env.port.quay.distance(x, y, ARRAY) <= self.task.hull_radius)
+        near = np.flatnonzero(task.port.quay.distance(x, y, ARRAY) <= self.task.hull_radius)
         if near.size:
             contact[near] = quay_contact(
-                env.port,
-                hull_outline(x[near], y[near], psi[near], env.vessel.loa, env.vessel.beam, np),
+                task.port,
+                hull_outline(x[near], y[near], psi[near], world.vessel.loa, world.vessel.beam, np),
             )
         scored = score(
             self.task,
@@ -402,7 +406,7 @@ class InlineMooringVectorEnv(VectorEnv):
             tuple(self._prev_action),
             self._episode_record(),
             steps=self._steps,
-            time=self._steps * env.control_dt,
+            time=self._steps * task.control_dt,
             moorable=moorable,
             contact=contact,
             step_limit=self.task.step_limit,
@@ -456,16 +460,24 @@ class InlineMooringVectorEnv(VectorEnv):
         )
         return obs, reward, terminated, truncated, info
 
+    def scale_action(self, action: np.ndarray) -> tuple[float, float, float]:
+        """Physical (F_T [N], F_B [N], α_cmd [rad]) of one vessel's normalised action (clipped)."""
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (3,) or not np.isfinite(a).all():
+            raise ValueError(f"action must be 3 finite numbers [a_T, a_B, a_alpha], got {action!r}")
+        a0, a1, a2 = np.clip(a, -1.0, 1.0).tolist()
+        return scale_action(a0, a1, a2, self.world.actuators)
+
     def render(self) -> np.ndarray | None:  # type: ignore[override]
         """The first vessel, drawn like the single env's ``rgb_array``."""
         if self.render_mode is None:
             return None
         from mooring_gym.render import TopDownRenderer, frame
 
-        env, task = self.env, self.task
+        world, task = self.world, self.task
         if self._renderer is None:
             self._renderer = TopDownRenderer(
-                task.port, task.route, env.vessel, task.criterion, fps=env.metadata["render_fps"]
+                task.port, task.route, world.vessel, task.criterion, fps=self.metadata["render_fps"]
             )
         xr, yr, psi_r = self._kin.reference
         drawn = frame(
@@ -478,7 +490,7 @@ class InlineMooringVectorEnv(VectorEnv):
             current=(self._current[0, 0], self._current[1, 0]),
             time=self._steps[0] * task.control_dt,
             phase="hold" if self._hold[0] else "approach",
-            actuators=env.actuators,
+            actuators=world.actuators,
         )
         return self._renderer.draw(drawn)
 
@@ -512,21 +524,21 @@ class InlineMooringVectorEnv(VectorEnv):
 
     def _gust_step(self, steps: np.ndarray) -> None:
         """Every vessel's wind and current of its step ``steps`` from the gusts' series."""
-        env = self.env
+        world, task = self.world, self.task
         if self._gust_varies.any():
             speed = wind_speed_at(
-                env.gusts,
+                world.gusts,
                 self._gust_amplitudes,
                 self._gust_phases,
                 self._gust_mean,
-                (steps * env.control_dt)[:, None],
+                (steps * task.control_dt)[:, None],
                 MAX_WIND_SPEED,
             )
             direction = self._gust_direction[self._all, steps].T
             # A steady wind keeps its mean, as the single env's (gusts_at).
             self._wind = np.where(self._gust_varies, speed * direction, self._wind)
         self._current = self._gust_current[self._all, steps].T.copy()
-        if env.info_level == "full":
+        if self.info_level == "full":
             rows = self._disturbance_rows
             (wn, we), (cn, ce) = self._wind, self._current
             summary = disturbance_summary(wn, we, cn, ce, rows[-3], rows[-2], rows[-1], ARRAY)
@@ -563,7 +575,7 @@ class InlineMooringVectorEnv(VectorEnv):
         order); turning the numbers into disturbances and start states is batched, with the
         single env's own functions.
         """
-        env = self.env
+        world, task = self.world, self.task
         k = idx.size
         # One call per vessel on its own stream; the numbers are made from them in one batch.
         uniform = np.array([self._rngs[i].random(DISTURBANCE_DRAWS + START_DRAWS) for i in idx])
@@ -574,32 +586,32 @@ class InlineMooringVectorEnv(VectorEnv):
             ],
             axis=1,
         )
-        wn, we, cn, ce = disturbance_vectors(env.scenario, nums[:, 0], nums[:, 1], np)
-        if env.fixed_wind is not None:
-            wn, we = np.full(k, env.fixed_wind[0]), np.full(k, env.fixed_wind[1])
-        if env.fixed_current is not None:
-            cn, ce = np.full(k, env.fixed_current[0]), np.full(k, env.fixed_current[1])
-        if env.randomize_wind_coefficients:
+        wn, we, cn, ce = disturbance_vectors(world.scenario, nums[:, 0], nums[:, 1], np)
+        if world.fixed_wind is not None:
+            wn, we = np.full(k, world.fixed_wind[0]), np.full(k, world.fixed_wind[1])
+        if world.fixed_current is not None:
+            cn, ce = np.full(k, world.fixed_current[0]), np.full(k, world.fixed_current[1])
+        if world.randomize_wind_coefficients:
             cx, cy, cnn = nums[:, 2], nums[:, 3], nums[:, 4]
         else:
-            wc = env.wind_coefficients
+            wc = world.wind_coefficients
             cx, cy, cnn = np.full(k, wc.c_x), np.full(k, wc.c_y), np.full(k, wc.c_n)
         if not self._randomised:
-            self._q[:, idx] = ModelCoefficients.wind_constants(env.vessel, cx, cy, cnn)
+            self._q[:, idx] = ModelCoefficients.wind_constants(world.vessel, cx, cy, cnn)
         self._wind[:, idx] = (wn, we)
         self._current[:, idx] = (cn, ce)
         if self._gusty or self._sensed or self._randomised:  # each vessel's own stream, in order
             for j, i in enumerate(idx):
-                mean = Disturbance((wn[j], we[j]), (cn[j], ce[j]), env.wind_coefficients)
-                series = env.draw_series(self._rngs[i], mean)
+                mean = Disturbance((wn[j], we[j]), (cn[j], ce[j]), world.wind_coefficients)
+                series = draw_series(world, task, self._rngs[i], mean)
                 if series.parameters is not None:  # the single env's numbers of this vessel
                     wc = WindCoefficients(float(cx[j]), float(cy[j]), float(cnn[j]))
                     vessel = series.parameters.vessel
                     _write_vessel(
-                        self._model, ModelCoefficients.from_params(vessel, wc, env.plant), i
+                        self._model, ModelCoefficients.from_params(vessel, wc, world.plant), i
                     )
                     _write_vessel(
-                        self._hull, env.plant.episode_hull(series.parameters, env.actuators), i
+                        self._hull, world.plant.episode_hull(series.parameters, world.actuators), i
                     )
                 g = series.gusts
                 if g is not None:
@@ -607,14 +619,14 @@ class InlineMooringVectorEnv(VectorEnv):
                     self._gust_mean[i], self._gust_direction[i] = g.mean_speed, g.direction
                     self._gust_current[i] = g.current
                     self._gust_varies[i] = g.steady_wind is None
-                    wind, current = gusts_at(env.gusts, g, 0, env.control_dt, MAX_WIND_SPEED)
+                    wind, current = gusts_at(world.gusts, g, 0, task.control_dt, MAX_WIND_SPEED)
                     self._wind[:, i], self._current[:, i] = wind, current
                 if series.sensor_noise is not None:
                     self._noise[i] = series.sensor_noise
             # The values at t = 0: the info reports them and the start moves with the water.
             wn, we = self._wind[0, idx], self._wind[1, idx]
             cn, ce = self._current[0, idx], self._current[1, idx]
-        if env.info_level == "full":  # only the full info reports the disturbance
+        if self.info_level == "full":  # only the full info reports the disturbance
             summary = disturbance_summary(wn, we, cn, ce, cx, cy, cnn, ARRAY)
             # Copy on write: earlier infos hold rows of the previous array.
             self._disturbance_rows = self._disturbance_rows.copy()
@@ -625,8 +637,8 @@ class InlineMooringVectorEnv(VectorEnv):
         self._state[:, idx] = state
         if self._sensed:
             self._history[:, :, idx] = self._state[:, idx]
-        remaining = env.route.remaining_distance(s_start)
-        self._floor[idx] = env.surge_profile.episode_floor(remaining, ARRAY)
+        remaining = task.route.remaining_distance(s_start)
+        self._floor[idx] = task.surge_profile.episode_floor(remaining, ARRAY)
         if 0 in idx and self.render_mode is not None:
             self._track0 = [(float(self._state[0, 0]), float(self._state[1, 0]))]
         return s_start
@@ -658,7 +670,7 @@ class InlineMooringVectorEnv(VectorEnv):
         k, state = self._kin, self._state
         if self._sensed:  # the reported states and their tracking
             k, state = self._meas_kin, self._meas_state
-        ahead = self.env.route.heading_ahead_batch(k.path_parameter, self._lookahead)
+        ahead = self.task.route.heading_ahead_batch(k.path_parameter, self._lookahead)
         terms = observe(
             self.task,
             VesselState(*state),
@@ -682,11 +694,11 @@ class InlineMooringVectorEnv(VectorEnv):
         return np.ascontiguousarray(rows.T)
 
     def _info(self) -> dict[str, Any]:
-        if self.env.info_level == "lean":
+        if self.info_level == "lean":
             return {}
-        n, env, k = self.num_envs, self.env, self._kin
+        n, k = self.num_envs, self._kin
         info = step_info(
-            time=self._steps * env.control_dt,
+            time=self._steps * self.task.control_dt,
             phase=_PHASES[self._hold.astype(np.intp)],
             state=VesselState(*self._state),
             surge=k.surge,
@@ -727,7 +739,7 @@ class InlineMooringVectorEnv(VectorEnv):
         """
         out = _OUTCOMES[np.where(ended, outcome, 0)]
         summary = episode_summary(
-            self._episode_record(), out, self._steps, self._steps * self.env.control_dt, ARRAY
+            self._episode_record(), out, self._steps, self._steps * self.task.control_dt, ARRAY
         )
         # Gymnasium's zero (None for the outcome) for the vessels that did not end.
         episode = {key: _blank(value, ended) for key, value in summary.items()}
