@@ -25,10 +25,11 @@ a divergence: the filter restarts from the measurement (``resets``), the episode
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import casadi
 import numpy as np
@@ -38,6 +39,9 @@ from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interva
 from mooring_gym.ops import wrap_angle
 from mooring_gym.thrusters import lag_constants
 from mooring_gym.validation import as_count, require_numbers
+
+if TYPE_CHECKING:
+    from mooring_gym.world import World
 
 __all__ = ["DisturbanceEKF", "Estimate", "EstimatorConfig"]
 
@@ -117,7 +121,9 @@ class DisturbanceEKF:
     """The filter for one env, predicting with the NMPC's model (see the module docstring).
 
     Args:
-        env: The (unwrapped) env: its task, vessel, sensors and wind coefficients.
+        env: The task and world it filters for: an InlineMooring env (single or batched), or
+            anything with their ``task`` and ``world`` (its vessel, thrusters, sensors and wind
+            coefficients).
         plant: The prediction model's plant (``PlantModel``), or None for the paper's model.
         anemometer: Whether the measured wind enters the model (else the wind is in d).
         config: Noise model and divergence test.
@@ -132,12 +138,12 @@ class DisturbanceEKF:
         config: EstimatorConfig | None = None,
         substeps: int = 1,
     ) -> None:
-        self.env = env
+        self.task, self.world = env.task, env.world
         self.config = cfg = EstimatorConfig() if config is None else config
         self.anemometer = anemometer
         self._dt = env.task.control_dt
         self._lag = plant is not None and plant.thrust_time_constant > 0.0
-        sensors = env.sensors
+        sensors = self.world.sensors
         sigmas = (
             max(sensors.position_sigma, MIN_SIGMAS[0]),
             max(math.radians(sensors.heading_sigma), MIN_SIGMAS[1]),
@@ -161,24 +167,21 @@ class DisturbanceEKF:
         self._h = np.zeros((NY, NX))
         self._h[0, 0] = self._h[1, 1] = self._h[2, 2] = self._h[3, 5] = 1.0
         self._nis_limit = float(chi2.ppf(0.999, NY))
-        self._step = self._transition(env, plant, substeps)
-        self.resets = 0
-        self._xi = np.zeros(NX)
-        self._p = np.eye(NX)
-        self._above = 0
+        self._step = self._transition(self.world, plant, substeps)
+        self._unstarted()
 
-    def _transition(self, env: Any, plant: Any, substeps: int) -> casadi.Function:
+    def _transition(self, world: World, plant: Any, substeps: int) -> casadi.Function:
         """ξ⁺ = f(ξ, u, thrust, wind, q) and ∂ξ⁺/∂ξ, from the package's control_interval."""
         xi = casadi.SX.sym("xi", NX)
         u = casadi.SX.sym("u", 3)  # the command acting over the interval (F_T, F_B, α)
         thrust = casadi.SX.sym("thrust", 2)  # the actual thrusts at its start (a lag's state)
         wind = casadi.SX.sym("wind", 2)
         q = casadi.SX.sym("q", 3)
-        vessel = env.vessel
-        base = ModelCoefficients.from_params(vessel, env.wind_coefficients, plant)
+        vessel = world.vessel
+        base = ModelCoefficients.from_params(vessel, world.wind_coefficients, plant)
         coeffs = dataclasses.replace(base, q_x=q[0], q_y=q[1], q_n=q[2])  # type: ignore[arg-type]
         h = self._dt / substeps
-        hull = None if plant is None else plant.hull_forces(vessel, env.actuators)
+        hull = None if plant is None else plant.hull_forces(vessel, world.actuators)
         lag = lag_constants(plant.thrust_time_constant, h) if self._lag else None
         state = VesselState(*(xi[i] for i in range(6)))
         current = (xi[6], xi[7])
@@ -211,6 +214,18 @@ class DisturbanceEKF:
     def estimate(self) -> np.ndarray:
         """ξ̂ (11,)."""
         return self._xi.copy()
+
+    def fresh(self) -> DisturbanceEKF:
+        """Another filter on the same model and noise, with its own (unstarted) estimate."""
+        other = copy.copy(self)
+        other._unstarted()  # noqa: SLF001  (a copy of this filter)
+        return other
+
+    def _unstarted(self) -> None:
+        self.resets = 0
+        self._xi = np.zeros(NX)
+        self._p = np.eye(NX)
+        self._above = 0
 
     def reset(self, measured: Any) -> None:
         """Start from a reported state [x, y, ψ, u_r, v_r, r]: pose measured, the rest prior."""

@@ -53,6 +53,7 @@ ones, not the episode's draws.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import hashlib
 import math
@@ -66,19 +67,26 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import casadi
+import gymnasium as gym
 import numpy as np
 
 from baselines.batching import act_on_each
 from baselines.estimator import DisturbanceEKF
 from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
 from mooring_gym.governor import NO_FLOOR, reference_horizon
+from mooring_gym.observation import OBSERVATION_FIELDS
 from mooring_gym.ops import wrap_angle
 from mooring_gym.task import MAX_EPISODE_STEPS
 from mooring_gym.thrusters import lag_constants
 from mooring_gym.validation import as_count, as_flag, as_number, require_choice, require_numbers
+
+if TYPE_CHECKING:
+    from mooring_gym.envs.inline_mooring import Measurement
+    from mooring_gym.task import Task
+    from mooring_gym.world import World
 
 __all__ = [
     "NMPCConfig",
@@ -340,22 +348,49 @@ class NMPCPolicy:
     iterations, solve time and failure count of the latest call, ``last_applied`` its input
     (F_T [N], F_B [N], α [rad], α continuous).
 
+    On a batched env (``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``) it
+    acts on every vessel: ``predict`` takes the (N, 28) observations and gives (N, 3) actions,
+    one NLP per vessel on the vessel's ``measurement(i)``, warm-started per vessel
+    (``members[i]`` holds each vessel's plan, statistics and estimator; a vessel's episode
+    restart, seen from its clock, resets its member). ``NMPCPolicy.from_values(task, world)``
+    builds one on no env, which acts on the measurements it is given (:meth:`act`).
+
     Args:
-        env: An InlineMooring env (wrapped or not).
+        env: An InlineMooring env, single or batched (wrapped or not).
         config: NMPC settings.
     """
 
     def __init__(self, env: Any, config: NMPCConfig | None = None) -> None:
-        self.env = env.unwrapped
-        self.config = config = NMPCConfig() if config is None else config
-        self.task = self.env.task  # route, surge profile, time step: read, never written
-        self.route = self.task.route
-        self.profile = self.task.surge_profile
-        self.actuators = self.env.actuators
-        vessel = self.env.vessel
-        self._n = config.horizon
-        self._dt = self.task.control_dt
-        self._build(vessel)
+        # The env whose measurement() predict() acts on (None: from_values, act() only).
+        self.env: Any = env.unwrapped
+        self._setup(self.env.task, self.env.world, config)
+        # On a batched env: one policy per vessel, sharing this NLP and solver, each with its
+        # own plan, warm start and estimator.
+        self.members: list[NMPCPolicy] | None = None
+        if isinstance(self.env, gym.vector.VectorEnv):
+            self.members = [self._fresh() for _ in range(self.env.num_envs)]
+
+    @classmethod
+    def from_values(cls, task: Task, world: World, config: NMPCConfig | None = None) -> NMPCPolicy:
+        """A policy for a task and world (``mooring_gym.world.resolve_options``), on no env.
+
+        It acts on measurements it is given (:meth:`act`); ``predict`` needs an env.
+        """
+        policy = cls.__new__(cls)
+        policy.env, policy.members = None, None
+        policy._setup(task, world, config)  # noqa: SLF001  (its own class's)
+        return policy
+
+    def _fresh(self) -> NMPCPolicy:
+        """A policy on this one's NLP and solver, with its own plan, warm start and estimator."""
+        other = copy.copy(self)
+        other.env, other.members = None, None
+        other._unstarted()  # noqa: SLF001  (a copy of this policy)
+        other.estimator = None if self.estimator is None else self.estimator.fresh()
+        return other
+
+    def _unstarted(self) -> None:
+        """No plan, no warm start, no statistics: a policy that has not acted yet."""
         self.stats = SolveStats()
         self.last_info: dict[str, Any] = {}
         self._plan: np.ndarray | None = None  # (N, 3) inputs in physical units
@@ -363,23 +398,35 @@ class NMPCPolicy:
         self._last_time = -math.inf
         self.last_applied: np.ndarray | None = None
         self._last_alpha = 0.0  # the continuous azimuth angle of the last applied input [rad]
+        self._previous: Any = None  # the last measurement the estimator saw
+
+    def _setup(self, task: Task, world: World, config: NMPCConfig | None) -> None:
+        self.config = config = NMPCConfig() if config is None else config
+        self.task, self.world = task, world  # read, never written
+        self.route = task.route
+        self.profile = task.surge_profile
+        self.actuators = world.actuators
+        vessel = world.vessel
+        self._n = config.horizon
+        self._dt = self.task.control_dt
+        self._build(vessel)
+        self._unstarted()
         self.estimator: DisturbanceEKF | None = None
         if config.estimator == "ekf":
-            plant = self.env.plant if config.prediction_model == "plant" else None
+            plant = world.plant if config.prediction_model == "plant" else None
             self.estimator = DisturbanceEKF(
-                self.env, plant, config.anemometer, substeps=config.stage_substeps
+                self, plant, config.anemometer, substeps=config.stage_substeps
             )
-        self._previous: Any = None  # the last measurement the estimator saw
-        nominal = ModelCoefficients.from_params(self.env.vessel, self.env.wind_coefficients)
+        nominal = ModelCoefficients.from_params(world.vessel, world.wind_coefficients)
         self._q_nominal = (nominal.q_x, nominal.q_y, nominal.q_n)  # the estimator's wind model
 
     # ------------------------------------------------------------------ build
     def _build(self, vessel: Any) -> None:
         """The stage model, the NLP over the horizon, and the solver (compiled if configured)."""
-        plant = self.env.plant if self.config.prediction_model == "plant" else None
+        plant = self.world.plant if self.config.prediction_model == "plant" else None
         self._lag = plant is not None and plant.thrust_time_constant > 0.0
         self._delay = 0 if plant is None else plant.dead_time_steps
-        hull = None if plant is None else plant.hull_forces(vessel, self.env.actuators)
+        hull = None if plant is None else plant.hull_forces(vessel, self.actuators)
         # The thrust envelope of a power model: a constraint on the commands, not the plant's
         # clamp (see _stage_model).
         self._envelope = None if hull is None else hull.propeller
@@ -414,8 +461,9 @@ class NMPCPolicy:
         z = casadi.SX.sym("z", self._nz)
         u = casadi.SX.sym("u", _NU)
         env_p = casadi.SX.sym("env", self._np)  # wind (2), current (2), q_x, q_y, q_n[, d (3)]
-        plant = self.env.plant if cfg.prediction_model == "plant" else None
-        base = ModelCoefficients.from_params(vessel, self.env.disturbance.coefficients, plant)
+        plant = self.world.plant if cfg.prediction_model == "plant" else None
+        # (q_x, q_y, q_n are parameters: the wind coefficients here only fill their places)
+        base = ModelCoefficients.from_params(vessel, self.world.wind_coefficients, plant)
         coeffs = dataclasses.replace(
             base,
             q_x=env_p[4],  # type: ignore[arg-type]
@@ -437,7 +485,7 @@ class NMPCPolicy:
         inputs = (acting[0] * fu, acting[1] * fu, acting[2])
         wind, current = (env_p[0], env_p[1]), (env_p[2], env_p[3])
         h = self._dt / cfg.stage_substeps
-        hull = None if plant is None else plant.hull_forces(vessel, self.env.actuators)
+        hull = None if plant is None else plant.hull_forces(vessel, self.actuators)
         if hull is not None and hull.propeller is not None:
             # The plant clamps F_T to the envelope T_max(V); the clamp has no gradient beyond
             # it and a kink on it, where the optimum of a full-thrust manoeuvre lies, and IPOPT
@@ -608,6 +656,8 @@ class NMPCPolicy:
         or the env's clock going back (a new episode), resets the warm start and the counters.
         """
         obs = np.asarray(observation)
+        if self.members is not None:
+            return self._predict_batch(obs, episode_start), None
         if obs.ndim == 2 and obs.shape[0] != 1:
             raise ValueError(
                 f"NMPCPolicy controls one vessel, got a batch of {obs.shape[0]} observations: "
@@ -617,8 +667,29 @@ class NMPCPolicy:
             self.reset()
         return act_on_each(obs, self._act, "NMPCPolicy"), None
 
+    def _predict_batch(self, observations: np.ndarray, episode_start: Any) -> np.ndarray:
+        """Every vessel's action: each member on its vessel's ``measurement(i)``."""
+        assert self.members is not None
+        n = len(self.members)
+        if observations.shape != (n, len(OBSERVATION_FIELDS)):
+            raise ValueError(
+                f"NMPCPolicy on a batched env of {n} vessels: observations of shape "
+                f"({n}, {len(OBSERVATION_FIELDS)}), got {observations.shape}"
+            )
+        starts = np.zeros(n, dtype=bool) if episode_start is None else np.asarray(episode_start)
+        actions = []
+        for i, member in enumerate(self.members):
+            if starts.ndim and starts[i]:
+                member.reset()
+            actions.append(member.act(self.env.measurement(i)))
+        return np.array(actions, dtype=np.float32)
+
     def _act(self, observation: np.ndarray) -> np.ndarray:
         """The normalised action for the bound env's current measurement (checked against it)."""
+        if self.env is None:
+            raise ValueError(
+                "NMPCPolicy.from_values: no env to measure; call act(measurement) instead"
+            )
         expected = self.env.observe()
         if not np.allclose(observation, expected, rtol=1e-6, atol=1e-6):
             raise ValueError(
@@ -627,7 +698,11 @@ class NMPCPolicy:
                 "that is stepped (for a DummyVecEnv: NMPCPolicy(venv.envs[0])) and give it the "
                 "raw observations (no VecNormalize)."
             )
-        inputs = self.solve()
+        return self.act(self.env.measurement())
+
+    def act(self, measurement: Measurement) -> np.ndarray:
+        """The normalised action [a_T, a_B, a_α] for a measurement (``env.measurement()``)."""
+        inputs = self.solve(measurement)
         lim = self.actuators
         action = np.array(
             [
@@ -638,10 +713,17 @@ class NMPCPolicy:
         )
         return np.clip(action, -1.0, 1.0)
 
-    def solve(self) -> np.ndarray:
-        """Solve the NMPC for the env's current measurement; returns (F_T, F_B, α) [N, N, rad]."""
+    def solve(self, measurement: Measurement | None = None) -> np.ndarray:
+        """Solve the NMPC for a measurement; returns (F_T, F_B, α) [N, N, rad].
+
+        Without one, the bound env's current measurement.
+        """
         cfg = self.config
-        m = self.env.measurement()
+        if measurement is None:
+            if self.env is None:
+                raise ValueError("NMPCPolicy.from_values: solve() needs a measurement")
+            measurement = self.env.measurement()
+        m = measurement
         if m.time <= self._last_time:
             self.reset()  # a new episode: the previous plan means nothing
         self._last_time = m.time
@@ -666,7 +748,7 @@ class NMPCPolicy:
             wind = d.wind if cfg.anemometer else (0.0, 0.0)
             env_p = [*wind, *estimate.current, *self._q_nominal, *estimate.force]
         else:
-            c = ModelCoefficients.from_params(self.env.vessel, d.coefficients)
+            c = ModelCoefficients.from_params(self.world.vessel, d.coefficients)
             if cfg.know_disturbance:
                 env_p = [*d.wind, *d.current, c.q_x, c.q_y, c.q_n]
             else:

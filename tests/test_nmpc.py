@@ -112,6 +112,47 @@ def test_the_plant_model_nmpc_plans_within_the_power_models_envelope():
     assert base.physical_state.u_r > 0.05  # under way
 
 
+def test_an_nmpc_from_values_acts_on_measurements_as_the_env_bound_one():
+    """NMPCPolicy.from_values(task, world) on no env, fed measurements, decides the same."""
+    env = make_env("mild", plant="realistic")
+    bound = NMPCPolicy(env, NMPCConfig(horizon=8, prediction_model="plant", estimator="ekf"))
+    base = env.unwrapped
+    free = NMPCPolicy.from_values(base.task, base.world, bound.config)
+    obs, _ = env.reset(seed=2)
+    for _ in range(4):
+        action, _ = bound.predict(obs)
+        # (predict gives the action space's float32)
+        np.testing.assert_array_equal(free.act(base.measurement()).astype(np.float32), action)
+        obs, *_ = env.step(action)
+    with pytest.raises(ValueError, match="act\\(measurement\\)"):
+        free.predict(obs)
+
+
+def test_the_nmpc_on_a_batched_env_decides_for_each_vessel_as_on_its_own_env():
+    """One NLP per vessel, warm-started per vessel, on its measurement(i)."""
+    options = {"scenario": "mild", "plant": "realistic", "sensors": "rtk"}
+    config = NMPCConfig(horizon=8, prediction_model="plant", estimator="ekf")
+    venv = gym.make_vec(
+        "InlineMooring-v0", num_envs=2, vectorization_mode="vector_entry_point", **options
+    )
+    batched = NMPCPolicy(venv, config)
+    singles = [gym.make("InlineMooring-v0", **options) for _ in range(2)]
+    alone = [NMPCPolicy(env, config) for env in singles]
+    observations, _ = venv.reset(seed=4)
+    single_obs = [env.reset(seed=4 + i)[0] for i, env in enumerate(singles)]
+    for _ in range(5):
+        actions, _ = batched.predict(observations)
+        assert actions.shape == (2, 3) and actions.dtype == np.float32
+        for i, (env, policy) in enumerate(zip(singles, alone, strict=True)):
+            expected, _ = policy.predict(single_obs[i])
+            np.testing.assert_array_equal(actions[i], expected)
+            single_obs[i] = env.step(expected)[0]
+        observations, *_ = venv.step(actions)
+    assert [m.stats.solves for m in batched.members] == [5, 5]
+    with pytest.raises(ValueError, match="observations of shape"):
+        batched.predict(observations[:1])
+
+
 def test_reference_advances_by_desired_surge_times_step():
     route = Route(gym.make("InlineMooring-v0").unwrapped.port.waypoints)
     profile = SurgeProfile()

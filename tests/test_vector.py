@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import gymnasium as gym
@@ -311,3 +312,42 @@ def test_native_vector_env_equals_single_envs_when_vessels_stall_within_the_ramp
     # Some vessels started beyond L_d without a floor and got it mid-episode.
     late = [(floors[:, i] == 0.25).argmax() for i in range(6) if floors[0, i] != 0.25]
     assert any(k > 0 for k in late) and np.any(floors[-1] == 0.25)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {},
+        {"scenario": "heavy", "randomize_wind_coefficients": True,
+         "plant": {"thrust_time_constant": 0.7, "dead_time_steps": 2}},
+        {"scenario": "heavy", "plant": "realistic", "gusts": "standard", "sensors": "dgps",
+         "actuators": "realistic"},
+    ],
+    ids=["paper", "lag-and-dead-time", "every-effect"],
+)  # fmt: skip
+def test_each_vessels_measurement_is_the_single_envs(options):
+    """What the NMPC and the EKF read, vessel by vessel, against single envs on the same seeds."""
+    n = 3
+    venv = gym.make_vec(
+        "InlineMooring-v0", num_envs=n, vectorization_mode="vector_entry_point", **options
+    ).unwrapped
+    singles = [gym.make("InlineMooring-v0", **options).unwrapped for _ in range(n)]
+    venv.reset(seed=7)
+    for i, env in enumerate(singles):
+        env.reset(seed=7 + i)
+    rng = np.random.default_rng(0)
+    for _ in range(25):
+        for i, env in enumerate(singles):
+            got, expected = venv.measurement(i), env.measurement()
+            # The reported state's closest point: the batched and the scalar Newton search
+            # agree to an ulp or so (the truth's agree exactly; the observation is float32).
+            assert got.path_parameter == pytest.approx(expected.path_parameter, rel=1e-12)
+            assert got.surge == pytest.approx(expected.surge, rel=1e-9, abs=1e-12)
+            same = {"path_parameter": expected.path_parameter, "surge": expected.surge}
+            assert dataclasses.replace(got, **same) == expected
+        actions = (rng.uniform(-1, 1, (n, 3)) * [0.2, 0.5, 0.05] + [0.3, 0, 0]).astype(np.float32)
+        venv.step(actions)
+        ended = [any(env.step(a)[2:4]) for env, a in zip(singles, actions, strict=True)]
+        assert not any(ended)  # (25 steps of slow ahead end no episode)
+    with pytest.raises(ValueError, match="index must lie in"):
+        venv.measurement(n)

@@ -22,6 +22,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from mooring_gym import thrusters
 from mooring_gym.berth import hull_outline, mooring_success, quay_contact
 from mooring_gym.disturbances import (
     DISTURBANCE_DRAWS,
@@ -32,7 +33,12 @@ from mooring_gym.disturbances import (
     disturbance_vectors,
 )
 from mooring_gym.dynamics import ModelCoefficients, VesselState
-from mooring_gym.envs.inline_mooring import RENDER_MODES, require_known_options, spaces_of
+from mooring_gym.envs.inline_mooring import (
+    RENDER_MODES,
+    Measurement,
+    require_known_options,
+    spaces_of,
+)
 from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, approach_kpis, episode_summary
 from mooring_gym.governor import NO_FLOOR
 from mooring_gym.gusts import gusts_at, wind_speed_at
@@ -42,7 +48,7 @@ from mooring_gym.ops import ARRAY
 from mooring_gym.rewards import REWARD_TERMS
 from mooring_gym.sensors import reported_state
 from mooring_gym.start import START_DRAWS, start_numbers, start_state
-from mooring_gym.thrusters import lag_constants, scale_action
+from mooring_gym.thrusters import lag_constants
 from mooring_gym.tracking import Kinematics, Reference, track_route
 from mooring_gym.transition import actuate, observe, score
 from mooring_gym.wind import WindCoefficients
@@ -181,6 +187,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._wind = np.zeros((2, n))
         self._current = np.zeros((2, n))
         self._q = np.zeros((3, n))
+        self._coefficients = np.zeros((3, n))  # each episode's c_x, c_y, c_n
         # One row per key of info["disturbance"] (the info hands out the rows).
         self._disturbance_rows = np.zeros((len(_DISTURBANCE_KEYS), n))
         self._alpha = np.zeros(n)
@@ -460,13 +467,53 @@ class InlineMooringVectorEnv(VectorEnv):
         )
         return obs, reward, terminated, truncated, info
 
+    def measurement(self, index: int) -> Measurement:
+        """Vessel ``index``'s measurement, as the single env's ``measurement()`` gives it.
+
+        The state as its sensors report it (the truth with ``sensors="ideal"``), its last input,
+        closest point and surge speed, the wind and current of its last step, its clock, actual
+        thrusts, creep floor and pending commands: what a model-based controller (the NMPC, the
+        EKF) reads, for one vessel of the batch.
+        """
+        if self._needs_reset:
+            raise RuntimeError("InlineMooringVectorEnv: call reset() before measurement()")
+        i = int(index)
+        if not 0 <= i < self.num_envs:
+            raise ValueError(f"index must lie in [0, {self.num_envs}), got {index!r}")
+        state, kin = self._state, self._kin
+        if self._sensed:
+            state, kin = self._meas_state, self._meas_kin
+        lim = self.world.actuators
+        a_t, a_b, a_alpha = self._prev_action[:, i].tolist()
+        f_t, f_b, _ = thrusters.scale_action(a_t, a_b, a_alpha, lim)
+        c_x, c_y, c_n = self._coefficients[:, i].tolist()
+        disturbance = Disturbance(
+            tuple(self._wind[:, i].tolist()),
+            tuple(self._current[:, i].tolist()),
+            WindCoefficients(c_x, c_y, c_n),
+        )
+        return Measurement(
+            state=VesselState(*state[:, i].tolist()),
+            applied_input=(f_t, f_b, float(self._alpha[i])),
+            path_parameter=float(kin.path_parameter[i]),
+            surge=float(kin.surge[i]),
+            disturbance=disturbance,
+            time=float(self._steps[i] * self.task.control_dt),
+            thrust=(float(self._forces[0, i]), float(self._forces[1, i])),
+            surge_floor=float(self._floor[i]),
+            pending=tuple(
+                thrusters.scale_action(c[0], c[1], c[2], lim)
+                for c in (command[:, i].tolist() for command in self._pending)
+            ),
+        )
+
     def scale_action(self, action: np.ndarray) -> tuple[float, float, float]:
         """Physical (F_T [N], F_B [N], α_cmd [rad]) of one vessel's normalised action (clipped)."""
         a = np.asarray(action, dtype=np.float64)
         if a.shape != (3,) or not np.isfinite(a).all():
             raise ValueError(f"action must be 3 finite numbers [a_T, a_B, a_alpha], got {action!r}")
         a0, a1, a2 = np.clip(a, -1.0, 1.0).tolist()
-        return scale_action(a0, a1, a2, self.world.actuators)
+        return thrusters.scale_action(a0, a1, a2, self.world.actuators)
 
     def render(self) -> np.ndarray | None:  # type: ignore[override]
         """The first vessel, drawn like the single env's ``rgb_array``."""
@@ -596,6 +643,7 @@ class InlineMooringVectorEnv(VectorEnv):
         else:
             wc = world.wind_coefficients
             cx, cy, cnn = np.full(k, wc.c_x), np.full(k, wc.c_y), np.full(k, wc.c_n)
+        self._coefficients[:, idx] = (cx, cy, cnn)
         if not self._randomised:
             self._q[:, idx] = ModelCoefficients.wind_constants(world.vessel, cx, cy, cnn)
         self._wind[:, idx] = (wn, we)
