@@ -743,16 +743,7 @@ class NMPCPolicy:
             self._n,
             self._floor(m.surge_floor),
         )
-        d = m.disturbance
-        if estimate is not None:  # the anemometer's wind, the estimated current and force
-            wind = d.wind if cfg.anemometer else (0.0, 0.0)
-            env_p = [*wind, *estimate.current, *self._q_nominal, *estimate.force]
-        else:
-            c = ModelCoefficients.from_params(self.world.vessel, d.coefficients)
-            if cfg.know_disturbance:
-                env_p = [*d.wind, *d.current, c.q_x, c.q_y, c.q_n]
-            else:
-                env_p = [0.0, 0.0, 0.0, 0.0, c.q_x, c.q_y, c.q_n]
+        env_p = self._surroundings(m, estimate)
         z0 = self._initial_state(m, x0, u_last)
         p = np.concatenate([z0, ref[1:, :3].T.ravel(order="F"), env_p])
         guess = self._initial_guess(z0, ref)
@@ -786,6 +777,29 @@ class NMPCPolicy:
             applied = self._fallback(u_last)
         self._last_alpha = float(applied[2])
         self.last_applied = applied
+        self._report(st, ok, iters, elapsed, ref, estimate)
+        return applied
+
+    def _surroundings(self, m: Measurement, estimate: Any) -> list[float]:
+        """The NLP's disturbance parameters: wind, current, q_x, q_y, q_n[, the lumped force].
+
+        With the estimator: the anemometer's wind (or none), the estimated current and force
+        and the nominal wind constants; else the measurement's disturbance (or calm water
+        without ``know_disturbance``) and its episode's wind constants.
+        """
+        d = m.disturbance
+        if estimate is not None:
+            wind = d.wind if self.config.anemometer else (0.0, 0.0)
+            return [*wind, *estimate.current, *self._q_nominal, *estimate.force]
+        c = ModelCoefficients.from_params(self.world.vessel, d.coefficients)
+        if self.config.know_disturbance:
+            return [*d.wind, *d.current, c.q_x, c.q_y, c.q_n]
+        return [0.0, 0.0, 0.0, 0.0, c.q_x, c.q_y, c.q_n]
+
+    def _report(
+        self, st: dict[str, Any], ok: bool, iters: int, elapsed: float, ref: Any, estimate: Any
+    ) -> None:
+        """``last_info`` of the latest solve (and of the estimate it started from)."""
         self.last_info = {
             "solver_status": st.get("return_status", "unknown"),
             "solver_success": ok,
@@ -806,7 +820,6 @@ class NMPCPolicy:
                 estimator_diverged=estimate.diverged,
                 estimator_resets=self.estimator.resets,
             )
-        return applied
 
     def _floor(self, env_floor: float) -> float:
         """The creep floor of the reference: the env's, or the ``creep`` setting's."""

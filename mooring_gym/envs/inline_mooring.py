@@ -373,6 +373,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
         self.observation_space, self.action_space = spaces_of(task)
         self._renderer: Any = None
+        self._unstarted()
+
+    def _unstarted(self) -> None:
+        """The env's state before its first reset (every reset sets it anew)."""
         self._kernels: StepKernels | None = None  # built at the first reset (buffers: per env)
         # Commands not yet acting (the plant's dead time), oldest first, and the last command.
         self._pending: list[tuple[float, float, float]] = []
@@ -580,19 +584,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         action_ = self._check_action(action)
         kernels = self._kernels or self._step_kernels()
         kin = self._kin
-        if self._series.gusts is not None:
-            self._gust(self._steps)  # the wind and current of this step's interval
-        if (
-            self._floor == NO_FLOOR
-            and self._watch_stalls
-            and self.surge_profile.stalled(kin.remaining, kin.surge)
-        ):  # eq. (14) has stalled the vessel within L_d: the creep floor from this step on
-            self._floor = self.surge_profile.creep_speed
-            kernels.set_floor(self._floor)
-        acting = action_
-        if self._pending:  # the plant's dead time: the oldest pending command acts now
-            self._pending.append(acting)
-            acting = self._pending.pop(0)
+        acting = self._acting_command(action_, kernels)
         # The control interval (transition.actuate) and the new state's first search move.
         # (Unpacked into locals: a NamedTuple's attribute is a descriptor call each time.)
         plant = kernels.plant(
@@ -660,6 +652,31 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.render_mode == "human":
             self.render()
         return observation, reward, terminated, truncated, info
+
+    def _acting_command(
+        self, action: tuple[float, float, float], kernels: StepKernels
+    ) -> tuple[float, float, float]:
+        """The command acting over this step's interval, and the interval's surroundings.
+
+        The gusts' wind and current of the interval blow; a vessel stalled within L_d gets the
+        creep floor; with the plant's dead time the oldest pending command acts (``action``
+        joins the line).
+        """
+        kin = self._kin
+        if self._series.gusts is not None:
+            self._gust(self._steps)  # the wind and current of this step's interval
+        if (
+            self._floor == NO_FLOOR
+            and self._watch_stalls
+            and self.surge_profile.stalled(kin.remaining, kin.surge)
+        ):  # eq. (14) has stalled the vessel within L_d: the creep floor from this step on
+            self._floor = self.surge_profile.creep_speed
+            kernels.set_floor(self._floor)
+        acting = action
+        if self._pending:  # the plant's dead time: the oldest pending command acts now
+            self._pending.append(acting)
+            acting = self._pending.pop(0)
+        return acting
 
     def episode_summary(self, outcome: str | None = None) -> dict[str, Any]:
         """The KPIs of the paper's §5 so far: mean/max |CTE| and |HE| over the approach, MS."""

@@ -116,6 +116,28 @@ def _objects(values: Any) -> np.ndarray:
     return out
 
 
+def _vector_options(
+    num_envs: Any, autoreset_mode: Any, max_episode_steps: Any, render_mode: Any
+) -> AutoresetMode:
+    """The batched env's own options checked (ValueError naming the option); its autoreset mode."""
+    if not isinstance(num_envs, int | np.integer) or isinstance(num_envs, bool) or num_envs < 1:
+        raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+    supported = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
+    names = {m.name.lower(): m for m in supported} | {m.value.lower(): m for m in supported}
+    mode = names.get(autoreset_mode.lower()) if isinstance(autoreset_mode, str) else autoreset_mode
+    if mode not in supported:
+        raise ValueError(f"autoreset_mode must be one of {sorted(names)}, got {autoreset_mode!r}")
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
+    if render_mode is not None and not RENDER_MODES:
+        raise ValueError("render_mode='rgb_array' needs pygame: pip install 'mooring-gym[render]'")
+    if max_episode_steps is not None and (
+        not isinstance(max_episode_steps, int) or max_episode_steps < 1
+    ):
+        raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
+    return mode
+
+
 class InlineMooringVectorEnv(VectorEnv):
     """``num_envs`` InlineMooring-v0 vessels in one batched NumPy simulation.
 
@@ -144,35 +166,14 @@ class InlineMooringVectorEnv(VectorEnv):
         render_mode: str | None = None,
         **kwargs: Any,
     ) -> None:
-        if not isinstance(num_envs, int | np.integer) or isinstance(num_envs, bool) or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        supported = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
-        names = {m.name.lower(): m for m in supported} | {m.value.lower(): m for m in supported}
-        mode = (
-            names.get(autoreset_mode.lower()) if isinstance(autoreset_mode, str) else autoreset_mode
-        )
-        if mode not in supported:
-            raise ValueError(
-                f"autoreset_mode must be one of {sorted(names)}, got {autoreset_mode!r}"
-            )
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
-        if render_mode is not None and not RENDER_MODES:
-            raise ValueError(
-                "render_mode='rgb_array' needs pygame: pip install 'mooring-gym[render]'"
-            )
-        if max_episode_steps is not None and (
-            not isinstance(max_episode_steps, int) or max_episode_steps < 1
-        ):
-            raise ValueError(
-                f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}"
-            )
+        mode = _vector_options(num_envs, autoreset_mode, max_episode_steps, render_mode)
         info = kwargs.pop("info", "full")
         require_known_options(kwargs)
         if not isinstance(info, str) or info not in INFO_LEVELS:
             raise ValueError(f"info must be one of {list(INFO_LEVELS)}, got {info!r}")
         self.info_level = info
-        self.task, self.world = task, world = resolve_options(**kwargs)
+        self.task, self.world = resolve_options(**kwargs)
+        task = self.task
         self._renderer: Any = None
         self.num_envs = n = int(num_envs)
         self.render_mode = render_mode
@@ -182,6 +183,11 @@ class InlineMooringVectorEnv(VectorEnv):
         self.single_observation_space, self.single_action_space = spaces_of(task)
         self.observation_space = batch_space(self.single_observation_space, n)
         self.action_space = batch_space(self.single_action_space, n)
+        self._allocate(n)
+
+    def _allocate(self, n: int) -> None:
+        """Every vessel's arrays (its state, episode counters, draws), zeroed until its reset."""
+        world, task = self.world, self.task
         self._rngs = [seeding.np_random(None)[0] for _ in range(n)]
         self._state = np.zeros((6, n))  # the rows of VesselState, one column per vessel
         self._wind = np.zeros((2, n))
@@ -244,7 +250,12 @@ class InlineMooringVectorEnv(VectorEnv):
             self._hull = _per_vessel(world.hull, n)
         tau = world.plant.thrust_time_constant
         self._lag = lag_constants(tau, task.plant_dt) if tau > 0.0 else None
-        # The episodes' series (see InlineMooringEnv.draw_series), one row per vessel: the
+        self._allocate_series(n)
+
+    def _allocate_series(self, n: int) -> None:
+        """Every vessel's gust and sensor series and the sensors' delay line, zeroed."""
+        world = self.world
+        # The episodes' series (see world.draw_series), one row per vessel: the
         # gusts' wind and current (N, steps, 2) and the sensors' noise (N, 6, steps).
         steps = self.task.step_limit + 1
         self._gusty = not world.gusts.is_steady
@@ -308,102 +319,14 @@ class InlineMooringVectorEnv(VectorEnv):
         """Step every vessel by 0.8 s; vessels that ended last step are reset (NEXT_STEP)."""
         if self._needs_reset:
             raise RuntimeError("InlineMooringVectorEnv: call reset() before step()")
-        n, world, task = self.num_envs, self.world, self.task
-        raw = np.asarray(actions)
-        if raw.dtype.kind not in "fiu":  # bools, strings, complex numbers, objects
-            raise ValueError(f"actions must be real numbers, got an array of {raw.dtype}")
-        a = raw.astype(np.float64, copy=False)
-        if a.shape != (n, 3):
-            raise ValueError(
-                f"actions must have shape ({n}, 3) [a_T, a_B, a_alpha] per env, got {a.shape}"
-            )
-        # One sum is cheaper than the element-wise test; it is only inf or NaN when an action
-        # is (or when finite actions overflow it, which the full test then lets pass).
-        if not math.isfinite(a.sum()) and not np.isfinite(a).all():
-            bad = np.flatnonzero(~np.all(np.isfinite(a), axis=1)).tolist()
-            raise ValueError(f"actions must be finite; envs {bad} are not")
-        a = ARRAY.clip(a, -1.0, 1.0)
+        n, task = self.num_envs, self.task
+        a = self._checked_actions(actions)
         restart = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
-        acting = a.T
-        if len(self._pending):  # the plant's dead time: the oldest pending commands act now
-            acting = self._pending[0]
-            self._pending = np.concatenate([self._pending[1:], a.T[None]])
-        if self._gusty:  # the wind and current of this step's interval
-            self._gust_step(self._steps)
-        if self._watch_stalls:  # eq. (14) stalled these vessels within L_d: the creep floor on
-            profile = task.surge_profile
-            kin = self._kin
-            stalled = (self._floor == NO_FLOOR) & profile.stalled(kin.remaining, kin.surge, ARRAY)
-            if stalled.any():  # (vessels restarting this step draw their own floor below)
-                self._floor = np.where(stalled, profile.creep_speed, self._floor)
-        act = actuate(
-            self.task,
-            world.actuators,
-            VesselState(*self._state),
-            acting,
-            self._alpha,
-            (self._forces[0], self._forces[1]),
-            self._wind,
-            self._current,
-            self._model,
-            self._hull,
-            self._lag,
-            ARRAY,
-        )
-        state, f_t, f_b, alpha_cmd, alpha = act
-        self._state = np.array(state)
-        if self.render_mode is not None:
-            self._track0.append((float(self._state[0, 0]), float(self._state[1, 0])))
-        self._alpha, self._alpha_cmd = alpha, alpha_cmd
-        self._forces = np.stack([f_t, f_b])
-        self._steps = self._steps + 1
+        self._actuate(a)
         d_prev = self._kin.remaining
-        s_prev, at_prev = self._s, self._kin.route_point
         restart_idx = np.flatnonzero(restart) if restart is not None else None
-        if restart_idx is not None and restart_idx.size:
-            # NEXT_STEP: these vessels ended last step and this step only resets them. Their new
-            # start states join everyone's route tracking (the rest of the step is masked out).
-            s_prev = s_prev.copy()  # the previous info holds it
-            s_prev[restart_idx] = self._draw_episodes(restart_idx)
-            at_prev = tuple(a.copy() for a in at_prev)
-            fresh = task.route.evaluate_batch(s_prev[restart_idx])
-            for part, value in zip(at_prev, fresh, strict=True):
-                part[restart_idx] = value
-        vessels = VesselState(*self._state)
-        kin = self._kin = track_route(
-            self.task, vessels, self._current, s_prev, ARRAY, at_prev, self._floor
-        )
-        self._s = kin.path_parameter
-        if self._sensed:
-            self._history = np.concatenate([self._history[1:], self._state[None]])
-            s_meas, at_meas, index = (
-                self._meas_kin.path_parameter,
-                self._meas_kin.route_point,
-                self._steps,
-            )
-            if restart_idx is not None and restart_idx.size:
-                s_meas, index = s_meas.copy(), index.copy()
-                at_meas = tuple(a.copy() for a in at_meas)
-                s_meas[restart_idx], index[restart_idx] = s_prev[restart_idx], 0
-                for part, value in zip(at_meas, at_prev, strict=True):
-                    part[restart_idx] = value[restart_idx]
-            self._sense(self._all, index, s_meas, at_meas)
-        x, y, psi = vessels.x, vessels.y, vessels.psi
-        # The expensive tests only for the vessels they can matter for: eq. (21) for those in
-        # the hold phase, the hull outline for those near the quay (its circumscribed circle).
-        moorable = np.zeros(n, dtype=bool)
-        holding = np.flatnonzero(self._hold)
-        if holding.size:
-            moorable[holding] = mooring_success(
-                task.port, task.criterion, x[holding], y[holding], psi[holding], ARRAY
-            )[0]
-        contact = np.zeros(n, dtype=bool)
-        near = np.flatnonzero(task.port.quay.distance(x, y, ARRAY) <= self.task.hull_radius)
-        if near.size:
-            contact[near] = quay_contact(
-                task.port,
-                hull_outline(x[near], y[near], psi[near], world.vessel.loa, world.vessel.beam, np),
-            )
+        vessels, kin = self._track(restart_idx)
+        moorable, contact = self._geometric_tests(vessels)
         scored = score(
             self.task,
             vessels,
@@ -466,6 +389,124 @@ class InlineMooringVectorEnv(VectorEnv):
             else (np.zeros(n, dtype=bool))
         )
         return obs, reward, terminated, truncated, info
+
+    def _checked_actions(self, actions: np.ndarray) -> np.ndarray:
+        """The (N, 3) actions as float64, clipped to [-1, 1]; ValueError for any other input."""
+        n = self.num_envs
+        raw = np.asarray(actions)
+        if raw.dtype.kind not in "fiu":  # bools, strings, complex numbers, objects
+            raise ValueError(f"actions must be real numbers, got an array of {raw.dtype}")
+        a = raw.astype(np.float64, copy=False)
+        if a.shape != (n, 3):
+            raise ValueError(
+                f"actions must have shape ({n}, 3) [a_T, a_B, a_alpha] per env, got {a.shape}"
+            )
+        # One sum is cheaper than the element-wise test; it is only inf or NaN when an action
+        # is (or when finite actions overflow it, which the full test then lets pass).
+        if not math.isfinite(a.sum()) and not np.isfinite(a).all():
+            bad = np.flatnonzero(~np.all(np.isfinite(a), axis=1)).tolist()
+            raise ValueError(f"actions must be finite; envs {bad} are not")
+        clipped: np.ndarray = ARRAY.clip(a, -1.0, 1.0)
+        return clipped
+
+    def _actuate(self, a: np.ndarray) -> None:
+        """The control interval of every vessel (``transition.actuate``) on the acting commands.
+
+        The dead time's oldest pending commands act (``a`` joins the line), the gusts' wind and
+        current of this interval blow, and vessels stalled within L_d get the creep floor first.
+        """
+        world, task = self.world, self.task
+        acting = a.T
+        if len(self._pending):  # the plant's dead time: the oldest pending commands act now
+            acting = self._pending[0]
+            self._pending = np.concatenate([self._pending[1:], a.T[None]])
+        if self._gusty:  # the wind and current of this step's interval
+            self._gust_step(self._steps)
+        if self._watch_stalls:  # eq. (14) stalled these vessels within L_d: the creep floor on
+            profile = task.surge_profile
+            kin = self._kin
+            stalled = (self._floor == NO_FLOOR) & profile.stalled(kin.remaining, kin.surge, ARRAY)
+            if stalled.any():  # (vessels restarting this step draw their own floor below)
+                self._floor = np.where(stalled, profile.creep_speed, self._floor)
+        act = actuate(
+            self.task,
+            world.actuators,
+            VesselState(*self._state),
+            acting,
+            self._alpha,
+            (self._forces[0], self._forces[1]),
+            self._wind,
+            self._current,
+            self._model,
+            self._hull,
+            self._lag,
+            ARRAY,
+        )
+        state, f_t, f_b, alpha_cmd, alpha = act
+        self._state = np.array(state)
+        if self.render_mode is not None:
+            self._track0.append((float(self._state[0, 0]), float(self._state[1, 0])))
+        self._alpha, self._alpha_cmd = alpha, alpha_cmd
+        self._forces = np.stack([f_t, f_b])
+        self._steps = self._steps + 1
+
+    def _track(self, restart_idx: np.ndarray | None) -> tuple[VesselState, Kinematics]:
+        """Every vessel's route tracking after the interval (and its reported state's).
+
+        ``restart_idx``: the vessels this step only resets (NEXT_STEP), drawn here.
+        """
+        task = self.task
+        s_prev, at_prev = self._s, self._kin.route_point
+        if restart_idx is not None and restart_idx.size:
+            # NEXT_STEP: these vessels ended last step and this step only resets them. Their new
+            # start states join everyone's route tracking (the rest of the step is masked out).
+            s_prev = s_prev.copy()  # the previous info holds it
+            s_prev[restart_idx] = self._draw_episodes(restart_idx)
+            at_prev = tuple(a.copy() for a in at_prev)
+            fresh = task.route.evaluate_batch(s_prev[restart_idx])
+            for part, value in zip(at_prev, fresh, strict=True):
+                part[restart_idx] = value
+        vessels = VesselState(*self._state)
+        kin = self._kin = track_route(
+            self.task, vessels, self._current, s_prev, ARRAY, at_prev, self._floor
+        )
+        self._s = kin.path_parameter
+        if self._sensed:
+            self._history = np.concatenate([self._history[1:], self._state[None]])
+            s_meas, at_meas, index = (
+                self._meas_kin.path_parameter,
+                self._meas_kin.route_point,
+                self._steps,
+            )
+            if restart_idx is not None and restart_idx.size:
+                s_meas, index = s_meas.copy(), index.copy()
+                at_meas = tuple(a.copy() for a in at_meas)
+                s_meas[restart_idx], index[restart_idx] = s_prev[restart_idx], 0
+                for part, value in zip(at_meas, at_prev, strict=True):
+                    part[restart_idx] = value[restart_idx]
+            self._sense(self._all, index, s_meas, at_meas)
+        return vessels, kin
+
+    def _geometric_tests(self, vessels: VesselState) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (21) of the vessels in the hold phase and the hull's quay contact of every vessel."""
+        n, world, task = self.num_envs, self.world, self.task
+        x, y, psi = vessels.x, vessels.y, vessels.psi
+        # The expensive tests only for the vessels they can matter for: eq. (21) for those in
+        # the hold phase, the hull outline for those near the quay (its circumscribed circle).
+        moorable = np.zeros(n, dtype=bool)
+        holding = np.flatnonzero(self._hold)
+        if holding.size:
+            moorable[holding] = mooring_success(
+                task.port, task.criterion, x[holding], y[holding], psi[holding], ARRAY
+            )[0]
+        contact = np.zeros(n, dtype=bool)
+        near = np.flatnonzero(task.port.quay.distance(x, y, ARRAY) <= self.task.hull_radius)
+        if near.size:
+            contact[near] = quay_contact(
+                task.port,
+                hull_outline(x[near], y[near], psi[near], world.vessel.loa, world.vessel.beam, np),
+            )
+        return moorable, contact
 
     def measurement(self, index: int) -> Measurement:
         """Vessel ``index``'s measurement, as the single env's ``measurement()`` gives it.
