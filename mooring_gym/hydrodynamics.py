@@ -259,68 +259,14 @@ class ResistanceCoefficients:
             * (0.453 + 0.4425 * c_b - 0.2862 * c_m - 0.003467 * B / T + 0.3696 * c_wp)
             + 2.38 * bulb_area / c_b
         )
-        # Form factor 1 + k1.
-        t_l = T / L
-        if t_l > 0.05:
-            c12 = t_l**0.2228446
-        elif t_l > 0.02:
-            c12 = 48.20 * (t_l - 0.02) ** 2.078 + 0.479948
-        else:
-            c12 = 0.479948
-        c13 = 1.0 + 0.003 * form.stern_shape
-        form_factor = c13 * (
-            0.93
-            + c12
-            * (B / l_r) ** 0.92497
-            * (0.95 - c_p) ** -0.521448
-            * (1.0 - c_p + 0.0225 * lcb) ** 0.6906
-        )
-        # Correlation allowance C_A (T_F = T: even keel).
-        c3 = (
-            0.56 * bulb_area**1.5 / (B * T * (0.31 * math.sqrt(bulb_area) + T - bulb_height))
-            if bulb_area > 0.0
-            else 0.0
-        )
-        c2 = math.exp(-1.89 * math.sqrt(c3))
-        c4 = min(T / L, 0.04)
-        correlation = (
-            0.006 * (L + 100.0) ** -0.16
-            - 0.00205
-            + 0.003 * math.sqrt(L / 7.5) * c_b**4 * c2 * (0.04 - c4)
-        )
-        # Wave-making resistance, Fn < 0.4.
-        b_l = B / L
-        if b_l < 0.11:
-            c7 = 0.229577 * b_l ** (1.0 / 3.0)
-        else:
-            c7 = b_l if b_l < 0.25 else 0.5 - 0.0625 / b_l
-        i_e = 1.0 + 89.0 * math.exp(
-            -((L / B) ** 0.80856)
-            * (1.0 - c_wp) ** 0.30484
-            * (1.0 - c_p - 0.0225 * lcb) ** 0.6367
-            * (l_r / B) ** 0.34574
-            * (100.0 * volume / L**3) ** 0.16302
-        )
-        c1 = 2223105.0 * c7**3.78613 * (T / B) ** 1.07961 * (90.0 - i_e) ** -1.37565
-        c5 = 1.0 - 0.8 * transom_area / (B * T * c_m)
-        if c_p < 0.8:
-            c16 = 8.07981 * c_p - 13.8673 * c_p**2 + 6.984388 * c_p**3
-        else:
-            c16 = 1.73014 - 0.7067 * c_p
-        m1 = 0.0140407 * L / T - 1.75254 * volume ** (1.0 / 3.0) / L - 4.79323 * B / L - c16
+        form_factor = _form_factor(L, B, T, c_p, lcb, l_r, form.stern_shape)
+        correlation, c2 = _correlation(L, B, T, c_b, bulb_area, bulb_height)
+        c1, c5, m1, c15, lam = _wave_terms(L, B, T, volume, c_p, c_m, c_wp, lcb, l_r, transom_area)
         if wave and m1 >= 0.0:  # R_W would grow without bound at low speed: not a ship hull
             raise ValueError(
                 f"plant: Holtrop-Mennen's wave resistance does not apply to this vessel (m1 = "
                 f"{m1:.3g} >= 0; L/T = {L / T:.3g}); use surge_resistance='ittc1957'"
             )
-        slenderness = L**3 / volume
-        if slenderness < 512.0:
-            c15 = -1.69385
-        elif slenderness < 1727.0:
-            c15 = -1.69385 + (L / volume ** (1.0 / 3.0) - 8.0) / 2.36
-        else:
-            c15 = 0.0
-        lam = 1.446 * c_p - (0.03 * L / B if L / B < 12.0 else 0.36)
         rho = form.rho_water
         return cls(
             wetted_surface=wetted,
@@ -336,6 +282,89 @@ class ResistanceCoefficients:
             froude_limit=FULL_FORM_FROUDE_LIMIT if c_p >= 0.73 else FINE_FORM_FROUDE_LIMIT,
             wave=wave,
         )
+
+
+def _form_factor(
+    L: float, B: float, T: float, c_p: float, lcb: float, l_r: float, stern_shape: float
+) -> float:
+    """Holtrop & Mennen's form factor 1 + k1 (with the stern-shape term c13)."""
+    t_l = T / L
+    if t_l > 0.05:
+        c12 = t_l**0.2228446
+    elif t_l > 0.02:
+        c12 = 48.20 * (t_l - 0.02) ** 2.078 + 0.479948
+    else:
+        c12 = 0.479948
+    c13 = 1.0 + 0.003 * stern_shape
+    return c13 * (
+        0.93
+        + c12
+        * (B / l_r) ** 0.92497
+        * (0.95 - c_p) ** -0.521448
+        * (1.0 - c_p + 0.0225 * lcb) ** 0.6906
+    )
+
+
+def _correlation(
+    L: float, B: float, T: float, c_b: float, bulb_area: float, bulb_height: float
+) -> tuple[float, float]:
+    """The correlation allowance C_A (T_F = T: even keel) and the bulb's factor c2."""
+    c3 = (
+        0.56 * bulb_area**1.5 / (B * T * (0.31 * math.sqrt(bulb_area) + T - bulb_height))
+        if bulb_area > 0.0
+        else 0.0
+    )
+    c2 = math.exp(-1.89 * math.sqrt(c3))
+    c4 = min(T / L, 0.04)
+    correlation = (
+        0.006 * (L + 100.0) ** -0.16
+        - 0.00205
+        + 0.003 * math.sqrt(L / 7.5) * c_b**4 * c2 * (0.04 - c4)
+    )
+    return correlation, c2
+
+
+def _wave_terms(
+    L: float,
+    B: float,
+    T: float,
+    volume: float,
+    c_p: float,
+    c_m: float,
+    c_wp: float,
+    lcb: float,
+    l_r: float,
+    transom_area: float,
+) -> tuple[float, float, float, float, float]:
+    """The wave-making resistance's c1, c5, m1, c15 and λ (Fn < 0.4)."""
+    b_l = B / L
+    if b_l < 0.11:
+        c7 = 0.229577 * b_l ** (1.0 / 3.0)
+    else:
+        c7 = b_l if b_l < 0.25 else 0.5 - 0.0625 / b_l
+    i_e = 1.0 + 89.0 * math.exp(
+        -((L / B) ** 0.80856)
+        * (1.0 - c_wp) ** 0.30484
+        * (1.0 - c_p - 0.0225 * lcb) ** 0.6367
+        * (l_r / B) ** 0.34574
+        * (100.0 * volume / L**3) ** 0.16302
+    )
+    c1 = 2223105.0 * c7**3.78613 * (T / B) ** 1.07961 * (90.0 - i_e) ** -1.37565
+    c5 = 1.0 - 0.8 * transom_area / (B * T * c_m)
+    if c_p < 0.8:
+        c16 = 8.07981 * c_p - 13.8673 * c_p**2 + 6.984388 * c_p**3
+    else:
+        c16 = 1.73014 - 0.7067 * c_p
+    m1 = 0.0140407 * L / T - 1.75254 * volume ** (1.0 / 3.0) / L - 4.79323 * B / L - c16
+    slenderness = L**3 / volume
+    if slenderness < 512.0:
+        c15 = -1.69385
+    elif slenderness < 1727.0:
+        c15 = -1.69385 + (L / volume ** (1.0 / 3.0) - 8.0) / 2.36
+    else:
+        c15 = 0.0
+    lam = 1.446 * c_p - (0.03 * L / B if L / B < 12.0 else 0.36)
+    return c1, c5, m1, c15, lam
 
 
 def surge_resistance(speed: Any, coeffs: ResistanceCoefficients, ops: Any = math) -> Any:
