@@ -53,6 +53,7 @@ Episode seeds are ``seed + 10000 i + e``, disjoint from the evaluation protocol'
 
 from __future__ import annotations
 
+import argparse
 import io
 import json
 import math
@@ -499,6 +500,21 @@ def _distill(
     quiet: bool,
 ) -> list[dict[str, Any]]:
     out.mkdir(parents=True, exist_ok=True)
+    history, data, learner = _start(config, out, resume, command, quiet)
+    engine = make_backend(backend, workers, address)
+    for iteration in range(len(history), config.iterations):
+        learner, data = _iterate(config, out, engine, iteration, learner, data, history, quiet)
+    return history
+
+
+def _start(
+    config: DistillConfig, out: Path, resume: bool, command: str, quiet: bool
+) -> tuple[list[dict[str, Any]], dict[str, np.ndarray], DistilledPolicy | None]:
+    """The run's config written, and on ``resume`` its iterations, data set and learner so far.
+
+    A learner fitted with other fit options than ``config``'s (or unreadable) is refitted on the
+    data set before the next iteration drives.
+    """
     saved_fit: dict[str, Any] = {}
     saved_collection: dict[str, Any] = {}
     saved: dict[str, Any] = {}
@@ -551,72 +567,87 @@ def _distill(
                 "loss_after_fit": imitation_loss(learner, data["observations"], data["labels"]),
             }
             write_json(out / "iterations.json", history)
-    engine = make_backend(backend, workers, address)
-    for iteration in range(len(history), config.iterations):
-        start = time.perf_counter()
-        jobs = _jobs(config, iteration, learner)
-        finished = []
-        for result in engine.run(jobs, label_episode):
-            finished.append(result)
-            if not quiet:
-                print(
-                    f"[{len(finished)}/{len(jobs)}] iteration {iteration} {result.job.scenario} "
-                    f"episode {result.job.episode}: {result.outcome}, mean |CTE| "
-                    f"{_text(result.mean_cte_m)} m, {len(result.labels)} states labelled",
-                    file=sys.stderr,
-                    flush=True,
-                )
-        results = sorted(
-            finished, key=lambda r: (config.world.scenarios.index(r.job.scenario), r.job.episode)
-        )
-        labelled = time.perf_counter() - start
-        new_obs = np.concatenate([r.observations for r in results])
-        new_labels = np.concatenate([r.labels for r in results])
-        before = None if learner is None else imitation_loss(learner, new_obs, new_labels)
-        added = {
-            "observations": [new_obs],
-            "labels": [new_labels],
-            "applied": [r.applied for r in results],
-            "iteration": [np.full(len(new_obs), iteration)],
-            "episode": [np.full(len(r.labels), r.job.episode) for r in results],
-            "scenario": [np.full(len(r.labels), r.job.scenario) for r in results],
-        }
-        data = {k: np.concatenate([data[k], *added[k]]) for k in DATASET_KEYS}
-        fit_start = time.perf_counter()
-        learner, losses = _fit(config, data, iteration)
-        record = {
-            "iteration": iteration,
-            "driver": "nmpc" if iteration == 0 else f"learner (beta {config.beta**iteration:g})",
-            "episodes": len(results),
-            "states_added": len(new_obs),
-            "dataset_states": len(data["labels"]),
-            "loss_on_new_states_before_fit": before,
-            "collection": config.collection(),
-            "fit": {k: getattr(config, k) for k in FIT_OPTIONS},
-            "fit_losses": losses,
-            "loss_after_fit": imitation_loss(learner, data["observations"], data["labels"]),
-            "moored": sum(r.outcome == "moored" for r in results),
-            "outcomes": dict(sorted(Counter(r.outcome for r in results).items())),
-            "mean_cte_m": _mean([r.mean_cte_m for r in results]),
-            "label_ms_median": float(np.median([r.label_ms for r in results])),
-            "label_wall_time_s": labelled,
-            "fit_wall_time_s": time.perf_counter() - fit_start,
-        }
-        _save_dataset(out / "dataset.npz", data)
-        learner.save(out / "policies" / f"iteration_{iteration}.npz")
-        learner.save(out / "policy.npz")
-        history.append(record)
-        write_json(out / "iterations.json", history)  # last: marks the iteration finished
+    return history, data, learner
+
+
+def _iterate(
+    config: DistillConfig,
+    out: Path,
+    engine: Any,
+    iteration: int,
+    learner: DistilledPolicy | None,
+    data: dict[str, np.ndarray],
+    history: list[dict[str, Any]],
+    quiet: bool,
+) -> tuple[DistilledPolicy, dict[str, np.ndarray]]:
+    """One DAgger iteration: episodes driven and labelled, the data set grown, the learner fit.
+
+    Its record joins ``history`` and ``iterations.json`` last, which marks it finished.
+    """
+    start = time.perf_counter()
+    jobs = _jobs(config, iteration, learner)
+    finished = []
+    for result in engine.run(jobs, label_episode):
+        finished.append(result)
         if not quiet:
             print(
-                f"iteration {iteration}: {record['driver']} drove {len(results)} episodes "
-                f"({record['moored']} moored, mean |CTE| {_text(record['mean_cte_m'])} m); "
-                f"{record['states_added']} states labelled in {labelled:.0f} s; fit on "
-                f"{record['dataset_states']}: loss {losses[0]:.2e} -> {losses[-1]:.2e}",
+                f"[{len(finished)}/{len(jobs)}] iteration {iteration} {result.job.scenario} "
+                f"episode {result.job.episode}: {result.outcome}, mean |CTE| "
+                f"{_text(result.mean_cte_m)} m, {len(result.labels)} states labelled",
                 file=sys.stderr,
                 flush=True,
             )
-    return history
+    results = sorted(
+        finished, key=lambda r: (config.world.scenarios.index(r.job.scenario), r.job.episode)
+    )
+    labelled = time.perf_counter() - start
+    new_obs = np.concatenate([r.observations for r in results])
+    new_labels = np.concatenate([r.labels for r in results])
+    before = None if learner is None else imitation_loss(learner, new_obs, new_labels)
+    added = {
+        "observations": [new_obs],
+        "labels": [new_labels],
+        "applied": [r.applied for r in results],
+        "iteration": [np.full(len(new_obs), iteration)],
+        "episode": [np.full(len(r.labels), r.job.episode) for r in results],
+        "scenario": [np.full(len(r.labels), r.job.scenario) for r in results],
+    }
+    data = {k: np.concatenate([data[k], *added[k]]) for k in DATASET_KEYS}
+    fit_start = time.perf_counter()
+    learner, losses = _fit(config, data, iteration)
+    record: dict[str, Any] = {
+        "iteration": iteration,
+        "driver": "nmpc" if iteration == 0 else f"learner (beta {config.beta**iteration:g})",
+        "episodes": len(results),
+        "states_added": len(new_obs),
+        "dataset_states": len(data["labels"]),
+        "loss_on_new_states_before_fit": before,
+        "collection": config.collection(),
+        "fit": {k: getattr(config, k) for k in FIT_OPTIONS},
+        "fit_losses": losses,
+        "loss_after_fit": imitation_loss(learner, data["observations"], data["labels"]),
+        "moored": sum(r.outcome == "moored" for r in results),
+        "outcomes": dict(sorted(Counter(r.outcome for r in results).items())),
+        "mean_cte_m": _mean([r.mean_cte_m for r in results]),
+        "label_ms_median": float(np.median([r.label_ms for r in results])),
+        "label_wall_time_s": labelled,
+        "fit_wall_time_s": time.perf_counter() - fit_start,
+    }
+    _save_dataset(out / "dataset.npz", data)
+    learner.save(out / "policies" / f"iteration_{iteration}.npz")
+    learner.save(out / "policy.npz")
+    history.append(record)
+    write_json(out / "iterations.json", history)  # last: marks the iteration finished
+    if not quiet:
+        print(
+            f"iteration {iteration}: {record['driver']} drove {len(results)} episodes "
+            f"({record['moored']} moored, mean |CTE| {_text(record['mean_cte_m'])} m); "
+            f"{record['states_added']} states labelled in {labelled:.0f} s; fit on "
+            f"{record['dataset_states']}: loss {losses[0]:.2e} -> {losses[-1]:.2e}",
+            file=sys.stderr,
+            flush=True,
+        )
+    return learner, data
 
 
 def _mean(values: list[float | None]) -> float | None:
@@ -631,10 +662,8 @@ def _text(value: float | None) -> str:
 PROG = "python -m baselines.distill"
 
 
-@cli.command(PROG, resumable=True)
-def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
-    """The command line (see the module docstring); returns the iteration records."""
-    prog = PROG
+def _parser(prog: str) -> argparse.ArgumentParser:
+    """The command line of ``baselines.distill``."""
     parser = cli.parser(prog, "mooring-gym-distill", "Distil the NMPC into a policy (DAgger)")
     parser.add_argument("--out", type=Path, required=True, help="the run folder")
     parser.add_argument("--iterations", type=cli.positive_int, default=6, help="BC + DAgger")
@@ -669,6 +698,14 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     parser.add_argument("--address", default=None, help="a running Ray cluster's address")
     parser.add_argument("--overwrite", action="store_true", help="replace --out's contents")
     parser.add_argument("--resume", action="store_true", help="continue after the last iteration")
+    return parser
+
+
+@cli.command(PROG, resumable=True)
+def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
+    """The command line (see the module docstring); returns the iteration records."""
+    prog = PROG
+    parser = _parser(prog)
     words = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(words)
 

@@ -401,11 +401,56 @@ def run_training(plan: TrainingPlan) -> dict[str, Any]:
         return _train(plan)
 
 
-def _train(plan: TrainingPlan) -> dict[str, Any]:
-    import torch
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+def _callbacks(plan: TrainingPlan, eval_env: Any) -> tuple[Any, Any]:
+    """The run's evaluation (best model, success rate) and checkpoint callbacks."""
+    from stable_baselines3.common.callbacks import CheckpointCallback
 
     from baselines.evaluation_callback import TrackingEvalCallback
+
+    out, n_envs, normalize = plan.out, plan.n_envs, plan.normalize
+    # Callback frequencies count calls, i.e. steps of the whole batch.
+    best = out / "best"
+    eval_cb = TrackingEvalCallback(
+        eval_env,
+        n_eval_episodes=plan.eval_episodes,
+        eval_freq=max(plan.eval_freq // n_envs, 1),
+        best_model_save_path=str(best),
+        log_path=str(out / "eval"),
+        deterministic=True,
+        verbose=plan.verbose,
+        callback_on_new_best=_normalization_saver(best) if normalize is not None else None,
+    )
+    checkpoints = CheckpointCallback(
+        save_freq=max(plan.checkpoint_freq // n_envs, 1),
+        save_path=str(out / "checkpoints"),
+        name_prefix=plan.algo,
+        save_vecnormalize=normalize is not None,
+    )
+    return eval_cb, checkpoints
+
+
+def _result(
+    config: dict[str, Any], model: Any, wall: float, out: Path, eval_cb: Any
+) -> dict[str, Any]:
+    """``training.json``: the run's config, budget spent, speed and success rates."""
+    return {
+        **config,
+        "timesteps": int(model.num_timesteps),
+        "wall_time_s": wall,
+        "steps_per_s": model.num_timesteps / wall,
+        "best_eval_success_rate": _best_success(out / "eval" / "evaluations.npz"),
+        # SB3 keeps the outcomes of the last 100 training episodes (training start distribution).
+        "train_success_rate_last_100": (
+            float(np.mean(model.ep_success_buffer)) if len(model.ep_success_buffer) else None
+        ),
+        "last_eval_mean_reward": float(eval_cb.last_mean_reward),
+        "machine": {"python": platform.python_version(), "processor": platform.machine()},
+    }
+
+
+def _train(plan: TrainingPlan) -> dict[str, Any]:
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList
 
     out, params, n_envs, normalize = plan.out, plan.params, plan.n_envs, plan.normalize
     if plan.fresh_out:
@@ -456,24 +501,7 @@ def _train(plan: TrainingPlan) -> dict[str, Any]:
     if residual is not None:
         config["residual"] = residual.as_dict()
     write_json(out / "config.json", config)
-    # Callback frequencies count calls, i.e. steps of the whole batch.
-    best = out / "best"
-    eval_cb = TrackingEvalCallback(
-        eval_env,
-        n_eval_episodes=plan.eval_episodes,
-        eval_freq=max(plan.eval_freq // n_envs, 1),
-        best_model_save_path=str(best),
-        log_path=str(out / "eval"),
-        deterministic=True,
-        verbose=plan.verbose,
-        callback_on_new_best=_normalization_saver(best) if normalize is not None else None,
-    )
-    checkpoints = CheckpointCallback(
-        save_freq=max(plan.checkpoint_freq // n_envs, 1),
-        save_path=str(out / "checkpoints"),
-        name_prefix=plan.algo,
-        save_vecnormalize=normalize is not None,
-    )
+    eval_cb, checkpoints = _callbacks(plan, eval_env)
     start = time.perf_counter()
     model.learn(
         total_timesteps=plan.budget,
@@ -485,19 +513,7 @@ def _train(plan: TrainingPlan) -> dict[str, Any]:
     _save_model(model, out / "model.zip")
     if normalize is not None:
         _save_normalization(venv, out)
-    result = {
-        **config,
-        "timesteps": int(model.num_timesteps),
-        "wall_time_s": wall,
-        "steps_per_s": model.num_timesteps / wall,
-        "best_eval_success_rate": _best_success(out / "eval" / "evaluations.npz"),
-        # SB3 keeps the outcomes of the last 100 training episodes (training start distribution).
-        "train_success_rate_last_100": (
-            float(np.mean(model.ep_success_buffer)) if len(model.ep_success_buffer) else None
-        ),
-        "last_eval_mean_reward": float(eval_cb.last_mean_reward),
-        "machine": {"python": platform.python_version(), "processor": platform.machine()},
-    }
+    result = _result(config, model, wall, out, eval_cb)
     write_json(out / "training.json", result)
     venv.close()
     eval_env.close()
@@ -573,10 +589,8 @@ def _written(out: Path) -> str:
     return ", ".join(names)
 
 
-@cli.command("python -m baselines.train")
-def main(argv: list[str] | None = None) -> dict[str, Any]:
-    """Command-line entry point (``mooring-gym-train``)."""
-    prog = "python -m baselines.train"
+def _parser(prog: str) -> argparse.ArgumentParser:
+    """The command line of ``baselines.train``."""
     parser = cli.parser(prog, "mooring-gym-train", __doc__.splitlines()[0].rstrip("."))
     parser.add_argument("--algo", default="ppo", choices=ALGORITHMS)
     parser.add_argument("--scenario", default="none", choices=sorted(mooring_gym.SCENARIOS))
@@ -643,6 +657,44 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--verbose", type=int, default=0)
+    return parser
+
+
+def _plan_one(
+    args: argparse.Namespace, seed: int, folder: Path, command: str, evaluation_required: bool
+) -> TrainingPlan:
+    """The training plan of one seed from the command line (UsageError for a bad option)."""
+    try:
+        return plan_training(
+            args.algo,
+            folder,
+            scenario=args.scenario,
+            seed=seed,
+            total_timesteps=args.total_timesteps,
+            hyperparams=args.hyperparams,
+            overrides=dict(args.overrides),
+            eval_freq=args.eval_freq,
+            eval_episodes=args.eval_episodes,
+            checkpoint_freq=args.checkpoint_freq,
+            progress_bar=not args.no_progress,
+            verbose=args.verbose,
+            command=command,
+            overwrite=args.overwrite,
+            residual_on=args.residual_on,
+            residual_scale=(
+                DEFAULT_RESIDUAL_SCALE if args.residual_scale is None else args.residual_scale
+            ),
+            evaluation_required=evaluation_required,
+        )
+    except ValueError as exc:
+        raise cli.UsageError(str(exc)) from None
+
+
+@cli.command("python -m baselines.train")
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    """Command-line entry point (``mooring-gym-train``)."""
+    prog = "python -m baselines.train"
+    parser = _parser(prog)
     words = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(words)
     out = args.out or Path("runs") / f"{args.algo}-{args.scenario}"
@@ -652,30 +704,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     backend = args.backend or ("ray" if args.address else "local")
 
     def plan_one(seed: int, folder: Path) -> TrainingPlan:
-        try:
-            return plan_training(
-                args.algo,
-                folder,
-                scenario=args.scenario,
-                seed=seed,
-                total_timesteps=args.total_timesteps,
-                hyperparams=args.hyperparams,
-                overrides=dict(args.overrides),
-                eval_freq=args.eval_freq,
-                eval_episodes=args.eval_episodes,
-                checkpoint_freq=args.checkpoint_freq,
-                progress_bar=not args.no_progress,
-                verbose=args.verbose,
-                command=command,
-                overwrite=args.overwrite,
-                residual_on=args.residual_on,
-                residual_scale=(
-                    DEFAULT_RESIDUAL_SCALE if args.residual_scale is None else args.residual_scale
-                ),
-                evaluation_required=seeds is not None,
-            )
-        except ValueError as exc:
-            raise cli.UsageError(str(exc)) from None
+        return _plan_one(args, seed, folder, command, evaluation_required=seeds is not None)
 
     def plan() -> tuple[list[TrainingPlan], str]:
         needed = ("yaml", "stable_baselines3", "torch") + (("sb3_contrib",) * (args.algo == "tqc"))
