@@ -45,11 +45,14 @@ __all__ = [
     "STANDARD_GUSTS",
     "GustModel",
     "GustSeries",
+    "current_processes",
+    "gust_draws",
     "gust_series",
     "gusts_at",
     "harris_integral_time_scale",
     "harris_spectrum",
     "resolve_gusts",
+    "shape_gusts",
     "wind_series",
     "wind_speed_at",
 ]
@@ -244,8 +247,51 @@ def gust_series(
     (steps × M) table for the steps an episode does not reach. The current's speed stays within
     [0, ``max_current``].
     """
-    phases = 2.0 * math.pi * rng.random(model.components)
-    noise = rng.standard_normal((3, steps))
+    phases, noise = gust_draws(model, rng, steps)
+    return shape_gusts(model, wind, current, phases, noise, dt, max_current)
+
+
+def gust_draws(
+    model: GustModel, rng: np.random.Generator, steps: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """An episode's random numbers of the gusts, in the order drawn.
+
+    The harmonics' phases (uniform on [0, 2π)), then (3, ``steps``) standard normals (the
+    direction wander, the current's speed and its direction).
+    """
+    return 2.0 * math.pi * rng.random(model.components), rng.standard_normal((3, steps))
+
+
+def current_processes(
+    model: GustModel, noise: np.ndarray, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The current's relative speed and direction processes [-, rad] of the noise's rows 1–2.
+
+    ``noise`` is (3, steps) of :func:`gust_draws`, or (k, 3, steps) of k vessels at once (the
+    filter runs along the last axis: the same bits per vessel).
+    """
+    tau = model.current_time_constant
+    ratio = gauss_markov(noise[..., 1, :], model.current_speed_ratio, tau, dt)
+    angle = gauss_markov(noise[..., 2, :], math.radians(model.current_direction_sigma), tau, dt)
+    return ratio, angle
+
+
+def shape_gusts(
+    model: GustModel,
+    wind: tuple[float, float],
+    current: tuple[float, float],
+    phases: np.ndarray,
+    noise: np.ndarray,
+    dt: float,
+    max_current: float,
+    processes: tuple[np.ndarray, np.ndarray] | None = None,
+) -> GustSeries:
+    """The :class:`GustSeries` of an episode's draws (:func:`gust_draws`) around its means.
+
+    ``processes``: the current's :func:`current_processes` of ``noise`` where the caller has
+    them (a batch of vessels); else computed here.
+    """
+    steps = noise.shape[-1]
     mean_speed = math.hypot(*wind)
     amplitudes = np.zeros(model.components)
     steady_wind: tuple[float, float] | None = (float(wind[0]), float(wind[1]))
@@ -266,12 +312,11 @@ def gust_series(
     current_series = np.tile(np.asarray(current, dtype=float), (steps, 1))
     c_mean = math.hypot(*current)
     if c_mean > 0.0 and not model.steady_current:
-        tau_c = model.current_time_constant
-        ratio = gauss_markov(noise[1], model.current_speed_ratio, tau_c, dt)
-        c_speed = np.clip(c_mean * (1.0 + ratio), 0.0, max_current)
-        c_angle = math.atan2(current[1], current[0]) + gauss_markov(
-            noise[2], math.radians(model.current_direction_sigma), tau_c, dt
+        ratio, angle_offset = (
+            current_processes(model, noise, dt) if processes is None else processes
         )
+        c_speed = np.clip(c_mean * (1.0 + ratio), 0.0, max_current)
+        c_angle = math.atan2(current[1], current[0]) + angle_offset
         current_series = np.stack([c_speed * np.cos(c_angle), c_speed * np.sin(c_angle)], axis=1)
     return GustSeries(amplitudes, phases, mean_speed, direction, current_series, steady_wind)
 

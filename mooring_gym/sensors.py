@@ -33,6 +33,7 @@ __all__ = [
     "reported_state",
     "resolve_sensors",
     "sensor_noise",
+    "shape_sensor_noise",
 ]
 
 MAX_DELAY_STEPS = 25
@@ -142,10 +143,17 @@ def sensor_noise(model: SensorModel, rng: np.random.Generator, steps: int, dt: f
 
     Draws 6 × ``steps`` standard normals from ``rng`` whatever the σ (one stream per model).
     """
-    noise = rng.standard_normal((6, steps))
+    return shape_sensor_noise(model, rng.standard_normal((6, steps)), dt)
+
+
+def shape_sensor_noise(model: SensorModel, noise: np.ndarray, dt: float) -> np.ndarray:
+    """The sensors' noise of standard normals (6, steps), or (k, 6, steps) of k vessels at once.
+
+    Each channel's Gauss–Markov filter runs along the last axis: the same bits per vessel.
+    """
     taus = (model.position_time_constant,) * 2 + (0.0,) * 4
-    parts = zip(noise, model.sigmas(), taus, strict=True)
-    return np.stack([gauss_markov(n, sigma, tau, dt) for n, sigma, tau in parts])
+    parts = zip(range(6), model.sigmas(), taus, strict=True)
+    return np.stack([gauss_markov(noise[..., c, :], s, tau, dt) for c, s, tau in parts], axis=-2)
 
 
 def reported_state(state: Any, noise: Any) -> tuple[Any, ...]:

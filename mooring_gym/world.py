@@ -27,11 +27,18 @@ from mooring_gym.disturbances import (
 )
 from mooring_gym.dynamics import require_stable_integration
 from mooring_gym.governor import SurgeProfile
-from mooring_gym.gusts import GustModel, GustSeries, gust_series, resolve_gusts
+from mooring_gym.gusts import (
+    GustModel,
+    GustSeries,
+    current_processes,
+    gust_draws,
+    resolve_gusts,
+    shape_gusts,
+)
 from mooring_gym.plant import PlantModel, resolve_plant
 from mooring_gym.randomisation import EpisodeParameters, draw_parameters
 from mooring_gym.rewards import RewardWeights, resolve_reward_weights
-from mooring_gym.sensors import SensorModel, resolve_sensors, sensor_noise
+from mooring_gym.sensors import SensorModel, resolve_sensors, shape_sensor_noise
 from mooring_gym.start import StartDistribution
 from mooring_gym.task import DEFAULT_MAX_DURATION, Task
 from mooring_gym.thrusters import ActuatorLimits, resolve_actuators
@@ -42,7 +49,7 @@ from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
 if TYPE_CHECKING:
     from mooring_gym.hydrodynamics import HullForces
 
-__all__ = ["EpisodeSeries", "World", "draw_series", "resolve_options"]
+__all__ = ["EpisodeSeries", "World", "draw_series", "draw_series_batch", "resolve_options"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -172,22 +179,48 @@ def draw_series(
 
     Drawn from ``rng`` in this order, each only where its option is on (the paper's episodes
     draw nothing here), around the episode's mean ``disturbance``; the series for every step of
-    the task's time limit. Both envs draw each episode's series with it.
+    the task's time limit. :func:`draw_series_batch` of one vessel.
     """
-    steps = task.step_limit + 1
-    gusts = noise = None
-    if not world.gusts.is_steady:
-        gusts = gust_series(
-            world.gusts,
-            disturbance.wind,
-            disturbance.current,
-            rng,
-            steps,
-            task.control_dt,
-            MAX_CURRENT_SPEED,
-        )
-    if not world.sensors.is_ideal:
-        noise = sensor_noise(world.sensors, rng, steps, task.control_dt)
+    return draw_series_batch(world, task, [rng], [disturbance])[0]
+
+
+def draw_series_batch(
+    world: World,
+    task: Task,
+    rngs: Sequence[np.random.Generator],
+    disturbances: Sequence[Disturbance],
+) -> list[EpisodeSeries]:
+    """:func:`draw_series` of several vessels, each from its own generator.
+
+    Each vessel's numbers are drawn from its generator in the single env's order; the
+    Gauss–Markov filters of the sensors and the current then run once over all of them (along
+    the time axis: the same bits as one vessel at a time).
+    """
+    steps, dt = task.step_limit + 1, task.control_dt
+    gusty, sensed = not world.gusts.is_steady, not world.sensors.is_ideal
     drawn = world.plant.randomisation
-    parameters = None if drawn is None else draw_parameters(drawn, world.vessel, rng)
-    return EpisodeSeries(gusts, noise, parameters)
+    gust_draws_: list[tuple[np.ndarray, np.ndarray]] = []
+    noises: list[np.ndarray] = []
+    parameters: list[EpisodeParameters | None] = []
+    for rng in rngs:  # each vessel's numbers from its own stream, in the single env's order
+        if gusty:
+            gust_draws_.append(gust_draws(world.gusts, rng, steps))
+        if sensed:
+            noises.append(rng.standard_normal((6, steps)))
+        parameters.append(None if drawn is None else draw_parameters(drawn, world.vessel, rng))
+    sensor = shape_sensor_noise(world.sensors, np.stack(noises), dt) if sensed else None
+    processes = None
+    if gusty and not world.gusts.steady_current:
+        processes = current_processes(world.gusts, np.stack([n for _, n in gust_draws_]), dt)
+    series = []
+    for j, mean in enumerate(disturbances):
+        shaped = None
+        if gusty:
+            mine = None if processes is None else (processes[0][j], processes[1][j])
+            phases, noise = gust_draws_[j]
+            shaped = shape_gusts(
+                world.gusts, mean.wind, mean.current, phases, noise, dt, MAX_CURRENT_SPEED, mine
+            )
+        noise_j = None if sensor is None else sensor[j]
+        series.append(EpisodeSeries(shaped, noise_j, parameters[j]))
+    return series

@@ -52,7 +52,7 @@ from mooring_gym.thrusters import lag_constants
 from mooring_gym.tracking import Kinematics, Reference, track_route
 from mooring_gym.transition import actuate, observe, score
 from mooring_gym.wind import WindCoefficients
-from mooring_gym.world import draw_series, resolve_options
+from mooring_gym.world import draw_series_batch, resolve_options
 
 __all__ = ["InlineMooringVectorEnv"]
 
@@ -690,9 +690,13 @@ class InlineMooringVectorEnv(VectorEnv):
         self._wind[:, idx] = (wn, we)
         self._current[:, idx] = (cn, ce)
         if self._gusty or self._sensed or self._randomised:  # each vessel's own stream, in order
+            means = [
+                Disturbance((wn[j], we[j]), (cn[j], ce[j]), world.wind_coefficients)
+                for j in range(k)
+            ]
+            drawn = draw_series_batch(world, task, [self._rngs[i] for i in idx], means)
             for j, i in enumerate(idx):
-                mean = Disturbance((wn[j], we[j]), (cn[j], ce[j]), world.wind_coefficients)
-                series = draw_series(world, task, self._rngs[i], mean)
+                series = drawn[j]
                 if series.parameters is not None:  # the single env's numbers of this vessel
                     wc = WindCoefficients(float(cx[j]), float(cy[j]), float(cnn[j]))
                     vessel = series.parameters.vessel
