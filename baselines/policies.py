@@ -45,7 +45,14 @@ POLICY_KINDS: dict[str, PolicyKind] = {
     "pd": PolicyKind("baselines.pd_tracker"),
     "random": PolicyKind("baselines.random_policy"),
     "distilled": PolicyKind("baselines.distilled_policy", argument=True),
-    **{algo: PolicyKind("baselines.sb3_policy", argument=True) for algo in SB3_ALGORITHMS},
+    **{
+        algo: PolicyKind(
+            "baselines.sb3_policy",
+            argument=True,
+            extras=("stable_baselines3", "torch") + (("sb3_contrib",) if algo == "tqc" else ()),
+        )
+        for algo in SB3_ALGORITHMS
+    },
 }
 """The spec kinds by name (an SB3 algorithm's name is its kind)."""
 

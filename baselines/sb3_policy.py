@@ -22,7 +22,6 @@ from typing import Any
 
 import numpy as np
 
-from baselines import cli
 from baselines.normalization import (
     ObservationFilter,
     announce,
@@ -41,11 +40,6 @@ __all__ = [
     "saved_algorithm",
     "sb3_files",
 ]
-
-
-def extras(algo: str) -> tuple[str, ...]:
-    """The modules a model of ``algo`` needs (TQC is sb3-contrib's)."""
-    return ("stable_baselines3", "torch") + (("sb3_contrib",) if algo == "tqc" else ())
 
 
 class SB3Policy:
@@ -144,9 +138,10 @@ def load_sb3(algo: str, path: str, statistics: str | None = None) -> Any:
 
 
 def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None:
-    """ValueError unless ``kind:argument`` loads: its extras, file, algorithm, statistics, base."""
-    for module in extras(kind):
-        cli.require_extra(module, f"--policy {kind}:...")
+    """ValueError unless ``kind:argument`` loads: its file, algorithm, statistics and base.
+
+    (Its extras, ``POLICY_KINDS[kind].extras``, are checked before this module is imported.)
+    """
     model, _, statistics = argument.partition("@")
     file, stats_path = sb3_files(kind, model, statistics or None)
     residual = find_residual(file)
