@@ -660,8 +660,10 @@ class NMPCPolicy:
             return self._predict_batch(obs, episode_start), None
         if obs.ndim == 2 and obs.shape[0] != 1:
             raise ValueError(
-                f"NMPCPolicy controls one vessel, got a batch of {obs.shape[0]} observations: "
-                "build one NMPCPolicy per env (e.g. NMPCPolicy(venv.envs[i]))"
+                f"NMPCPolicy on a single env controls one vessel, got a batch of {obs.shape[0]} "
+                "observations: build it on the batched env (NMPCPolicy(gym.make_vec(..., "
+                "vectorization_mode='vector_entry_point'))) or one per env "
+                "(NMPCPolicy(venv.envs[i]))"
             )
         if episode_start is not None and np.any(episode_start):
             self.reset()
