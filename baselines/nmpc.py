@@ -427,9 +427,14 @@ class NMPCPolicy:
         self._lag = plant is not None and plant.thrust_time_constant > 0.0
         self._delay = 0 if plant is None else plant.dead_time_steps
         hull = None if plant is None else plant.hull_forces(vessel, self.actuators)
-        # The thrust envelope of a power model: a constraint on the commands, not the plant's
-        # clamp (see _stage_model).
         self._envelope = None if hull is None else hull.propeller
+        if hull is not None and hull.propeller is not None:
+            # The plant clamps F_T to the envelope T_max(V); the clamp has no gradient beyond
+            # it and a kink on it, where the optimum of a full-thrust manoeuvre lies, and IPOPT
+            # stalls there (100 iterations at every solve from rest, measured). The model
+            # predicts unclamped thrust, and _nlp holds the commands within the envelope.
+            hull = dataclasses.replace(hull, propeller=None)
+        self._model_hull = hull  # the prediction's hull terms (None: the paper's model)
         self._l_azimuth = vessel.l_azimuth
         # z = [x, u_prev, (F_T, F_B) actual if a lag, pending commands if a dead time]
         self._nz = _NX + _NU + (2 if self._lag else 0) + _NU * self._delay
@@ -485,13 +490,7 @@ class NMPCPolicy:
         inputs = (acting[0] * fu, acting[1] * fu, acting[2])
         wind, current = (env_p[0], env_p[1]), (env_p[2], env_p[3])
         h = self._dt / cfg.stage_substeps
-        hull = None if plant is None else plant.hull_forces(vessel, self.actuators)
-        if hull is not None and hull.propeller is not None:
-            # The plant clamps F_T to the envelope T_max(V); the clamp has no gradient beyond
-            # it and a kink on it, where the optimum of a full-thrust manoeuvre lies, and IPOPT
-            # stalls there (100 iterations at every solve from rest, measured). The model
-            # predicts unclamped thrust, and _nlp holds the commands within the envelope.
-            hull = dataclasses.replace(hull, propeller=None)
+        hull = self._model_hull
         extra = (env_p[7], env_p[8], env_p[9]) if self._np > _NP else None
         x_next, f_t, f_b = control_interval(
             x,

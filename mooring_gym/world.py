@@ -199,25 +199,25 @@ def draw_series_batch(
     steps, dt = task.step_limit + 1, task.control_dt
     gusty, sensed = not world.gusts.is_steady, not world.sensors.is_ideal
     drawn = world.plant.randomisation
-    gust_draws_: list[tuple[np.ndarray, np.ndarray]] = []
+    gust_numbers: list[tuple[np.ndarray, np.ndarray]] = []
     noises: list[np.ndarray] = []
     parameters: list[EpisodeParameters | None] = []
     for rng in rngs:  # each vessel's numbers from its own stream, in the single env's order
         if gusty:
-            gust_draws_.append(gust_draws(world.gusts, rng, steps))
+            gust_numbers.append(gust_draws(world.gusts, rng, steps))
         if sensed:
             noises.append(rng.standard_normal((6, steps)))
         parameters.append(None if drawn is None else draw_parameters(drawn, world.vessel, rng))
     sensor = shape_sensor_noise(world.sensors, np.stack(noises), dt) if sensed else None
     processes = None
     if gusty and not world.gusts.steady_current:
-        processes = current_processes(world.gusts, np.stack([n for _, n in gust_draws_]), dt)
+        processes = current_processes(world.gusts, np.stack([n for _, n in gust_numbers]), dt)
     series = []
     for j, mean in enumerate(disturbances):
         shaped = None
         if gusty:
             mine = None if processes is None else (processes[0][j], processes[1][j])
-            phases, noise = gust_draws_[j]
+            phases, noise = gust_numbers[j]
             shaped = shape_gusts(
                 world.gusts, mean.wind, mean.current, phases, noise, dt, MAX_CURRENT_SPEED, mine
             )
