@@ -25,9 +25,13 @@ import numpy as np
 from common import cartpole_steps_per_second, emit
 
 import mooring_gym
-from baselines.distilled_policy import DistilledEnsemble, DistilledPolicy, load_distilled
-from baselines.policies import make_policy
-from baselines.protocol import TRAJECTORY_COLUMNS, EvalConfig, run_episode
+from baselines.controllers.distilled_policy import (
+    DistilledEnsemble,
+    DistilledPolicy,
+    load_distilled,
+)
+from baselines.controllers.policies import make_policy
+from baselines.running.protocol import TRAJECTORY_COLUMNS, EvalConfig, run_episode
 
 DEFAULT_POLICIES = (
     "results/distilled-fourth/policy.npz",

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from common import cartpole_steps_per_second, emit
 
-from baselines.nmpc import NMPCConfig, NMPCPolicy
+from baselines.controllers.nmpc import NMPCConfig, NMPCPolicy
 from mooring_gym import StartDistribution
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 

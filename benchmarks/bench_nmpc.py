@@ -19,7 +19,7 @@ import numpy as np
 from common import cartpole_steps_per_second, emit
 
 import mooring_gym
-from baselines.nmpc import NMPCConfig, NMPCPolicy
+from baselines.controllers.nmpc import NMPCConfig, NMPCPolicy
 from mooring_gym import StartDistribution
 
 CONFIGS: dict[str, dict[str, object]] = {

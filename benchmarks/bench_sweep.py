@@ -17,7 +17,7 @@ from pathlib import Path
 
 from common import cartpole_steps_per_second, emit
 
-from baselines.sweep import comparable_records, load_spec, sweep
+from baselines.running.sweep import comparable_records, load_spec, sweep
 
 
 def main(argv: list[str] | None = None) -> dict[str, object]:

@@ -12,7 +12,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines.files import print_json, provenance
+from baselines.common.files import print_json, provenance
 
 
 def platform_info() -> dict[str, Any]:

@@ -22,7 +22,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 import mooring_gym
-from baselines.normalization import save_statistics
+from baselines.controllers.normalization import save_statistics
 from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
 
 

@@ -10,6 +10,7 @@ options raise ``ValueError`` naming the option, in the order of the env's signat
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -49,7 +50,14 @@ from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
 if TYPE_CHECKING:
     from mooring_gym.hydrodynamics import HullForces
 
-__all__ = ["EpisodeSeries", "World", "draw_series", "draw_series_batch", "resolve_options"]
+__all__ = [
+    "WORLD_OPTIONS",
+    "EpisodeSeries",
+    "World",
+    "draw_series",
+    "draw_series_batch",
+    "resolve_options",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,6 +92,7 @@ class World:
 
 
 def resolve_options(
+    *,
     scenario: str | Scenario = "none",
     vessel: str | VesselParams = "loaded",
     actuators: str | ActuatorLimits = "paper",
@@ -103,10 +112,11 @@ def resolve_options(
 ) -> tuple[Task, World]:
     """The env's task and world options as a :class:`Task` and a :class:`World`.
 
-    The options and their defaults are the env's (see ``InlineMooringEnv``); every dataclass
-    option also takes a mapping of its fields. Raises ``ValueError`` naming the first invalid
-    option, and when the vessel (with every corner of its randomisation) cannot be integrated
-    stably at the plant's step or does not fit the plant.
+    This signature is where InlineMooring-v0's options and their defaults are listed (both envs
+    take them as keywords, beside ``info`` and ``render_mode``; ``docs/options.md`` describes
+    each); every dataclass option also takes a mapping of its fields. Raises ``ValueError``
+    naming the first invalid option, and when the vessel (with every corner of its
+    randomisation) cannot be integrated stably at the plant's step or does not fit the plant.
     """
     duration = as_number("max_duration", max_duration)  # its range: the Task checks it
     if not isinstance(randomize_wind_coefficients, bool | np.bool_):
@@ -170,6 +180,10 @@ class EpisodeSeries(NamedTuple):
     gusts: GustSeries | None
     sensor_noise: np.ndarray | None
     parameters: EpisodeParameters | None = None
+
+
+WORLD_OPTIONS: tuple[str, ...] = tuple(inspect.signature(resolve_options).parameters)
+"""The options :func:`resolve_options` takes, in its order."""
 
 
 def draw_series(

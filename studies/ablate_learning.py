@@ -4,7 +4,7 @@
                                          [--workers 2] [--out runs/ablation] [--variants 0 7]
 
 Each variant trains ``--algo`` with its packaged hyperparameters (``baselines/hyperparams/``) and
-one change, for ``--steps`` env steps per seed, through ``baselines.train``, on scenario
+one change, for ``--steps`` env steps per seed, through ``baselines.learning.train``, on scenario
 ``none``; it reports the success rate of the last 100 training episodes (from the variant's own
 start distribution), the best success of the evaluation callback (the protocol start), the
 throughput, and how and where the final model's episode from the protocol start ends (its
@@ -33,12 +33,12 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from baselines.compare import peak_speed
-from baselines.evaluate import evaluate
-from baselines.files import print_json, provenance
-from baselines.plots import load_trajectory
-from baselines.protocol import EvalConfig
-from baselines.train import load_hyperparams, train
+from baselines.common.files import print_json, provenance
+from baselines.learning.train import load_hyperparams, train
+from baselines.running.compare import peak_speed
+from baselines.running.evaluate import evaluate
+from baselines.running.plots import load_trajectory
+from baselines.running.protocol import EvalConfig
 
 _PPO = load_hyperparams("ppo")
 _OFF_POLICY = load_hyperparams("sac")

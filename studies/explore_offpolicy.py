@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from baselines.files import print_json, provenance
-from baselines.train import load_hyperparams
+from baselines.common.files import print_json, provenance
+from baselines.learning.train import load_hyperparams
 from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
 from mooring_gym.observation import OBSERVATION_INDEX
 

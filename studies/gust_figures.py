@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from scipy.integrate import quad
 
-from baselines.files import write_json
+from baselines.common.files import write_json
 from mooring_gym.disturbances import MAX_CURRENT_SPEED, MAX_WIND_SPEED, SCENARIOS
 from mooring_gym.gusts import (
     STANDARD_GUSTS,
@@ -82,7 +82,7 @@ def plot(path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from baselines.plots import caption, save_figure
+    from baselines.running.plots import caption, save_figure
 
     heavy = SCENARIOS["heavy"]
     steps = int(600 / CONTROL_DT) + 1

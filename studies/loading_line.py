@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from baselines.files import write_json
+from baselines.common.files import write_json
 from mooring_gym.randomisation import vessel_at_draught
 from mooring_gym.vessel import KEMPENAAR_BALLAST, KEMPENAAR_LOADED
 
@@ -79,7 +79,7 @@ def figure(result: dict[str, Any], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from baselines.plots import caption, save_figure
+    from baselines.running.plots import caption, save_figure
 
     fig, ax = plt.subplots(figsize=(7, 4))
     for name, values in result["line_over_formulas"].items():

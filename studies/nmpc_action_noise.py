@@ -5,7 +5,7 @@
         [--learner results/distilled-fourth/policy.npz] [--out results/nmpc_action_noise.json]
 
 The NMPC drives the paper protocol (the start at w_0, the default presets and NMPC) with the
-DART noise of ``baselines.distill`` added to every action it applies: a first-order
+DART noise of ``baselines.learning.distill`` added to every action it applies: a first-order
 Gauss–Markov process of standard deviation σ per action component (normalised thrusts and
 azimuth command) and time constant τ, clipped to the action's bounds; the NMPC replans from the
 state the perturbed action reached. A distilled learner's error is a function of the state, not
@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
-from baselines.distill import LabelJob, LabelResult, label_episode
-from baselines.distilled_policy import DistilledPolicy
-from baselines.files import print_json, provenance
-from baselines.protocol import EvalConfig
+from baselines.common.files import print_json, provenance
+from baselines.controllers.distilled_policy import DistilledPolicy
+from baselines.learning.distill import LabelJob, LabelResult, label_episode
+from baselines.running.protocol import EvalConfig
 from mooring_gym.thrusters import wrap_azimuth_command
 
 COMPONENTS = ("azimuth_force", "bow_force", "azimuth_command")

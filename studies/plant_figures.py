@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
-from baselines.files import provenance, write_json
-from baselines.manoeuvres import TrialWorld
+from baselines.common.files import provenance, write_json
+from baselines.running.manoeuvres import TrialWorld
 from mooring_gym.dynamics import ModelCoefficients
 from mooring_gym.hydrodynamics import (
     SHALLOW_WATER_TABLE,
@@ -180,7 +180,7 @@ def plot(data: dict[str, Any], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from baselines.plots import caption, save_figure
+    from baselines.running.plots import caption, save_figure
 
     speeds = np.linspace(0.05, 8.0, 200)
     fig, ax = plt.subplots(figsize=(7, 4.5))

@@ -25,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from baselines.files import write_text
-from baselines.report import PAPER_TABLE3
+from baselines.common.files import write_text
+from baselines.running.report import PAPER_TABLE3
 
 __all__ = ["TABLES", "lookup", "quoted_numbers", "render", "value_matches"]
 
@@ -501,7 +501,9 @@ def _ablation(name: str) -> Callable[[], str]:
 
 def _benchmark(folder: str) -> Callable[[], str]:
     def table() -> str:
-        from baselines.benchmark import benchmark_table  # the report's own table (heavy imports)
+        from baselines.learning.benchmark import (
+            benchmark_table,  # the report's own table (heavy imports)
+        )
 
         return benchmark_table(_load(f"{folder}/benchmark.json")) + "\n"
 
@@ -511,7 +513,7 @@ def _benchmark(folder: str) -> Callable[[], str]:
 
 def distilled_seeds() -> str:
     """The fourth distillation's recipe over its seeds: protocol, validation and labelling cost."""
-    from baselines.distill import read_run  # heavy imports, for this table only
+    from baselines.learning.distill import read_run  # heavy imports, for this table only
 
     base = ROOT / "results" / "distilled-fourth"
     folders = [base, *sorted(base.glob("seed_*"), key=lambda f: int(f.name.split("_")[1]))]

@@ -6,7 +6,8 @@
 Reads each cell of a finished (or partly finished) sweep run with its trajectories (the study's
 spec, ``examples/sweeps/robustness.yaml``, or any sweep) and writes ``robustness.json`` and
 ``robustness.csv``: one row per cell and scenario with the cell's labels, mooring success, mean
-and max |CTE| and |HE|, the thrust impulse (``baselines.compare``'s definitions), quay contacts,
+and max |CTE| and |HE|, the thrust impulse (``baselines.running.compare``'s definitions), quay
+contacts,
 solver failures, the median decision time and the hold-phase margins of eq. (21):
 
 * ``reach_margin_m``: the episode's least r_max − max(‖A_k − A_bollard‖, ‖B_k − B_bollard‖) over
@@ -29,10 +30,10 @@ from typing import Any
 
 import numpy as np
 
-from baselines import cli
-from baselines.compare import run_rows
-from baselines.files import plain, provenance, write_csv, write_json
-from baselines.plots import load_trajectory
+from baselines.common import cli
+from baselines.common.files import plain, provenance, write_csv, write_json
+from baselines.running.compare import run_rows
+from baselines.running.plots import load_trajectory
 from mooring_gym import SCENARIOS
 from mooring_gym.berth import DEFAULT_PORT, MooringCriterion, mooring_success
 from mooring_gym.ops import ARRAY
@@ -147,7 +148,7 @@ def plot_study(rows: list[dict[str, Any]], path: Path, order: list[str] | None =
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from baselines.plots import caption, save_figure
+    from baselines.running.plots import caption, save_figure
 
     axis = "effects" if any(r["effects"] for r in rows) else "plant"
     found = list(dict.fromkeys(r[axis] for r in rows))

@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from baselines.files import plain, provenance, write_csv, write_json
+from baselines.common.files import plain, provenance, write_csv, write_json
 from mooring_gym.gusts import STANDARD_GUSTS
 from mooring_gym.plant import REALISTIC_PLANT
 from mooring_gym.sensors import SENSOR_PRESETS
@@ -145,7 +145,7 @@ def plot(table: list[dict[str, Any]], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from baselines.plots import caption, save_figure
+    from baselines.running.plots import caption, save_figure
 
     names = [r["assumption"] for r in table][::-1]
     base = table[0]["mean_cte_baseline_m"]

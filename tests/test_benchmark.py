@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from baselines import cli
-from baselines.benchmark import load_benchmark, main
+from baselines.common import cli
+from baselines.learning.benchmark import load_benchmark, main
 
 
 def _write(path, text):
@@ -82,7 +82,7 @@ def _csv(path):
 @pytest.mark.slow
 def test_two_seeds_tiny_budget_benchmark_writes_intervals_curves_and_resumes(tmp_path, capsys):
     pytest.importorskip("stable_baselines3")
-    from baselines.train import main as train
+    from baselines.learning.train import main as train
 
     runs = tmp_path / "ppo"
     train(["--algo", "ppo", "--seeds", "0", "1", "--total-timesteps", "512", "--out", str(runs),
@@ -172,7 +172,7 @@ def test_the_shipped_benchmark_specs_load_with_their_trainings(tmp_path, monkeyp
 
 
 def _distillation(out, seed, iterations=1):
-    from baselines.distill import main as distill
+    from baselines.learning.distill import main as distill
 
     distill(["--out", str(out), "--iterations", str(iterations), "--episodes", "1",
              "--scenarios", "mild", "--epochs", "4", "--hidden", "16", "--seed", str(seed),

@@ -153,7 +153,7 @@ def test_a_vessel_at_rest_near_the_berth_starts_only_with_the_creep_floor(creep)
     from baselines import PDPathTracker
 
     env = gym.make("InlineMooring-v0", surge_profile={"creep": creep})
-    route = env.unwrapped.route
+    route = env.unwrapped.task.route
     s_start = 1.0 - 30.0 / route.length  # 30 m before the berth, on the route, at rest
     x, y, dx, dy, _, _ = route.evaluate(s_start)
     obs, _ = env.reset(seed=0, options={"state": [x, y, math.atan2(dy, dx), 0.0, 0.0, 0.0]})
@@ -189,26 +189,26 @@ def test_a_vessel_stalled_by_a_head_current_gets_the_floor_from_the_next_step(cr
     # stops within L_d and drifts back; eq. (14) taken literally gives it u_d = u (≤ 0). The
     # stall is read from the state a step starts from, as the env reads it.
     base = InlineMooringEnv()
-    bh = base.port.berth_heading
+    bh = base.task.port.berth_heading
     start = {"along_track": 75.0, "cross_track": 0.0, "heading": 0.0, "surge": 0.8,
              "from_berth": True}  # fmt: skip
     env = InlineMooringEnv(current=(-math.cos(bh), -math.sin(bh)), wind=(0.0, 0.0), start=start,
                            surge_profile={"creep": creep})  # fmt: skip
     env.reset(seed=0)
     # The start is beyond L_d: no floor at reset.
-    assert env.route.remaining_distance(env.measurement().path_parameter) > 60.0
+    assert env.task.route.remaining_distance(env.measurement().path_parameter) > 60.0
     assert env.measurement().surge_floor == NO_FLOOR
     stall = None
     for k in range(60):
         m = env.measurement()
-        remaining = env.route.remaining_distance(m.path_parameter)
+        remaining = env.task.route.remaining_distance(m.path_parameter)
         obs, *_ = env.step(np.zeros(3, dtype=np.float32))
         if stall is None and SurgeProfile().stalled(remaining, m.surge):
             stall = k
         if stall is not None and creep == "auto":
             # From the step that starts stalled: u_d = min(max(u, 0.25), ramp) = 0.25 in the ramp.
             assert env.measurement().surge_floor == 0.25
-            d = env.route.remaining_distance(env.measurement().path_parameter)
+            d = env.task.route.remaining_distance(env.measurement().path_parameter)
             if d < 60.0:
                 assert obs[7] == np.float32(0.25)
     assert stall is not None

@@ -12,8 +12,9 @@ from pathlib import Path
 
 import pytest
 
-import baselines.engine as engine_module
-from baselines import compare, evaluate, train
+import baselines.running.engine as engine_module
+from baselines.learning import train
+from baselines.running import compare, evaluate
 
 ROOT = Path(__file__).resolve().parents[1]
 PD = ["--policy", "pd", "--scenarios", "none", "--no-figures"]
@@ -207,7 +208,7 @@ def test_missing_extra_names_the_install_command(tmp_path):
         "import sys; sys.modules['matplotlib'] = None\n"
         "import importlib.util as u; f = u.find_spec\n"
         "u.find_spec = lambda n, *a: None if n == 'matplotlib' else f(n, *a)\n"
-        "from baselines.evaluate import main\n"
+        "from baselines.running.evaluate import main\n"
         f"main(['--policy', 'pd', '--episodes', '1', '--out', {str(tmp_path / 'x')!r}])\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)

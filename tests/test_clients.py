@@ -192,7 +192,7 @@ def test_rl_zoo_trains_with_the_packaged_hyperparameter_file(tmp_path, algo):
     import subprocess
     import sys
 
-    from baselines.train import hyperparams_path
+    from baselines.learning.train import hyperparams_path
 
     pytest.importorskip("rl_zoo3")
     small = {
@@ -212,7 +212,7 @@ def test_rl_zoo_trains_with_the_packaged_hyperparameter_file(tmp_path, algo):
     evaluations = np.load(run / "evaluations.npz")
     assert evaluations["successes"].size >= 1  # zoo's EvalCallback read info["is_success"]
     # The zoo's model evaluates here like ours, with its pickle named explicitly.
-    from baselines.policies import make_policy
+    from baselines.controllers.policies import make_policy
 
     env = gym.make(ENV_ID)
     policy = make_policy(f"{algo}:{run / f'{ENV_ID}.zip'}@{run / ENV_ID / 'vecnormalize.pkl'}", env)

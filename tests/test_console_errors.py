@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from baselines import cli
+from baselines.common import cli
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = {

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import mooring_gym
-from baselines import cli
-from baselines.distilled_policy import FIELDS, DistilledPolicy
-from baselines.protocol import EvalConfig
+from baselines.common import cli
+from baselines.controllers.distilled_policy import FIELDS, DistilledPolicy
+from baselines.running.protocol import EvalConfig
 
 SIZE = len(FIELDS)
 
@@ -49,7 +49,7 @@ def test_the_network_is_the_documented_formula_and_its_file_holds_no_pickle(tmp_
 
 
 def test_the_near_berth_features_are_symlog_of_their_fields_by_hand(tmp_path):
-    from baselines.distilled_policy import NEAR_BERTH_FEATURES
+    from baselines.controllers.distilled_policy import NEAR_BERTH_FEATURES
 
     rng = np.random.default_rng(3)
     features = [("remaining_distance", 1.0), ("surge", 0.1)]
@@ -123,7 +123,7 @@ def test_bad_networks_and_files_are_refused(tmp_path):
 
 def test_the_fit_reduces_the_imitation_loss_on_a_known_target():
     pytest.importorskip("torch")
-    from baselines.distill import fit, imitation_loss
+    from baselines.learning.distill import fit, imitation_loss
 
     rng = np.random.default_rng(2)
     obs = rng.normal(0, 1, (2000, SIZE)) * rng.uniform(0.1, 50, SIZE)
@@ -149,8 +149,8 @@ def test_the_fit_reduces_the_imitation_loss_on_a_known_target():
 
 def test_the_features_resolve_the_last_metre_that_the_observation_alone_does_not():
     pytest.importorskip("torch")
-    from baselines.distill import fit
-    from baselines.distilled_policy import NEAR_BERTH_FEATURES
+    from baselines.controllers.distilled_policy import NEAR_BERTH_FEATURES
+    from baselines.learning.distill import fit
 
     rng = np.random.default_rng(5)
     obs = rng.normal(0, 1, (3000, SIZE))
@@ -184,7 +184,7 @@ def test_the_features_resolve_the_last_metre_that_the_observation_alone_does_not
     ],
 )
 def test_bad_distillation_options_are_refused(options, message):
-    from baselines.distill import DistillConfig
+    from baselines.learning.distill import DistillConfig
 
     with pytest.raises(ValueError, match=message):
         DistillConfig(**options)
@@ -193,8 +193,8 @@ def test_bad_distillation_options_are_refused(options, message):
 @pytest.mark.slow
 def test_dagger_on_a_tiny_budget_labels_what_the_learner_visits_and_resumes(tmp_path, capsys):
     pytest.importorskip("torch")
-    from baselines.distill import main
-    from baselines.nmpc import NMPCPolicy
+    from baselines.controllers.nmpc import NMPCPolicy
+    from baselines.learning.distill import main
 
     out = tmp_path / "dagger"
     common = ["--out", str(out), "--episodes", "1", "--scenarios", "mild", "--epochs", "8",
@@ -269,7 +269,7 @@ def test_dagger_on_a_tiny_budget_labels_what_the_learner_visits_and_resumes(tmp_
 
 def test_resume_refuses_a_run_of_other_options(tmp_path):
     pytest.importorskip("torch")
-    from baselines.distill import DistillConfig, _check_resumable
+    from baselines.learning.distill import DistillConfig, _check_resumable
 
     (tmp_path / "config.json").write_text(json.dumps(DistillConfig(epochs=3).as_dict()))
     _check_resumable(tmp_path, DistillConfig(epochs=9, iterations=9))  # the fit may change
@@ -288,7 +288,7 @@ def test_resume_refuses_a_run_of_other_options(tmp_path):
 @pytest.mark.slow
 def test_the_dart_noise_is_the_gauss_markov_process_it_is_configured_as():
     """The applied action minus the NMPC's (which drives) is noise of σ and e^(−Δt/τ) at lag 1."""
-    from baselines.distill import LabelJob, label_episode
+    from baselines.learning.distill import LabelJob, label_episode
     from mooring_gym.task import CONTROL_DT
 
     sigma, tau, dt = 0.01, 5.0, CONTROL_DT

@@ -12,15 +12,15 @@ import pytest
 import yaml
 
 import mooring_gym
-from baselines.distilled_ensemble import main
-from baselines.distilled_policy import (
+from baselines.controllers.distilled_policy import (
     FIELDS,
     NEAR_BERTH_FEATURES,
     DistilledEnsemble,
     DistilledPolicy,
     load_distilled,
 )
-from baselines.policies import check_policy_spec, make_policy
+from baselines.controllers.policies import check_policy_spec, make_policy
+from baselines.learning.distilled_ensemble import main
 
 SIZE = len(FIELDS)
 

@@ -114,10 +114,15 @@ def test_every_reference_page_is_linked_from_the_readme():
 
 def test_the_layout_page_names_every_module():
     page = (ROOT / "docs" / "layout.md").read_text()
-    for folder in ("mooring_gym", "mooring_gym/envs", "baselines", "benchmarks", "studies"):
+    layers = [f"baselines/{p.name}" for p in (ROOT / "baselines").iterdir() if p.is_dir()]
+    for folder in ("mooring_gym", "mooring_gym/envs", *layers, "benchmarks", "studies"):
         for module in sorted((ROOT / folder).glob("*.py")):
             if module.name != "__init__.py":
                 assert f"`{folder}/{module.name}`" in page, module.name
+    commands = page[page.index("## baselines/") : page.index("### `baselines/common/`")]
+    for module in sorted((ROOT / "baselines").glob("*.py")):
+        if module.name != "__init__.py":  # a command's module: named in the commands' sentence
+            assert f"`{module.stem}`" in commands, module.name
 
 
 def test_results_readme_names_a_command_for_every_result():

@@ -47,7 +47,7 @@ def test_gymnasium_and_sb3_checkers_pass_without_warnings(scenario):
 def test_registered_with_time_limit():
     env = gym.make("InlineMooring-v0")
     assert env.spec.max_episode_steps == mooring_gym.MAX_EPISODE_STEPS
-    assert env.unwrapped.max_duration == pytest.approx(mooring_gym.MAX_EPISODE_STEPS * 0.8)
+    assert env.unwrapped.task.max_duration == pytest.approx(mooring_gym.MAX_EPISODE_STEPS * 0.8)
 
 
 def test_same_seed_same_episode_different_seed_different_disturbance():
@@ -115,7 +115,7 @@ def test_pd_tracker_moors_and_episode_kpis_equal_recomputation():
     assert ep["max_he_deg"] == pytest.approx(np.degrees(np.max(np.abs(he))), rel=1e-12)
     # Eq. (21) held at every hold step, and the hold lasted the hold duration.
     hold = [t[4] for t in traj[1:] if t[4]["phase"] == "hold"][1:]
-    crit = env.unwrapped.criterion
+    crit = env.unwrapped.task.criterion
     assert len(hold) == round(crit.hold_duration / 0.8)
     for i in hold:
         assert mooring_success(
@@ -136,7 +136,7 @@ def test_holding_at_the_berth_succeeds_after_the_hold_duration():
             break
     assert info["outcome"] == "moored" and terminated and not truncated
     assert steps == 1 + 75  # arrival step, then 60 s of checks at 0.8 s
-    assert info["reward_terms"]["success"] == env.unwrapped.reward_weights.success
+    assert info["reward_terms"]["success"] == env.unwrapped.task.reward_weights.success
 
 
 def test_drifting_off_the_berth_fails_the_mooring():
@@ -162,7 +162,7 @@ def test_quay_contact_terminates_with_penalty():
         if terminated:
             break
     assert info["outcome"] == "quay_contact"
-    assert info["reward_terms"]["quay_contact"] == -env.unwrapped.reward_weights.quay_contact
+    assert info["reward_terms"]["quay_contact"] == -env.unwrapped.task.reward_weights.quay_contact
 
 
 def test_leaving_the_corridor_terminates():
@@ -352,12 +352,12 @@ def test_a_drawn_start_is_placed_at_its_global_closest_point(start):
     for seed in range(40):
         _, state, s_start, _ = env.draw_episode(np.random.default_rng(seed))
         s_grid = np.linspace(0.0, 1.0, 200_001)
-        pts = np.stack([sp(s_grid) for sp in env.route._splines], axis=1)
+        pts = np.stack([sp(s_grid) for sp in env.task.route._splines], axis=1)
         d = np.hypot(pts[:, 0] - state[0], pts[:, 1] - state[1])
         k = int(np.argmin(d))
         assert s_start == pytest.approx(s_grid[k], abs=2.0 / len(s_grid))
         # No point of the dense grid is nearer than the route point at s_start.
-        assert math.hypot(*(np.array(env.route.point(s_start)) - state[:2])) <= d[k] + 1e-9
+        assert math.hypot(*(np.array(env.task.route.point(s_start)) - state[:2])) <= d[k] + 1e-9
     _, _, s_given, _ = env.draw_episode(np.random.default_rng(0), {"state": BERTH_STATE})
     assert s_given is None  # a given state is located by the global search at reset
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from baselines.estimator import DisturbanceEKF, EstimatorConfig
-from baselines.nmpc import NMPCConfig, NMPCPolicy
+from baselines.controllers.estimator import DisturbanceEKF, EstimatorConfig
+from baselines.controllers.nmpc import NMPCConfig, NMPCPolicy
 from mooring_gym.dynamics import ModelCoefficients
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 
@@ -20,7 +20,7 @@ def _open_loop(sensors, steps, seed=3):
     env = InlineMooringEnv(sensors=sensors, current=CURRENT, wind=(0.0, 0.0), start=AT_REST)
     env.reset(seed=seed)
     ekf = DisturbanceEKF(env)
-    c = ModelCoefficients.from_params(env.vessel, env.wind_coefficients)
+    c = ModelCoefficients.from_params(env.world.vessel, env.world.wind_coefficients)
     m = env.measurement()
     ekf.reset(m.state)
     action = np.array([0.03, 0.05, 0.3], dtype=np.float32)

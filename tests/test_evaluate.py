@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from baselines.evaluate import evaluate, main
-from baselines.plots import load_trajectory
-from baselines.protocol import TRAJECTORY_COLUMNS, EvalConfig
+from baselines.running.evaluate import evaluate, main
+from baselines.running.plots import load_trajectory
+from baselines.running.protocol import TRAJECTORY_COLUMNS, EvalConfig
 from mooring_gym.metrics import cross_track_error, heading_error
 
 

@@ -97,7 +97,7 @@ def test_vector_benchmark_prints_and_saves_its_json(tmp_path, capsys):
 
 def test_ppo_on_the_batched_env_example_saves_a_loadable_model(tmp_path, monkeypatch):
     pytest.importorskip("stable_baselines3")
-    from baselines.policies import make_policy
+    from baselines.controllers.policies import make_policy
 
     out = tmp_path / "ppo"
     monkeypatch.setattr(
@@ -230,8 +230,8 @@ def test_offpolicy_exploration_script_counts_the_noises_episodes(tmp_path, capsy
 
 @pytest.mark.slow
 def test_nmpc_action_noise_script_perturbs_by_sigma_and_labels_the_learners_states(tmp_path):
-    from baselines.evaluate import evaluate
-    from baselines.protocol import EvalConfig
+    from baselines.running.evaluate import evaluate
+    from baselines.running.protocol import EvalConfig
 
     script = importlib.import_module("studies.nmpc_action_noise")
     learner = ROOT / "results" / "distilled-fourth" / "policy.npz"
@@ -248,7 +248,7 @@ def test_nmpc_action_noise_script_perturbs_by_sigma_and_labels_the_learners_stat
     for rms in runs[("nmpc", 0.02)]["rms_perturbation"].values():
         assert rms == pytest.approx(0.02, rel=0.25)
     # The learner drove as in an evaluation of it: the same outcome and mean |CTE| as
-    # baselines.evaluate gives on that seed, and an action error that is not zero.
+    # baselines.running.evaluate gives on that seed, and an action error that is not zero.
     mine = runs[(str(learner), 0.0)]
     config = EvalConfig(policy=f"distilled:{learner}", scenarios=("mild",), episodes=1, seed=100)
     summary = evaluate(config, tmp_path / "eval", figures=False, quiet=True)

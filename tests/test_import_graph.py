@@ -94,14 +94,50 @@ def test_the_circle_finder_finds_a_circle_and_only_a_circle():
 
 def test_the_graph_sees_deferred_and_type_checking_imports():
     graph = import_graph()
-    # baselines.engine imports the episode loop inside a function and EvalConfig for its types.
-    assert "baselines.protocol" in graph["baselines.engine"]
+    # The engine imports the episode loop inside a function and EvalConfig for its types.
+    assert "baselines.running.protocol" in graph["baselines.running.engine"]
     assert "mooring_gym.task" in graph["mooring_gym.envs.inline_mooring"]
     assert len(graph) > 50
 
 
 def test_the_package_and_the_baselines_have_no_import_circles():
     assert circles(import_graph()) == []
+
+
+LAYERS = ("common", "controllers", "running", "learning")
+"""baselines' subpackages, each allowed to import only those before it."""
+
+
+def test_the_baselines_subpackages_import_only_the_layers_below_them():
+    graph = import_graph()
+    top = {
+        p.name
+        for p in (ROOT / "baselines").iterdir()
+        if p.is_dir() and (p / "__init__.py").exists()
+    }
+    assert top == set(LAYERS), "a subpackage of baselines is missing from LAYERS"
+    upward = []
+    for module, targets in graph.items():
+        parts = module.split(".")
+        if parts[0] != "baselines" or len(parts) < 3:
+            continue  # the package's __init__, the command modules, mooring_gym
+        rank = LAYERS.index(parts[1])
+        for target in targets:
+            tparts = target.split(".")
+            if tparts[0] == "baselines" and len(tparts) >= 2 and tparts[1] in LAYERS:
+                if LAYERS.index(tparts[1]) > rank:
+                    upward.append(f"{module} -> {target}")
+    assert upward == []
+
+
+def test_the_command_modules_only_start_their_commands():
+    for path in sorted((ROOT / "baselines").glob("*.py")):
+        if path.name == "__init__.py":
+            continue
+        tree = ast.parse(path.read_text())
+        imports = [n for n in tree.body if isinstance(n, ast.ImportFrom)]
+        assert len(imports) == 1 and [a.name for a in imports[0].names] == ["main"], path
+        assert imports[0].module == f"baselines.{imports[0].module.split('.')[1]}.{path.stem}"
 
 
 def test_the_studies_are_not_installed_and_nothing_installed_imports_them():
@@ -128,9 +164,10 @@ def test_a_policy_spec_imports_its_own_kind_only():
     import sys
 
     probe = (
-        "import sys; from baselines.policies import check_policy_spec\n"
+        "import sys; from baselines.controllers.policies import check_policy_spec\n"
         "check_policy_spec('pd')\n"
-        "heavy = ('baselines.nmpc', 'baselines.sb3_policy', 'baselines.distilled_policy')\n"
+        "kinds = ('nmpc', 'sb3_policy', 'distilled_policy')\n"
+        "heavy = ['baselines.controllers.' + m for m in kinds]\n"
         "print([m for m in heavy if m in sys.modules])"
     )
     done = subprocess.run(

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from baselines.intervals import (
+from baselines.learning.intervals import (
     improvement_interval,
     interquartile_mean,
     interval,

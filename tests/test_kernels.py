@@ -54,14 +54,14 @@ def _bits(values):
 def test_plant_kernel_has_the_bits_of_the_float_functions(plant, actuators):
     """The compiled plant_step against the same function evaluated on Python floats."""
     env = gym.make(mooring_gym.ENV_ID, plant=plant, actuators=actuators).unwrapped
-    kernels = StepKernels(env.task, env.actuators, env.plant, env.vessel)
-    task, lim = env.task, env.actuators
-    constants, _ = plant_constants(env.plant, lim, env.vessel, task.plant_dt)
+    kernels = StepKernels(env.task, env.world.actuators, env.world.plant, env.world.vessel)
+    task, lim = env.task, env.world.actuators
+    constants, _ = plant_constants(env.world.plant, lim, env.world.vessel, task.plant_dt)
     lag = constants[1]
     rng = np.random.default_rng(0)
     for _ in range(300):
         coeffs = ModelCoefficients.from_params(
-            env.vessel, WindCoefficients(*rng.uniform([0.5, 0.7, 0.05], [0.9, 0.95, 0.2]))
+            env.world.vessel, WindCoefficients(*rng.uniform([0.5, 0.7, 0.05], [0.9, 0.95, 0.2]))
         )
         wind, current = tuple(rng.uniform(-30, 30, 2)), tuple(rng.uniform(-2, 2, 2))
         state = VesselState(*rng.uniform(-1, 1, 6) * [500, 500, 10, 5, 2, 0.1])
@@ -86,7 +86,7 @@ def _flat(value):
 
 
 def test_observation_kernel_has_the_bits_of_the_float_terms_clipped_in_float32(env):
-    kernels = StepKernels(env.task, env.actuators, env.plant, env.vessel)
+    kernels = StepKernels(env.task, env.world.actuators, env.world.plant, env.world.vessel)
     task = env.task
     rng = np.random.default_rng(1)
     for _ in range(200):
@@ -134,7 +134,7 @@ def test_copies_rebuild_their_kernels_and_step_alike():
 
 def test_assessment_kernel_has_the_bits_of_the_float_functions(env):
     """Errors, reward terms, bookkeeping and observation of random states and records."""
-    kernels = StepKernels(env.task, env.actuators, env.plant, env.vessel)
+    kernels = StepKernels(env.task, env.world.actuators, env.world.plant, env.world.vessel)
     task, route = env.task, env.task.route
     rng = np.random.default_rng(2)
     seen = set()

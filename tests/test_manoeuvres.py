@@ -6,8 +6,14 @@ import math
 import pytest
 from scipy.optimize import brentq
 
-from baselines import manoeuvres
-from baselines.manoeuvres import TrialWorld, crash_stop, imo_overshoot_limits, speed_power, zigzag
+from baselines.running import manoeuvres
+from baselines.running.manoeuvres import (
+    TrialWorld,
+    crash_stop,
+    imo_overshoot_limits,
+    speed_power,
+    zigzag,
+)
 from mooring_gym.plant import PAPER_PLANT, REALISTIC_PLANT
 from mooring_gym.propulsion import KEMPENAAR_POWER
 from mooring_gym.thrusters import REALISTIC_ACTUATORS

@@ -5,7 +5,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from baselines.nmpc import NMPCConfig, NMPCPolicy
+from baselines.controllers.nmpc import NMPCConfig, NMPCPolicy
 from mooring_gym import StartDistribution
 from mooring_gym.governor import SurgeProfile, reference_horizon
 from mooring_gym.path import Route
@@ -66,10 +66,10 @@ def test_one_step_prediction_equals_the_env_step(scenario, plant, actuators):
         p = [*d.wind, *d.current, c.q_x, c.q_y, c.q_n]
         predicted = np.array(policy.prediction(z, u, p)).ravel()
         *_, info = env.step(action)
-        if base.plant.dead_time_steps == 0:
+        if base.world.plant.dead_time_steps == 0:
             assert info["input"]["azimuth_angle"] == pytest.approx(alpha)
         np.testing.assert_allclose(predicted[:6], base.physical_state, rtol=tol, atol=tol)
-        if base.plant.thrust_time_constant > 0.0 and model == "plant":  # the lag's state too
+        if base.world.plant.thrust_time_constant > 0.0 and model == "plant":  # the lag's state too
             np.testing.assert_allclose(predicted[9:11] * fu, base.measurement().thrust, rtol=tol)
             # ... and the delay line: the new command joins it, the acting one leaves it.
             pending = base.measurement().pending
@@ -97,7 +97,7 @@ def test_the_plant_model_nmpc_plans_within_the_power_models_envelope():
     obs, _ = env.reset(seed=0)
     base = env.unwrapped
     policy = NMPCPolicy(env, NMPCConfig(prediction_model="plant"))
-    envelope = base.plant.hull_forces(base.vessel, base.actuators).propeller
+    envelope = base.world.plant.hull_forces(base.world.vessel, base.world.actuators).propeller
     assert envelope is not None
     for _ in range(4):
         m = base.measurement()
@@ -105,7 +105,9 @@ def test_the_plant_model_nmpc_plans_within_the_power_models_envelope():
         assert policy.last_info["solver_success"], policy.last_info["solver_status"]
         f_t, _, alpha = policy.last_applied[:3]
         x = m.state
-        inflow = x.u_r * math.cos(alpha) + (x.v_r + base.vessel.l_azimuth * x.r) * math.sin(alpha)
+        inflow = x.u_r * math.cos(alpha) + (x.v_r + base.world.vessel.l_azimuth * x.r) * math.sin(
+            alpha
+        )
         assert f_t <= envelope.ahead(inflow) * (1 + 1e-6)
         obs, *_ = env.step(action)
     assert f_t > 0.9 * envelope.ahead(0.0)  # full ahead, as the paper's model asks
@@ -154,7 +156,7 @@ def test_the_nmpc_on_a_batched_env_decides_for_each_vessel_as_on_its_own_env():
 
 
 def test_reference_advances_by_desired_surge_times_step():
-    route = Route(gym.make("InlineMooring-v0").unwrapped.port.waypoints)
+    route = Route(gym.make("InlineMooring-v0").unwrapped.task.port.waypoints)
     profile = SurgeProfile()
     ref = reference_horizon(route, 0.2, 2.0, 0.0, profile, 0.8, 30)
     steps = np.hypot(np.diff(ref[:, 0]), np.diff(ref[:, 1]))
@@ -184,7 +186,7 @@ def test_nmpc_moors_with_the_disturbance_it_knows():
     assert ep["outcome"] == "moored"
     assert ep["max_cte_m"] < 1.0 and ep["mean_he_deg"] < 1.0
     # It follows the surge profile: the route takes about L / u_c plus the deceleration.
-    assert ep["arrival_time_s"] < 1.25 * env.unwrapped.route.length / 2.0 + 120.0
+    assert ep["arrival_time_s"] < 1.25 * env.unwrapped.task.route.length / 2.0 + 120.0
     assert policy.stats.failures == 0
 
 

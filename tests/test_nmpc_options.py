@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from baselines.nmpc import NMPCConfig, NMPCPolicy
+from baselines.controllers.nmpc import NMPCConfig, NMPCPolicy
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 
 FLAGS = ("know_disturbance", "warm_start_multipliers", "anemometer", "compiled")

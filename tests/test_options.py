@@ -55,6 +55,11 @@ AS_OBJECTS = {
 }
 
 
+def _resolved(env, name):
+    """The value an option resolved to: a part of the env's world or of its task."""
+    return getattr(env.world, name) if hasattr(env.world, name) else getattr(env.task, name)
+
+
 def _fields(obj):
     return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj) if f.init}
 
@@ -68,7 +73,7 @@ def _as_json_data(obj):
 def test_every_option_takes_a_mapping_of_its_fields(name):
     value = AS_OBJECTS[name]
     env = InlineMooringEnv(**{name: _as_json_data(value)})
-    assert getattr(env, name) == value
+    assert _resolved(env, name) == value
     with pytest.raises(ValueError, match=rf"{name}: unknown key\(s\) \['nonsense'\]"):
         InlineMooringEnv(**{name: {**_fields(value), "nonsense": 1.0}})
     for wrong in (3.5, ["a"], object()):
@@ -81,7 +86,7 @@ def test_spec_round_trips_through_json(name):
     env = gym.make(ENV_ID, **{name: AS_OBJECTS[name]})
     text = env.spec.to_json()
     again = gym.make(EnvSpec.from_json(text))
-    assert getattr(again.unwrapped, name) == AS_OBJECTS[name]
+    assert _resolved(again.unwrapped, name) == AS_OBJECTS[name]
     a, _ = env.reset(seed=4)
     b, _ = again.reset(seed=4)
     np.testing.assert_array_equal(a, b)
@@ -91,7 +96,7 @@ def test_spec_round_trips_through_json(name):
 
 def test_numbers_accept_numpy_scalars_and_refuse_bools_strings_complex_and_non_finite():
     env = InlineMooringEnv(start={"along_track": np.float32(5.0), "cross_track": np.int64(2)})
-    assert env.start.along_track == 5.0 and type(env.start.cross_track) is float
+    assert env.task.start.along_track == 5.0 and type(env.task.start.cross_track) is float
     for bad in (True, "5", 1j, math.nan, math.inf):
         with pytest.raises(ValueError, match="along_track"):
             InlineMooringEnv(start={"along_track": bad})

@@ -210,7 +210,7 @@ def _env(**plant):
 def test_thrust_lag_reaches_63_percent_at_one_time_constant():
     env = _env(thrust_time_constant=1.6)  # two control steps of 0.8 s
     env.reset(seed=0)
-    full = env.actuators.max_azimuth_force
+    full = env.world.actuators.max_azimuth_force
     thrust = []
     for _ in range(10):
         env.step(np.array([1.0, 0.0, 0.0], dtype=np.float32))

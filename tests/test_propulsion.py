@@ -167,7 +167,7 @@ def test_the_dynamics_feel_the_envelope_at_the_thrusters_inflow():
 def test_envs_cap_the_thrust_at_speed_and_the_paper_preset_does_not():
     for name, capped in (("realistic", True), ("paper", False)):
         env = gym.make("InlineMooring-v0", actuators=name, plant="realistic").unwrapped
-        hull = env.hull
+        hull = env.world.hull
         assert (hull.propeller is not None) == capped
     lim = ActuatorLimits("mine", 5.0e4, 2.0e4, 0.2, power=KEMPENAAR_POWER)
     assert lim.power is KEMPENAAR_POWER
@@ -202,7 +202,7 @@ def test_the_power_model_takes_nested_mappings_like_every_option():
             "power": {"engine": {"rated_power": 4.0e5}, "propeller": {"diameter": 1.7}},
         },
     ).unwrapped
-    assert env.actuators.power == PowerModel(
+    assert env.world.actuators.power == PowerModel(
         propeller=Propeller(diameter=1.7), engine=Engine(rated_power=4.0e5)
     )
     with pytest.raises(ValueError, match=r"actuators\.power\.engine: unknown key\(s\) \['rpm'\]"):

@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 import mooring_gym
-from baselines import evaluate, files
+from baselines.common import files
+from baselines.running import evaluate
 
 ROOT = Path(__file__).resolve().parents[1]
 PD = ["--policy", "pd", "--scenarios", "none", "--no-figures"]

@@ -104,7 +104,7 @@ def test_no_randomisation_draws_nothing_and_keeps_the_vessel():
     for plant in ("paper", {"randomisation": "none"}, {"randomisation": None}):
         env = InlineMooringEnv(scenario="heavy", plant=plant)
         obs, _ = env.reset(seed=4)
-        assert env.episode_vessel is env.vessel and env.episode_parameters is None
+        assert env.episode_vessel is env.world.vessel and env.episode_parameters is None
         runs.append((obs.tobytes(), env.np_random.random()))
     assert runs[0] == runs[1] == runs[2]
 
@@ -140,5 +140,5 @@ def test_realistic_randomised_plant_validates_and_every_field_is_documented():
     assert plant.randomisation is STANDARD_RANDOMISATION and not plant.is_paper
     env = InlineMooringEnv(plant=plant)
     env.reset(seed=0)
-    assert env.episode_hull is not None and env.episode_hull != env.hull
+    assert env.episode_hull is not None and env.episode_hull != env.world.hull
     assert set(LOADING_FIELDS) <= set(KEMPENAAR_LOADED.__dataclass_fields__)

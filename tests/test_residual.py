@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import mooring_gym
-from baselines import cli
-from baselines.distilled_policy import FIELDS, DistilledPolicy
-from baselines.residual import ResidualPolicy, ResidualSpec, compose
+from baselines.common import cli
+from baselines.controllers.distilled_policy import FIELDS, DistilledPolicy
+from baselines.controllers.residual import ResidualPolicy, ResidualSpec, compose
 
 SIZE = len(FIELDS)
 
@@ -51,7 +51,7 @@ def test_bad_residual_options_are_refused(tmp_path, base, scale, message):
 
 def test_the_wrapper_applies_the_composed_action_to_the_batched_env(tmp_path):
     pytest.importorskip("stable_baselines3")
-    from baselines.residual_env import ResidualVecEnv
+    from baselines.learning.residual_env import ResidualVecEnv
     from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
 
     base = DistilledPolicy.load(_base(tmp_path / "base.npz"))
@@ -76,9 +76,9 @@ def test_a_residual_run_saves_its_base_beside_every_model_and_acts_on_it(tmp_pat
     pytest.importorskip("stable_baselines3")
     from stable_baselines3 import PPO
 
-    from baselines.normalization import load_statistics
-    from baselines.policies import check_policy_spec, make_policy
-    from baselines.train import main
+    from baselines.controllers.normalization import load_statistics
+    from baselines.controllers.policies import check_policy_spec, make_policy
+    from baselines.learning.train import main
 
     base_path = _base(tmp_path / "base.npz")
     out = tmp_path / "residual"
@@ -117,7 +117,7 @@ def test_a_residual_run_saves_its_base_beside_every_model_and_acts_on_it(tmp_pat
 
 def test_residual_scale_without_a_base_is_refused(tmp_path, capsys):
     pytest.importorskip("stable_baselines3")
-    from baselines.train import main
+    from baselines.learning.train import main
 
     with pytest.raises(SystemExit):
         main(["--residual-scale", "0.2", "--out", str(tmp_path / "r")])

@@ -1,4 +1,5 @@
-"""Training (baselines.train), the curriculum start, the beacon reward and the comparison."""
+"""Training (baselines.learning.train), the curriculum start, the beacon reward and the
+comparison."""
 
 import json
 import math
@@ -9,11 +10,11 @@ import pytest
 from scipy.integrate import quad
 
 import mooring_gym
-from baselines.compare import compare, episode_metrics
-from baselines.evaluate import evaluate
-from baselines.policies import make_policy
-from baselines.protocol import EvalConfig
-from baselines.train import ALGORITHMS, env_options, load_hyperparams, train
+from baselines.controllers.policies import make_policy
+from baselines.learning.train import ALGORITHMS, env_options, load_hyperparams, train
+from baselines.running.compare import compare, episode_metrics
+from baselines.running.evaluate import evaluate
+from baselines.running.protocol import EvalConfig
 from mooring_gym import StartDistribution
 from mooring_gym.berth import DEFAULT_PORT
 from mooring_gym.path import Route
@@ -104,7 +105,7 @@ def test_curriculum_start_from_the_berth_lies_within_along_track_of_the_route_en
     along = 120.0
     start = StartDistribution(along_track=along, cross_track=0.0, heading=0.0, from_berth=True)
     env = gym.make(mooring_gym.ENV_ID, start=start)
-    route = env.unwrapped.route
+    route = env.unwrapped.task.route
     remaining = []
     for seed in range(40):
         env.reset(seed=seed)
@@ -120,7 +121,7 @@ def test_curriculum_start_from_the_berth_lies_within_along_track_of_the_route_en
 
 def test_berth_beacon_and_arrival_terms():
     env = gym.make(mooring_gym.ENV_ID)
-    w = env.unwrapped.reward_weights
+    w = env.unwrapped.task.reward_weights
     bx, by = DEFAULT_PORT.berth
     psi = DEFAULT_PORT.berth_heading
     # 30 m short of the berth along the quay heading, at rest: the cone gives w (1 - 30 / R).
@@ -199,7 +200,7 @@ def test_comparison_writes_one_report_from_evaluation_folders(tmp_path):
 
 
 def test_train_command_line_with_overrides(tmp_path):
-    from baselines.train import main
+    from baselines.learning.train import main
 
     out = tmp_path / "cli"
     result = main(
@@ -237,7 +238,7 @@ def test_train_command_line_with_overrides(tmp_path):
 def test_shipped_ppo_models_moor_from_the_protocol_start(model, scenario, seed):
     from pathlib import Path
 
-    from baselines.protocol import run_episode
+    from baselines.running.protocol import run_episode
 
     path = Path(__file__).resolve().parents[1] / "examples" / "models" / f"{model}.zip"
     config = EvalConfig(policy=f"ppo:{path}", scenarios=(scenario,))

@@ -17,9 +17,10 @@ from pathlib import Path
 
 import pytest
 
-from baselines import cli, evaluate
-from baselines.records import INDEX, check_record
-from baselines.run_lock import LOCK_NAME, holder, writer_lock
+from baselines.common import cli
+from baselines.common.run_lock import LOCK_NAME, holder, writer_lock
+from baselines.running import evaluate
+from baselines.running.records import INDEX, check_record
 
 ROOT = Path(__file__).resolve().parents[1]
 PD = ["--policy", "pd", "--scenarios", "none", "--no-figures"]
@@ -31,7 +32,7 @@ WRITER = textwrap.dedent(
     """
     import contextlib, io, json, sys, time
     from pathlib import Path
-    from baselines import cli
+    from baselines.common import cli
 
     @cli.command("writer")
     def write(out, name, at):
@@ -157,7 +158,8 @@ def test_a_live_writer_is_never_taken_over(tmp_path):
     with writer_lock(out):
         # This process holds it: another process asking to finish the run is refused.
         probe = (
-            "import sys; from pathlib import Path; from baselines.run_lock import writer_lock\n"
+            "import sys; from pathlib import Path\n"
+            "from baselines.common.run_lock import writer_lock\n"
             "try:\n    with writer_lock(Path(sys.argv[1]), take_over=True): pass\n"
             "except Exception as exc: print(type(exc).__name__, exc)"
         )
@@ -276,7 +278,7 @@ def test_a_run_file_of_another_shape_is_one_line(clean_run, tmp_path, capsys):
 
 
 def test_compare_refuses_a_finished_run_with_a_tampered_record(clean_run, tmp_path, capsys):
-    from baselines import compare
+    from baselines.running import compare
 
     out = _copy(clean_run, tmp_path / "pd")
     _edit(out / "records" / "none_002.json", _set("quay_contacts", 0.5))

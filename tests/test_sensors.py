@@ -87,8 +87,8 @@ def test_the_observation_is_computed_from_the_reported_state():
     for m, obs in zip(reported[1:], observations[1:], strict=True):
         x, y, psi = m.state[:3]
         # CTE of eq. (18) of the reported position at its closest point (searched globally).
-        s = env.route.closest_point_global(x, y)
-        xr, yr, dxr, dyr = env.route.evaluate(s)[:4]
+        s = env.task.route.closest_point_global(x, y)
+        xr, yr, dxr, dyr = env.task.route.evaluate(s)[:4]
         psi_r = math.atan2(dyr, dxr)
         cte = cross_track_error(x, y, xr, yr, psi_r, mooring_gym.ops.SCALAR)
         assert obs[i_cte] == pytest.approx(cte, abs=1e-4)

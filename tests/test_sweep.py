@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from baselines.sweep import comparable_records, load_spec, main
+from baselines.running.sweep import comparable_records, load_spec, main
 
 SPEC = {
     "policies": ["pd", "random"],
@@ -234,7 +234,7 @@ def test_a_killed_ray_worker_is_retried_and_every_episode_runs_once(tmp_path):
     pytest.importorskip("ray")
     spec = {"policies": ["nmpc"], "scenarios": ["none", "mild"], "episodes": 3}
     out = tmp_path / "killed"
-    command = [sys.executable, "-m", "baselines.sweep", str(_write(tmp_path, spec)),
+    command = [sys.executable, "-m", "baselines.running.sweep", str(_write(tmp_path, spec)),
                "--out", str(out), "--no-figures", "--backend", "ray", "--workers", "2"]  # fmt: skip
     sweep = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -270,7 +270,7 @@ def test_an_interrupted_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     spec = {"policies": ["nmpc", "pd"], "scenarios": ["none", "mild"], "episodes": 2}
     path = _write(tmp_path, spec)
     out = tmp_path / "interrupted"
-    command = [sys.executable, "-m", "baselines.sweep", str(path), "--out", str(out),
+    command = [sys.executable, "-m", "baselines.running.sweep", str(path), "--out", str(out),
                "--no-figures"]  # fmt: skip
     run = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
@@ -290,7 +290,7 @@ def test_an_interrupted_sweep_resumes_to_the_uninterrupted_result(tmp_path):
 
 def test_a_figure_per_varied_axis(tmp_path):
     pytest.importorskip("matplotlib")
-    from baselines.sweep import plot_axes
+    from baselines.running.sweep import plot_axes
 
     out, rows = _run(tmp_path, "figures")
     written = plot_axes(rows, out)

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from baselines.train_sweep import aggregate
+from baselines.learning.train_sweep import aggregate
 
 
 def test_aggregate_of_hand_made_evaluations(tmp_path):
@@ -44,7 +44,7 @@ def test_two_seeds_train_on_the_backend_into_run_folders_and_aggregate(tmp_path,
     pytest.importorskip("stable_baselines3")
     if backend == "ray":
         pytest.importorskip("ray")
-    from baselines.train import main
+    from baselines.learning.train import main
 
     out = tmp_path / "ppo"
     args = ["--algo", "ppo", "--seeds", "0", "1", "--total-timesteps", "2048", "--out", str(out),

@@ -288,7 +288,7 @@ def test_sb3_adapter_attributes_and_methods_are_those_of_the_shared_configuratio
 def test_native_vector_env_equals_single_envs_when_vessels_stall_within_the_ramp():
     # No thrust against a 1 m/s head current from starts up to 75 m out at 0.8 m/s: vessels stop
     # within L_d and the creep floor switches on mid-episode, in each env as in the single env.
-    heading = gym.make("InlineMooring-v0").unwrapped.port.berth_heading
+    heading = gym.make("InlineMooring-v0").unwrapped.task.port.berth_heading
     options = {
         "current": (-math.cos(heading), -math.sin(heading)),
         "wind": (0.0, 0.0),

@@ -7,7 +7,7 @@ import inspect
 import math
 import numbers
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -16,8 +16,6 @@ import numpy as np
 from gymnasium import spaces
 
 from mooring_gym.berth import (
-    MooringCriterion,
-    PortLayout,
     hull_outline,
     mooring_success,
     quay_contact,
@@ -25,7 +23,6 @@ from mooring_gym.berth import (
 from mooring_gym.disturbances import (
     MAX_WIND_SPEED,
     Disturbance,
-    Scenario,
     disturbance_summary,
     sample_disturbance,
 )
@@ -40,8 +37,8 @@ from mooring_gym.episode import (
     episode_summary,
     new_record,
 )
-from mooring_gym.governor import NO_FLOOR, SurgeProfile
-from mooring_gym.gusts import GustModel, gusts_at
+from mooring_gym.governor import NO_FLOOR
+from mooring_gym.gusts import gusts_at
 from mooring_gym.hydrodynamics import HullForces
 from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, OUTCOMES, step_info
 from mooring_gym.kernels import (
@@ -50,13 +47,11 @@ from mooring_gym.kernels import (
 )
 from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS
 from mooring_gym.ops import SCALAR
-from mooring_gym.plant import PlantModel
 from mooring_gym.randomisation import EpisodeParameters
 from mooring_gym.rewards import (
     REWARD_TERMS,
-    RewardWeights,
 )
-from mooring_gym.sensors import SensorModel, reported_state
+from mooring_gym.sensors import reported_state
 from mooring_gym.start import (
     START_DRAWS,
     StartDistribution,
@@ -64,16 +59,14 @@ from mooring_gym.start import (
     start_state,
     start_state_option,
 )
-from mooring_gym.task import CONTROL_DT, DEFAULT_MAX_DURATION, PLANT_DT, Task
+from mooring_gym.task import CONTROL_DT, PLANT_DT, Task
 from mooring_gym.thrusters import (
-    ActuatorLimits,
     scale_action,
 )
 from mooring_gym.tracking import Kinematics, Reference, track_route
 from mooring_gym.validation import as_number, resolve_option
 from mooring_gym.vessel import VesselParams
-from mooring_gym.wind import BLENDERMANN_CARGO_LOADED, WindCoefficients
-from mooring_gym.world import EpisodeSeries, draw_series, resolve_options
+from mooring_gym.world import WORLD_OPTIONS, EpisodeSeries, draw_series, resolve_options
 
 __all__ = [
     "CONTROL_DT",
@@ -272,55 +265,22 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
       - 0.2.1: ``render_mode`` checked through ``gym.make``, integer actions beyond int64's
         float range clipped like any other, a warning when an outer ``TimeLimit`` exceeds the
         env's own step limit; no episode changed.
+      - unreleased: the options resolve into ``env.task`` and ``env.world``
+        (:mod:`mooring_gym.world`), which hold what the env's attributes of those names held
+        (``env.vessel`` is now ``env.world.vessel``, ``env.route`` is ``env.task.route``); no
+        episode changed.
     """
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": 10}  # noqa: RUF012 (Gymnasium's)
 
-    ACCEPTED_KWARGS: ClassVar[tuple[str, ...]] = (
-        "scenario",
-        "vessel",
-        "actuators",
-        "plant",
-        "gusts",
-        "sensors",
-        "port",
-        "wind",
-        "current",
-        "wind_coefficients",
-        "randomize_wind_coefficients",
-        "criterion",
-        "surge_profile",
-        "reward_weights",
-        "start",
-        "max_duration",
-        "info",
-        "render_mode",
-    )
+    ACCEPTED_KWARGS: ClassVar[tuple[str, ...]] = (*WORLD_OPTIONS, "info", "render_mode")
+    """Every keyword the env takes: ``resolve_options``' options, ``info`` and ``render_mode``."""
     RESET_OPTIONS: ClassVar[tuple[str, ...]] = ("disturbance", "state")
 
     def __init__(
-        self,
-        scenario: str | Scenario = "none",
-        vessel: str | VesselParams = "loaded",
-        actuators: str | ActuatorLimits = "paper",
-        plant: str | PlantModel | Mapping[str, Any] = "paper",
-        gusts: str | GustModel | Mapping[str, Any] = "none",
-        sensors: str | SensorModel | Mapping[str, Any] = "ideal",
-        port: PortLayout | None = None,
-        wind: Sequence[float] | None = None,
-        current: Sequence[float] | None = None,
-        wind_coefficients: WindCoefficients = BLENDERMANN_CARGO_LOADED,
-        randomize_wind_coefficients: bool = False,
-        criterion: MooringCriterion | None = None,
-        surge_profile: SurgeProfile | None = None,
-        reward_weights: RewardWeights | Mapping[str, float] | None = None,
-        start: StartDistribution | None = None,
-        max_duration: float = DEFAULT_MAX_DURATION,
-        info: str = "full",
-        render_mode: str | None = None,
-        **unknown: Any,
+        self, *, info: str = "full", render_mode: str | None = None, **options: Any
     ) -> None:
-        require_known_options(unknown)
+        require_known_options(options)
         if render_mode is not None and render_mode not in ("human", "rgb_array"):
             raise ValueError(
                 f"render_mode must be one of ['human', 'rgb_array'] or None, got {render_mode!r}"
@@ -331,35 +291,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         if not isinstance(info, str) or info not in INFO_LEVELS:
             raise ValueError(f"info must be one of {list(INFO_LEVELS)}, got {info!r}")
-        self.task, self.world = task, world = resolve_options(
-            scenario=scenario,
-            vessel=vessel,
-            actuators=actuators,
-            plant=plant,
-            gusts=gusts,
-            sensors=sensors,
-            port=port,
-            wind=wind,
-            current=current,
-            wind_coefficients=wind_coefficients,
-            randomize_wind_coefficients=randomize_wind_coefficients,
-            criterion=criterion,
-            surge_profile=surge_profile,
-            reward_weights=reward_weights,
-            start=start,
-            max_duration=max_duration,
-        )
-        # The world's and the task's parts, under the names the env has always had.
-        self.scenario, self.vessel, self.actuators = world.scenario, world.vessel, world.actuators
-        self.plant, self.hull = world.plant, world.hull
-        self.gusts, self.sensors = world.gusts, world.sensors
-        self.wind_coefficients = world.wind_coefficients
-        self.randomize_wind_coefficients = world.randomize_wind_coefficients
-        self.fixed_wind, self.fixed_current = world.fixed_wind, world.fixed_current
-        self.port, self.criterion, self.route = task.port, task.criterion, task.route
-        self.surge_profile, self.reward_weights = task.surge_profile, task.reward_weights
-        self.start, self.max_duration = task.start, task.max_duration
-        self.control_dt, self.plant_dt = task.control_dt, task.plant_dt
+        self.task, self.world = task, world = resolve_options(**options)
         self.info_level = info
         self._full_info = info == "full"
         self._step_limit = task.step_limit
@@ -367,7 +299,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         # Whether the thrusts act as commanded (no lag, no dead time): the command is then the
         # kernel's thrust.
         self._plain_thrust = (
-            self.plant.thrust_time_constant == 0.0 and self.plant.dead_time_steps == 0
+            world.plant.thrust_time_constant == 0.0 and world.plant.dead_time_steps == 0
         )
         self.render_mode = render_mode
 
@@ -389,16 +321,16 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._record = new_record()
         self._needs_reset = True
         self._floor = NO_FLOOR  # the episode's creep floor of u_d (SurgeProfile.episode_floor)
-        self._watch_stalls = self.surge_profile.watches_stalls
+        self._watch_stalls = self.task.surge_profile.watches_stalls
         self._series = EpisodeSeries(None, None, None)  # the gusts', sensors' and vessel's draws
         # The episode's vessel and hull terms (plant.randomisation draws them; else the env's).
-        self._vessel, self._hull = self.vessel, self.hull
+        self._vessel, self._hull = self.world.vessel, self.world.hull
         # The sensors: the true states of the delay, oldest first, and the reported state with
         # its route tracking (what the observation and measurement() carry).
         self._history: list[VesselState] = []
         self._meas = VesselState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._meas_kin: Kinematics | None = None
-        self._set_disturbance(Disturbance(coefficients=self.wind_coefficients))
+        self._set_disturbance(Disturbance(coefficients=self.world.wind_coefficients))
 
     # ------------------------------------------------------------------ public
     @property
@@ -458,7 +390,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             time=self._time,
             thrust=self._forces,
             surge_floor=self._floor,
-            pending=tuple(scale_action(*a, self.actuators) for a in self._pending),
+            pending=tuple(scale_action(*a, self.world.actuators) for a in self._pending),
         )
 
     @property
@@ -472,7 +404,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def scale_action(self, action: np.ndarray) -> tuple[float, float, float]:
         """Physical (F_T [N], F_B [N], α_cmd [rad]) of a normalised action (clipped to [-1, 1])."""
-        return scale_action(*self._check_action(action), self.actuators)
+        return scale_action(*self._check_action(action), self.world.actuators)
 
     # ------------------------------------------------------------- gym API
     def draw_episode(
@@ -493,19 +425,20 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(
                 f"reset options: unknown key(s) {unknown}; accepted: {list(self.RESET_OPTIONS)}"
             )
+        world = self.world
         drawn = sample_disturbance(
-            self.scenario, rng, self.randomize_wind_coefficients, self.wind_coefficients
+            world.scenario, rng, world.randomize_wind_coefficients, world.wind_coefficients
         )
         if "disturbance" in options:
             disturbance = resolve_option(
                 "reset option 'disturbance'", options["disturbance"], Disturbance
             )
-        elif self.fixed_wind is None and self.fixed_current is None:
+        elif world.fixed_wind is None and world.fixed_current is None:
             disturbance = drawn
         else:
             disturbance = Disturbance(
-                wind=drawn.wind if self.fixed_wind is None else self.fixed_wind,
-                current=drawn.current if self.fixed_current is None else self.fixed_current,
+                wind=drawn.wind if world.fixed_wind is None else world.fixed_wind,
+                current=drawn.current if world.fixed_current is None else world.fixed_current,
                 coefficients=drawn.coefficients,
             )
         along, side, dpsi = (float(v) for v in start_numbers(rng.random(START_DRAWS)))
@@ -516,7 +449,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             self.task.start, self.task.route, along, side, dpsi, current, SCALAR
         )
         if "state" in options:
-            state = start_state_option(options["state"], self.port.berth)
+            state = start_state_option(options["state"], self.task.port.berth)
             s_start = None
         return disturbance, state, s_start, series
 
@@ -548,8 +481,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         disturbance, self._state, s_start, self._series = self.draw_episode(self.np_random, options)
         # A given state is located on the route by the global search; a drawn one knows its
         # route parameter, and the first tracking searches locally from there.
-        s = self.route.closest_point_global(*self._state[:2]) if s_start is None else s_start
-        self._floor = self.surge_profile.episode_floor(self.route.remaining_distance(s))
+        s = self.task.route.closest_point_global(*self._state[:2]) if s_start is None else s_start
+        self._floor = self.task.surge_profile.episode_floor(self.task.route.remaining_distance(s))
         if self._series.parameters is not None:
             self._set_vessel(self._series.parameters)
         self._set_disturbance(disturbance)
@@ -557,7 +490,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._alpha = 0.0
         self._alpha_cmd = 0.0
         self._forces = self._command = (0.0, 0.0)
-        self._pending = [(0.0, 0.0, 0.0)] * self.plant.dead_time_steps
+        self._pending = [(0.0, 0.0, 0.0)] * self.world.plant.dead_time_steps
         self._prev_action = (0.0, 0.0, 0.0)
         self._time = 0.0
         self._steps = 0
@@ -567,7 +500,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._needs_reset = False
         self._kin = track_route(self.task, self._state, self._current, s, SCALAR, None, self._floor)
         if self._series.sensor_noise is not None:
-            self._history = [self._state] * (self.sensors.delay_steps + 1)
+            self._history = [self._state] * (self.world.sensors.delay_steps + 1)
             self._sense(None)
         self._terms: tuple[float, ...] = (0.0,) * len(REWARD_TERMS)
         kpis = approach_kpis(self._record, 0.0, SCALAR)
@@ -600,15 +533,15 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.render_mode is not None:
             self._track.append((x, y))
         steps = self._steps + 1
-        now = steps * self.control_dt  # no round-off build-up over an episode
-        route = self.route
+        now = steps * self.task.control_dt  # no round-off build-up over an episode
+        route = self.task.route
         s = route.closest_point_local(x, y, kin.path_parameter, window, first=search)
         # The expensive tests only where they can matter: eq. (21) in the hold phase, the hull
         # outline near the quay (the hull lies within its circumscribed circle).
         rec = self._record
-        moorable = rec.hold and mooring_success(self.port, self.criterion, x, y, psi)[0]
+        moorable = rec.hold and mooring_success(self.task.port, self.task.criterion, x, y, psi)[0]
         contact = quay_distance <= self.task.hull_radius and quay_contact(
-            self.port, hull_outline(x, y, psi, self.vessel.loa, self.vessel.beam)
+            self.task.port, hull_outline(x, y, psi, self.world.vessel.loa, self.world.vessel.beam)
         )
         (kin, terms, reward, record, outcome_code, hold_check, kpis, observation) = kernels.assess(
             state=state,
@@ -631,7 +564,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._state, self._alpha, self._alpha_cmd = state, alpha, alpha_cmd
         self._forces, self._prev_action = (f_t, f_b), action_
         self._command = (
-            (f_t, f_b) if self._plain_thrust else scale_action(*action_, self.actuators)[:2]
+            (f_t, f_b) if self._plain_thrust else scale_action(*action_, self.world.actuators)[:2]
         )
         self._steps, self._time, self._kin, self._kpis = steps, now, kin, kpis
         self._record, self._hold_check, self._terms = record, hold_check, terms
@@ -668,9 +601,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         if (
             self._floor == NO_FLOOR
             and self._watch_stalls
-            and self.surge_profile.stalled(kin.remaining, kin.surge)
+            and self.task.surge_profile.stalled(kin.remaining, kin.surge)
         ):  # eq. (14) has stalled the vessel within L_d: the creep floor from this step on
-            self._floor = self.surge_profile.creep_speed
+            self._floor = self.task.surge_profile.creep_speed
             kernels.set_floor(self._floor)
         acting = action
         if self._pending:  # the plant's dead time: the oldest pending command acts now
@@ -691,10 +624,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             from mooring_gym.render import TopDownRenderer
 
             self._renderer = TopDownRenderer(
-                self.port,
-                self.route,
-                self.vessel,
-                self.criterion,
+                self.task.port,
+                self.task.route,
+                self.world.vessel,
+                self.task.criterion,
                 human=self.render_mode == "human",
                 fps=self.metadata["render_fps"],
             )
@@ -719,7 +652,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._wind = disturbance.wind
         self._current = disturbance.current
         self._coeffs = ModelCoefficients.from_params(
-            self._vessel, disturbance.coefficients, self.plant
+            self._vessel, disturbance.coefficients, self.world.plant
         )
         self._disturbance_info = disturbance.as_dict()
         if self._kernels is not None:
@@ -731,7 +664,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
     def _set_vessel(self, parameters: EpisodeParameters) -> None:
         """The episode's drawn vessel and hull terms (``plant.randomisation``)."""
         self._vessel = parameters.vessel
-        self._hull = self.plant.episode_hull(parameters, self.actuators)
+        self._hull = self.world.plant.episode_hull(parameters, self.world.actuators)
         if self._kernels is not None:
             self._kernels.set_hull(self._hull)
 
@@ -740,7 +673,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         g = self._series.gusts
         if g is None:
             return
-        wind, current = gusts_at(self.gusts, g, k, self.control_dt, MAX_WIND_SPEED)
+        wind, current = gusts_at(self.world.gusts, g, k, self.task.control_dt, MAX_WIND_SPEED)
         self._wind, self._current = wind, current
         if self._kernels is not None:
             self._kernels.set_disturbance(wind, current)
@@ -769,7 +702,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         """This env's compiled plant step and observation (see ``mooring_gym.kernels``)."""
         if self._kernels is None:
             # Built for the env's vessel (the kernel's structure); the episode's numbers follow.
-            self._kernels = StepKernels(self.task, self.actuators, self.plant, self.vessel)
+            world = self.world
+            self._kernels = StepKernels(self.task, world.actuators, world.plant, world.vessel)
             self._kernels.set_hull(self._hull)
             self._kernels.set_surroundings(self._surroundings())
         return self._kernels
@@ -801,7 +735,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._step_kernels().observe(
             state=state,
             kinematics=kin,
-            headings_ahead=self.route.headings_ahead(s, LOOKAHEAD_DISTANCES),
+            headings_ahead=self.task.route.headings_ahead(s, LOOKAHEAD_DISTANCES),
             previous_action=self._prev_action,
             azimuth=self._alpha,
             hold=rec.hold,
@@ -849,5 +783,5 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             current=self._current,
             time=self._time,
             phase=self.phase,
-            actuators=self.actuators,
+            actuators=self.world.actuators,
         )

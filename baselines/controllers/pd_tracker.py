@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from baselines.batching import act_on_each
+from baselines.common.batching import act_on_each
 from mooring_gym.dynamics import ModelCoefficients
 from mooring_gym.observation import OBSERVATION_INDEX
 from mooring_gym.ops import to_body, to_earth, wrap_angle
@@ -74,7 +74,7 @@ class PDPathTracker:
     def from_env(cls, env: Any, gains: PDGains | None = None) -> PDPathTracker:
         """Build the tracker for a (possibly wrapped) InlineMooring env."""
         base = env.unwrapped
-        return cls(base.vessel, base.actuators, base.disturbance.coefficients, gains)
+        return cls(base.world.vessel, base.world.actuators, base.disturbance.coefficients, gains)
 
     def predict(
         self,
@@ -129,7 +129,7 @@ class PDPathTracker:
 
 
 def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None:
-    """``--policy pd`` takes nothing to check (see :mod:`baselines.policies`)."""
+    """``--policy pd`` takes nothing to check (see :mod:`baselines.controllers.policies`)."""
 
 
 def build_policy(kind: str, argument: str, env: Any, seed: int | None, nmpc_options: Any) -> Any:

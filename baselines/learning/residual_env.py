@@ -1,6 +1,7 @@
 """The SB3 VecEnv of residual training: the agent's actions are corrections on a base policy.
 
-See :mod:`baselines.residual` for the composition. The wrapper sits directly on the batched env
+See :mod:`baselines.controllers.residual` for the composition. The wrapper sits directly on the
+batched env
 (below ``VecMonitor`` and ``VecNormalize``), so the base policy reads raw observations while the
 agent reads normalised ones, as each was trained.
 """
@@ -12,8 +13,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from baselines.distilled_policy import OutputPolicy
-from baselines.residual import compose
+from baselines.controllers.distilled_policy import OutputPolicy
+from baselines.controllers.residual import compose
 
 __all__ = ["ResidualVecEnv"]
 

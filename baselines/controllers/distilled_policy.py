@@ -10,7 +10,8 @@ pod to brake (a regression on α/π would average +0.95 and −0.95 to a command
 way). The file is one ``.npz`` of plain arrays (``format``, ``mean``, ``std``, ``weight_<i>``,
 ``bias_<i>``, ``fields``: the observation's field names, both checked on load, and
 ``feature_fields``, ``feature_scales``: the symlog features; a file of format v2 has none), read
-with ``allow_pickle=False``; ``baselines.distill`` writes it and the policy spec ``distilled:PATH``
+with ``allow_pickle=False``; ``baselines.learning.distill`` writes it and the policy spec
+``distilled:PATH``
 loads it. A forward pass is a few small matrix products: no torch is needed to act.
 :class:`DistilledEnsemble` is several such learners acting as one; :func:`load_distilled` reads
 either file.
@@ -25,8 +26,8 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from baselines.batching import OBSERVATION_SHAPE
-from baselines.files import write_bytes
+from baselines.common.batching import OBSERVATION_SHAPE
+from baselines.common.files import write_bytes
 from mooring_gym.berth import MooringCriterion
 from mooring_gym.observation import OBSERVATION_FIELDS, OBSERVATION_INDEX
 from mooring_gym.vessel import KEMPENAAR_LOADED
@@ -319,7 +320,8 @@ ENSEMBLE_FORMAT = "mooring-gym distilled ensemble v1"
 class DistilledEnsemble(OutputPolicy):
     """Distilled policies acting as one: the mean of their outputs.
 
-    Each member is a :class:`DistilledPolicy` fitted by ``baselines.distill`` from its own seed.
+    Each member is a :class:`DistilledPolicy` fitted by ``baselines.learning.distill`` from its own
+    seed.
     The ensemble's outputs (F̂_T, F̂_B, c, s) are the members' averaged, and its action is theirs
     as for one member: the forces clipped, the azimuth command atan2(s̄, c̄)/π, the circular mean
     of the members' commands weighted by the length of each (c, s). Averaging M learners fitted
@@ -428,7 +430,10 @@ class DistilledEnsemble(OutputPolicy):
 
 
 def load_distilled(path: Path) -> OutputPolicy:
-    """The policy in a file of ``baselines.distill`` or of this module (ValueError otherwise)."""
+    """The policy in a file of ``baselines.learning.distill`` or of this module.
+
+    Raises ValueError for any other file.
+    """
     data = read_arrays(path)
     kind: type[OutputPolicy] = DistilledPolicy
     if str(np.asarray(data.get("format", ""))) == ENSEMBLE_FORMAT:

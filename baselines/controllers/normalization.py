@@ -1,7 +1,8 @@
 """Observation-normalisation statistics of a trained agent, in a format that cannot run code.
 
 stable-baselines3 saves ``VecNormalize`` with pickle, and unpickling a file runs whatever code it
-names. ``baselines.train`` therefore also writes the statistics an agent needs to act as JSON
+names. ``baselines.learning.train`` therefore also writes the statistics an agent needs to act as
+JSON
 (``normalization.json``: mean, variance, clip and epsilon of the observation filter), and
 ``--policy ALGO:PATH`` loads only that JSON from beside the model. A ``vecnormalize.pkl`` is
 unpickled only when the user names it (``ALGO:PATH@STATS.pkl``).
@@ -18,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from baselines.files import file_beside, read_format_json, write_json
+from baselines.common.files import file_beside, read_format_json, write_json
 
 __all__ = ["FORMAT", "ObservationFilter", "find_statistics", "load_statistics", "save_statistics"]
 
@@ -106,7 +107,7 @@ def load_statistics(path: Path, size: int) -> ObservationFilter | None:
     else:
         raise ValueError(
             f"normalization statistics {path}: expected a .json file (written by "
-            "baselines.train) or a stable-baselines3 vecnormalize .pkl"
+            "baselines.learning.train) or a stable-baselines3 vecnormalize .pkl"
         )
     try:
         mean = np.asarray(data["mean"], dtype=np.float64)
@@ -133,7 +134,7 @@ def find_statistics(model: Path) -> Path | None:
     """The JSON statistics beside a model file; None if there are none.
 
     ``<stem>_normalization.json``, else the folder's ``normalization.json`` (the layout of
-    ``baselines.train``).
+    ``baselines.learning.train``).
     """
     return file_beside(model, "normalization.json")
 

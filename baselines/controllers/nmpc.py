@@ -42,7 +42,8 @@ current and wind coefficients: the paper's ideal measurements, with the disturba
 predictor (``know_disturbance=False`` hides it: the predictor then assumes still air and water).
 
 Without the oracle (``estimator="ekf"``): an extended Kalman filter on the same model
-(``baselines.estimator``) estimates the state, the current and a lumped body force and moment
+(``baselines.controllers.estimator``) estimates the state, the current and a lumped body force and
+moment
 from the sensors' position, heading and yaw rate; the predictor starts from the estimated state,
 moves the vessel in the estimated current and adds the estimated force over the horizon (an
 offset-free NMPC: a constant disturbance the model lacks is integrated into the force, so the
@@ -73,8 +74,8 @@ import casadi
 import gymnasium as gym
 import numpy as np
 
-from baselines.batching import act_on_each
-from baselines.estimator import DisturbanceEKF
+from baselines.common.batching import act_on_each
+from baselines.controllers.estimator import DisturbanceEKF
 from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
 from mooring_gym.governor import NO_FLOOR, reference_horizon
 from mooring_gym.observation import OBSERVATION_FIELDS
@@ -132,7 +133,7 @@ class NMPCConfig:
             see the module docstring).
         estimator: "none" (the paper: the measured state and the episode's disturbance) or
             "ekf": the state, current and a lumped disturbance force from an extended Kalman
-            filter on the sensors (``baselines.estimator``): the offset-free NMPC.
+            filter on the sensors (``baselines.controllers.estimator``): the offset-free NMPC.
         anemometer: With the estimator: the measured wind enters the model (else the wind is
             part of the lumped force).
         compiled: Generate C code of the NLP's functions, compile it with the system's C compiler
@@ -144,7 +145,7 @@ class NMPCConfig:
             protocol); "on" floors u_d at the profile's creep speed within L_d at every step, so
             a vessel short of the berth is always asked forward, also one drifting astern in the
             hold (the literal min(u, …) then follows it astern); "off" the literal rule. A
-            teacher for distillation labels recoveries with "on" (``baselines.distill``).
+            teacher for distillation labels recoveries with "on" (``baselines.learning.distill``).
     """
 
     horizon: int = 20

@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-from baselines.plots import caption, save_figure
+from baselines.running.plots import caption, save_figure
 
 __all__ = ["plot_intervals", "plot_learning_curves"]
 
@@ -74,7 +74,8 @@ def plot_intervals(result: dict[str, Any], path: Path) -> Path:
 def plot_learning_curves(curves: Mapping[str, tuple[dict[str, Any], int]], path: Path) -> Path:
     """Success and mean |CTE| of the training-time evaluations against env steps.
 
-    ``curves``: label -> (``baselines.train_sweep.learning_curves`` of its seeds, their number).
+    ``curves``: label -> (``baselines.learning.train_sweep.learning_curves`` of its seeds, their
+    number).
     """
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6.5), sharex=True)
     confidence = None

@@ -5,7 +5,7 @@ before anything is written. Every console script's ``main`` is wrapped by :func:
 prints one line for what a user can cause and exits: 2 for a :class:`UsageError` or an ``OSError``
 (a full disk, a folder below a file, a name too long), 130 for Ctrl-C, saying how to resume.
 Anything else is a bug and keeps its traceback. :func:`writing` holds ``--out``'s writer lock
-(:mod:`baselines.run_lock`) for the run.
+(:mod:`baselines.common.run_lock`) for the run.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, NoReturn, TypeVar
 
-from baselines.run_lock import LOCK_NAME, FolderBusyError, holder, writer_lock
+from baselines.common.run_lock import LOCK_NAME, FolderBusyError, holder, writer_lock
 
 __all__ = [
     "UsageError",
@@ -335,7 +335,8 @@ def _name_max(path: Path) -> int:
 def clear_out(out: Path) -> None:
     """Empty ``out`` (after ``--overwrite`` and all validation), creating it if needed.
 
-    The writer lock (:mod:`baselines.run_lock`) stays: the command emptying the folder holds it.
+    The writer lock (:mod:`baselines.common.run_lock`) stays: the command emptying the folder holds
+    it.
     """
     out.mkdir(parents=True, exist_ok=True)
     for entry in out.iterdir():

@@ -2,8 +2,8 @@
 
 Every command that runs episodes (evaluate, compare, sweeps, benchmarks, distillation's
 collection) runs them through :func:`run_episode` on the env :meth:`EvalConfig.env_kwargs`
-describes; the episode engine (:mod:`baselines.engine`) schedules them and the run folders
-(:mod:`baselines.evaluate`) keep what they return.
+describes; the episode engine (:mod:`baselines.running.engine`) schedules them and the run folders
+(:mod:`baselines.running.evaluate`) keep what they return.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines.batching import Policy
+from baselines.common.batching import Policy
 from mooring_gym import StartDistribution
 from mooring_gym.dynamics import station_keeping
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
@@ -73,7 +73,7 @@ class EvalConfig:
     """One evaluation run.
 
     Attributes:
-        policy: Policy spec (see ``baselines.policies``).
+        policy: Policy spec (see ``baselines.controllers.policies``).
         scenarios: Scenario names.
         episodes: Episodes per scenario.
         seed: Base seed; episode i uses seed + i.
@@ -179,14 +179,14 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any]
     base: InlineMooringEnv = env.unwrapped  # type: ignore[assignment]
     dist, parameters = base.disturbance, base.episode_parameters
     hold = station_keeping(
-        base.port.berth_heading,
+        base.task.port.berth_heading,
         dist.wind,
         dist.current,
         base.model,
         base.episode_vessel,
         base.episode_hull,
-        base.actuators.max_azimuth_force,
-        base.actuators.max_bow_force,
+        base.world.actuators.max_azimuth_force,
+        base.world.actuators.max_bow_force,
     )
     episode = dict(info["episode_kpis"])
     if episode.get("outcome") is None:  # truncated by an outer TimeLimit only

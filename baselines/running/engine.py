@@ -30,8 +30,8 @@ from typing import Any, NamedTuple, Protocol
 import gymnasium as gym
 
 import mooring_gym
-from baselines.policies import make_policy
-from baselines.protocol import EvalConfig, run_episode
+from baselines.controllers.policies import make_policy
+from baselines.running.protocol import EvalConfig, run_episode
 
 __all__ = [
     "BACKENDS",

@@ -1,13 +1,16 @@
 """A stable-baselines3 model as a policy: ``--policy ALGO:PATH[@STATS]``.
 
-``ALGO`` is one of :data:`baselines.policies.SB3_ALGORITHMS` and must be the algorithm the file
+``ALGO`` is one of :data:`baselines.controllers.policies.SB3_ALGORITHMS` and must be the algorithm
+the file
 was saved by (read from the zip's parameter names, nothing unpickled). The observation
 normalisation comes from ``STATS`` if given (a ``normalization.json`` written by
-``baselines.train``, a stable-baselines3 ``vecnormalize.pkl`` the user trusts, or ``none``),
+``baselines.learning.train``, a stable-baselines3 ``vecnormalize.pkl`` the user trusts, or
+``none``),
 otherwise from the JSON beside the model (``<stem>_normalization.json`` or the folder's
-``normalization.json``), otherwise none. A model trained as a residual (``baselines.train
+``normalization.json``), otherwise none. A model trained as a residual (``baselines.learning.train
 --residual-on``) acts on the base policy named by the ``residual.json`` beside it
-(:mod:`baselines.residual`). A pickle is never loaded unless named. Loading the model zip itself
+(:mod:`baselines.controllers.residual`). A pickle is never loaded unless named. Loading the model
+zip itself
 uses stable-baselines3's ``load``, which unpickles parts of the
 file: load only models you trust.
 """
@@ -22,14 +25,14 @@ from typing import Any
 
 import numpy as np
 
-from baselines.normalization import (
+from baselines.controllers.normalization import (
     ObservationFilter,
     announce,
     find_statistics,
     load_statistics,
 )
-from baselines.policies import SB3_ALGORITHMS
-from baselines.residual import ResidualPolicy, find_residual, load_residual
+from baselines.controllers.policies import SB3_ALGORITHMS
+from baselines.controllers.residual import ResidualPolicy, find_residual, load_residual
 from mooring_gym.observation import OBSERVATION_FIELDS
 
 __all__ = [
@@ -114,7 +117,7 @@ def load_sb3(algo: str, path: str, statistics: str | None = None) -> Any:
     """Load ``ALGO:PATH[@STATS]`` (see the module docstring); says what it loaded from where.
 
     A model trained as a residual (a ``residual.json`` beside it) acts on its base policy:
-    a :class:`~baselines.residual.ResidualPolicy`.
+    a :class:`~baselines.controllers.residual.ResidualPolicy`.
     """
     file, stats_path = sb3_files(algo, path, statistics)
     residual = find_residual(file)

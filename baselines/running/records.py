@@ -27,7 +27,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, TypeGuard
 
-from baselines.files import write_json
+from baselines.common.files import write_json
 from mooring_gym.info import OUTCOMES
 from mooring_gym.task import CONTROL_DT, MAX_EPISODE_STEPS
 

@@ -7,7 +7,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines.batching import act_on_each
+from baselines.common.batching import act_on_each
 
 __all__ = ["RandomPolicy", "build_policy", "check_policy"]
 
@@ -44,7 +44,7 @@ class RandomPolicy:
 
 
 def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None:
-    """``--policy random`` takes nothing to check (see :mod:`baselines.policies`)."""
+    """``--policy random`` takes nothing to check (see :mod:`baselines.controllers.policies`)."""
 
 
 def build_policy(kind: str, argument: str, env: Any, seed: int | None, nmpc_options: Any) -> Any:

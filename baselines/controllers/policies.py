@@ -1,7 +1,8 @@
 """Turn a ``--policy`` spec into an object with stable-baselines3's ``predict``.
 
 Specs: ``nmpc``, ``pd``, ``random``, ``ALGO:PATH[@STATS]`` for a stable-baselines3 model file
-(:mod:`baselines.sb3_policy`), ``distilled:PATH`` for a policy of ``baselines.distill`` or an
+(:mod:`baselines.controllers.sb3_policy`), ``distilled:PATH`` for a policy of
+``baselines.learning.distill`` or an
 ensemble of them (an ``.npz`` of plain arrays, read without pickle), or ``package.module:factory``
 for a user's callable ``factory(env) -> policy``.
 
@@ -17,7 +18,7 @@ import importlib
 from dataclasses import dataclass
 from typing import Any
 
-from baselines import cli
+from baselines.common import cli
 
 __all__ = ["POLICY_KINDS", "SB3_ALGORITHMS", "PolicyKind", "check_policy_spec", "make_policy"]
 
@@ -41,13 +42,13 @@ SB3_ALGORITHMS = ("a2c", "ddpg", "ppo", "sac", "td3", "tqc")
 """The stable-baselines3 (and sb3-contrib) algorithms a model spec may name."""
 
 POLICY_KINDS: dict[str, PolicyKind] = {
-    "nmpc": PolicyKind("baselines.nmpc", extras=("casadi",)),
-    "pd": PolicyKind("baselines.pd_tracker"),
-    "random": PolicyKind("baselines.random_policy"),
-    "distilled": PolicyKind("baselines.distilled_policy", argument=True),
+    "nmpc": PolicyKind("baselines.controllers.nmpc", extras=("casadi",)),
+    "pd": PolicyKind("baselines.controllers.pd_tracker"),
+    "random": PolicyKind("baselines.controllers.random_policy"),
+    "distilled": PolicyKind("baselines.controllers.distilled_policy", argument=True),
     **{
         algo: PolicyKind(
-            "baselines.sb3_policy",
+            "baselines.controllers.sb3_policy",
             argument=True,
             extras=("stable_baselines3", "torch") + (("sb3_contrib",) if algo == "tqc" else ()),
         )

@@ -4,7 +4,8 @@
 trains one run folder per seed (``DIR/seed_<s>/``, exactly today's single-run folder), each a
 job of one CPU, then writes ``DIR/aggregate.json`` and ``DIR/learning_curves.png``: the
 evaluation success rate and mean |CTE| against env steps, mean over seeds with a 95 % bootstrap
-interval over seeds × evaluation episodes (:mod:`baselines.intervals`), and the final success
+interval over seeds × evaluation episodes (:mod:`baselines.learning.intervals`), and the final
+success
 with its interval.
 """
 
@@ -16,9 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from baselines.engine import make_backend
-from baselines.files import plain, provenance, write_json
-from baselines.intervals import CONFIDENCE, RESAMPLES, interval
+from baselines.common.files import plain, provenance, write_json
+from baselines.learning.intervals import CONFIDENCE, RESAMPLES, interval
+from baselines.running.engine import make_backend
 
 __all__ = ["aggregate", "learning_curves", "train_seeds"]
 
@@ -36,7 +37,8 @@ def train_seeds(
 ) -> list[dict[str, Any]]:
     """``run`` of each plan on the backend, one job a seed; their results by seed.
 
-    ``run`` is :func:`baselines.train.run_training` for its plans (a module-level function, so
+    ``run`` is :func:`baselines.learning.train.run_training` for its plans (a module-level function,
+    so
     that the process pool and Ray pickle it by name).
     """
     results = list(make_backend(backend, workers, address).run(plans, run))
@@ -95,6 +97,6 @@ def aggregate(runs: Sequence[Path], out: Path, figure: bool = True) -> dict[str,
 
 
 def _plot(result: dict[str, Any], path: Path) -> None:
-    from baselines.benchmark_figures import plot_learning_curves
+    from baselines.learning.benchmark_figures import plot_learning_curves
 
     plot_learning_curves({"agent": (result, result["seeds"])}, path)

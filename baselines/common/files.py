@@ -48,7 +48,7 @@ def provenance() -> dict[str, Any]:
         "numpy": np.__version__,
         "platform": platform.platform(),
     }
-    here = Path(__file__).resolve().parents[1]  # the checkout (when installed editable)
+    here = Path(__file__).resolve().parents[2]  # the checkout (when installed editable)
     if not (here / ".git").exists():
         return made_by
     try:
@@ -80,7 +80,7 @@ def _git(checkout: Path, *arguments: str) -> str:
 def file_beside(model: Path, name: str) -> Path | None:
     """The file ``name`` that goes with a model file; None if there is none.
 
-    ``<stem>_<name>``, else the folder's ``name`` (the layout of ``baselines.train``).
+    ``<stem>_<name>``, else the folder's ``name`` (the layout of ``baselines.learning.train``).
     """
     for candidate in (model.with_name(f"{model.stem}_{name}"), model.with_name(name)):
         if candidate.is_file():

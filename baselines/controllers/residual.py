@@ -13,7 +13,8 @@ states it visits itself, where imitation left an error (the distilled NMPC's hol
 weather). Both act from the observation alone.
 
 ``baselines.train --residual-on distilled:PATH --residual-scale K`` trains through
-:class:`~baselines.residual_env.ResidualVecEnv` and writes the base policy and K beside every
+:class:`~baselines.learning.residual_env.ResidualVecEnv` and writes the base policy and K beside
+every
 model it saves (``residual.json`` and ``residual_base.npz``, no pickle); ``--policy ALGO:MODEL``
 then finds them there (:func:`find_residual`) and acts with :class:`ResidualPolicy`.
 """
@@ -27,8 +28,8 @@ from typing import Any, TypeGuard
 
 import numpy as np
 
-from baselines.distilled_policy import OutputPolicy, load_distilled
-from baselines.files import file_beside, read_format_json, write_json
+from baselines.common.files import file_beside, read_format_json, write_json
+from baselines.controllers.distilled_policy import OutputPolicy, load_distilled
 from mooring_gym.thrusters import wrap_azimuth_command
 
 __all__ = [
@@ -68,7 +69,7 @@ class ResidualSpec:
     """A residual run's base policy and scale, checked (ValueError naming the option).
 
     Args:
-        base: ``distilled:PATH``, a policy file of ``baselines.distill``.
+        base: ``distilled:PATH``, a policy file of ``baselines.learning.distill``.
         scale: k, the largest change of each normalised action component, in (0, 1] [-].
 
     Attributes:
