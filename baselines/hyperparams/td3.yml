@@ -1,7 +1,7 @@
 # rl-baselines3-zoo layout: one file per algorithm, keyed by env id. Usable unchanged as
 #   python -m rl_zoo3.train --algo ALGO --env InlineMooring-v0 --gym-packages mooring_gym -conf FILE
 # and read by `python -m baselines.train --algo ALGO` (the same keys, nothing evaluated as code):
-#   n_envs        vessels (baselines.learning.train: in the batched env; rl-zoo: single envs in a DummyVecEnv)
+#   n_envs        vessels (baselines.train: in the batched env; rl-zoo: single envs in a DummyVecEnv)
 #   n_timesteps   training budget (env steps, all vessels together)
 #   normalize     VecNormalize options
 #   env_kwargs    InlineMooring-v0 options as plain data; `start` is a StartDistribution mapping
