@@ -162,6 +162,32 @@ def test_ctrl_c_is_one_line_exit_130_and_the_run_resumes(workers, tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_sigterm_is_one_line_exit_143_releases_the_lock_and_the_run_resumes(workers, tmp_path):
+    # kill, a batch scheduler or a container's stop: SIGTERM to the command alone.
+    out = tmp_path / "run"
+    command = [_script("mooring-gym-evaluate"), "--policy", "pd", "--scenarios", "none",
+               "--episodes", "40", "--no-figures", "--out", str(out),
+               "--workers", workers]  # fmt: skip
+    proc = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while not list((out / "records").glob("*.json")) and time.time() < deadline:
+        time.sleep(0.2)
+    assert list((out / "records").glob("*.json")), "no episode finished before the deadline"
+    proc.send_signal(signal.SIGTERM)
+    stdout, stderr = proc.communicate(timeout=60)
+    done = subprocess.CompletedProcess(command, proc.returncode, stdout, stderr)
+    _one_line(done, 143, "terminated", "--resume")
+    assert not (out / ".writer.lock").exists()  # released: a plain rerun is told to --resume
+    partial = json.loads((out / "summary.json").read_text())
+    assert not partial["complete"] and partial["episodes_done"] >= 1
+    resumed = subprocess.run([*command, "--resume"], capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    assert "took over" not in resumed.stderr
+    assert json.loads((out / "summary.json").read_text())["episodes_done"] == 40
+
+
+@pytest.mark.slow
 def test_a_full_disk_is_one_line_and_keeps_the_finished_episodes(tmp_path):
     # RLIMIT_FSIZE: a file beyond 64 KiB fails with EFBIG, as on a full or capped file system.
     out = tmp_path / "run"

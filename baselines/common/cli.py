@@ -16,8 +16,10 @@ import functools
 import importlib.util
 import os
 import shutil
+import signal
 import sys
 import textwrap
+import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -94,6 +96,36 @@ _Main = TypeVar("_Main", bound=Callable[..., Any])
 INTERRUPTED = 130
 """Exit status after Ctrl-C (128 + SIGINT, as a shell reports it)."""
 
+TERMINATED = 128 + signal.SIGTERM
+"""Exit status after SIGTERM (``kill``, a batch scheduler's stop, a container's shutdown)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the command runs so that it stops as it does for Ctrl-C."""
+
+
+@contextmanager
+def _stopping_on_sigterm() -> Iterator[None]:
+    """SIGTERM raises :class:`Terminated` in the ``with`` block (in the main thread).
+
+    By default SIGTERM ends Python at once: no ``finally`` runs, so the run folder's writer lock
+    stays behind (stale, taken over only by ``--resume`` or ``--overwrite``), a process pool's
+    workers outlive their parent and the user reads nothing. Raised instead, it unwinds like
+    Ctrl-C: the pool is terminated, the lock released, and one line says what is kept.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum: int, frame: Any) -> None:
+        raise Terminated
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
 
 def os_error_text(exc: OSError) -> str:
     """An OSError as a user reads it: what failed, on which file, and why."""
@@ -117,8 +149,9 @@ def command(prog: str, resumable: bool = False) -> Callable[[_Main], _Main]:
     """Wrap a console script's ``main``: what a user can cause ends in one line, not a traceback.
 
     A :class:`UsageError` and an ``OSError`` print ``prog: error: ...`` and exit 2; Ctrl-C prints
-    ``prog: interrupted ...`` and exits 130, saying that the finished work is kept and how to
-    finish it (``resumable``: the command takes ``--resume``). The wrapped ``main`` keeps its
+    ``prog: interrupted ...`` and exits 130, SIGTERM ``prog: terminated ...`` and exits 143,
+    saying that the finished work is kept and how to finish it (``resumable``: the command
+    takes ``--resume``). The wrapped ``main`` keeps its
     return value for callers; its ``console`` attribute is the console script's entry point
     (``module:main.console`` in ``pyproject.toml``), which exits 0 on success.
     """
@@ -128,14 +161,17 @@ def command(prog: str, resumable: bool = False) -> Callable[[_Main], _Main]:
         def guarded(*args: Any, **kwargs: Any) -> Any:
             _WRITTEN.clear()
             try:
-                return main(*args, **kwargs)
+                with _stopping_on_sigterm():
+                    return main(*args, **kwargs)
             except UsageError as exc:
                 _fail(prog, str(exc))
             except OSError as exc:
                 _fail(prog, os_error_text(exc) + _kept(resumable))
-            except KeyboardInterrupt:
-                print(f"{prog}: interrupted{_kept(resumable)}", file=sys.stderr, flush=True)
-                raise SystemExit(INTERRUPTED) from None
+            except KeyboardInterrupt as exc:
+                terminated = isinstance(exc, Terminated)
+                what = "terminated" if terminated else "interrupted"
+                print(f"{prog}: {what}{_kept(resumable)}", file=sys.stderr, flush=True)
+                raise SystemExit(TERMINATED if terminated else INTERRUPTED) from None
 
         def console() -> int:
             # A console script does sys.exit(entry()): main's return value (a summary) would
