@@ -3,7 +3,8 @@
 A user's mistake (a bad option, a missing file, an occupied ``--out``) raises :class:`UsageError`
 before anything is written. Every console script's ``main`` is wrapped by :func:`command`, which
 prints one line for what a user can cause and exits: 2 for a :class:`UsageError` or an ``OSError``
-(a full disk, a folder below a file, a name too long), 130 for Ctrl-C, saying how to resume.
+(a full disk, a folder below a file, a name too long), 130 for Ctrl-C and 143 for SIGTERM,
+saying how to resume.
 Anything else is a bug and keeps its traceback. :func:`writing` holds ``--out``'s writer lock
 (:mod:`baselines.common.run_lock`) for the run.
 """
@@ -151,9 +152,9 @@ def command(prog: str, resumable: bool = False) -> Callable[[_Main], _Main]:
     A :class:`UsageError` and an ``OSError`` print ``prog: error: ...`` and exit 2; Ctrl-C prints
     ``prog: interrupted ...`` and exits 130, SIGTERM ``prog: terminated ...`` and exits 143,
     saying that the finished work is kept and how to finish it (``resumable``: the command
-    takes ``--resume``). The wrapped ``main`` keeps its
-    return value for callers; its ``console`` attribute is the console script's entry point
-    (``module:main.console`` in ``pyproject.toml``), which exits 0 on success.
+    takes ``--resume``). The wrapped ``main`` keeps its return value for callers; its
+    ``console`` attribute is the console script's entry point (``module:main.console`` in
+    ``pyproject.toml``), which exits 0 on success.
     """
 
     def wrap(main: _Main) -> _Main:
