@@ -126,10 +126,24 @@ def test_a_sweep_label_too_long_for_a_file_name_is_one_line_before_any_episode(t
     assert not (tmp_path / "s").exists()
 
 
+def _ctrl_c(proc: subprocess.Popen) -> None:
+    """Ctrl-C in a terminal: SIGINT to the process group, the pool's workers too."""
+    os.killpg(proc.pid, signal.SIGINT)
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    """``kill``, a batch scheduler's or a container's stop: SIGTERM to the command alone."""
+    proc.send_signal(signal.SIGTERM)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("workers", ["1", "2"])
-def test_ctrl_c_is_one_line_exit_130_and_the_run_resumes(workers, tmp_path):
-    # Ctrl-C in a terminal sends SIGINT to the process group: the pool's workers too.
+@pytest.mark.parametrize(
+    ("stop", "status", "word"), [(_ctrl_c, 130, "interrupted"), (_kill, 143, "terminated")]
+)
+def test_a_stopped_run_is_one_line_releases_its_lock_and_resumes(
+    stop, status, word, workers, tmp_path
+):
     out = tmp_path / "run"
     command = [_script("mooring-gym-evaluate"), "--policy", "pd", "--scenarios", "none",
                "--episodes", "40", "--no-figures", "--out", str(out),
@@ -145,40 +159,16 @@ def test_ctrl_c_is_one_line_exit_130_and_the_run_resumes(workers, tmp_path):
         start_new_session=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
+    # Stopped once an episode is finished: its summary (written after its record) is there.
     deadline = time.time() + 300  # a loaded machine (the suite on every core) is slow
-    while not list((out / "records").glob("*.json")) and time.time() < deadline:
+    while not (out / "summary.json").exists() and time.time() < deadline:
         time.sleep(0.2)
-    assert list((out / "records").glob("*.json")), "no episode finished before the deadline"
-    os.killpg(proc.pid, signal.SIGINT)
+    assert (out / "summary.json").exists(), "no episode finished before the deadline"
+    stop(proc)
     stdout, stderr = proc.communicate(timeout=60)
     done = subprocess.CompletedProcess(command, proc.returncode, stdout, stderr)
-    _one_line(done, 130, "interrupted", "--resume")
-    assert not (out / ".writer.lock").exists()
-    partial = json.loads((out / "summary.json").read_text())
-    assert not partial["complete"] and partial["episodes_done"] >= 1
-    resumed = subprocess.run([*command, "--resume"], capture_output=True, text=True)
-    assert resumed.returncode == 0, resumed.stderr[-2000:]
-    assert json.loads((out / "summary.json").read_text())["episodes_done"] == 40
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("workers", ["1", "2"])
-def test_sigterm_is_one_line_exit_143_releases_the_lock_and_the_run_resumes(workers, tmp_path):
-    # kill, a batch scheduler or a container's stop: SIGTERM to the command alone.
-    out = tmp_path / "run"
-    command = [_script("mooring-gym-evaluate"), "--policy", "pd", "--scenarios", "none",
-               "--episodes", "40", "--no-figures", "--out", str(out),
-               "--workers", workers]  # fmt: skip
-    proc = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    deadline = time.time() + 300
-    while not list((out / "records").glob("*.json")) and time.time() < deadline:
-        time.sleep(0.2)
-    assert list((out / "records").glob("*.json")), "no episode finished before the deadline"
-    proc.send_signal(signal.SIGTERM)
-    stdout, stderr = proc.communicate(timeout=60)
-    done = subprocess.CompletedProcess(command, proc.returncode, stdout, stderr)
-    _one_line(done, 143, "terminated", "--resume")
-    assert not (out / ".writer.lock").exists()  # released: a plain rerun is told to --resume
+    _one_line(done, status, word, "--resume")
+    assert not (out / ".writer.lock").exists()  # released: the resume finds no stale lock
     partial = json.loads((out / "summary.json").read_text())
     assert not partial["complete"] and partial["episodes_done"] >= 1
     resumed = subprocess.run([*command, "--resume"], capture_output=True, text=True)
