@@ -90,6 +90,13 @@ def test_report_numbers_equal_a_recomputation_from_the_trajectories(run):
         assert f"| {sc} | 1 | {int(moored)} | {1 - int(moored)} |" in report
         # Decision times in the report are those of the trajectory.
         assert entry["decision_time_ms"]["max"] == pytest.approx(t["decision_time_ms"].max())
+        # The paper's 700 kN / 150 kN hold every protocol berth at rest, so the hold bound is
+        # the static witness and the ceiling is the one episode.
+        record = json.loads((out / "records" / f"{sc}_000.json").read_text())
+        assert record["station_keeping"]["feasible"]
+        assert record["hold_bound"]["holdable"] and record["hold_bound"]["status"] == "static"
+        assert entry["holdable"] == 1 and entry["moored_beyond_bound"] == 0
+        assert f"| {int(moored)} / 1 | 1 |" in report
 
 
 def test_command_line_runs_other_policies(tmp_path):

@@ -408,6 +408,9 @@ def _episode_row(r: dict[str, Any]) -> dict[str, Any]:
     row["holding_azimuth_force_N"] = hold["azimuth_force_N"]
     row["holding_bow_force_N"] = hold["bow_force_N"]
     row["holding_feasible"] = int(hold["feasible"])
+    bound = r["hold_bound"]
+    row["holdable"] = int(bound["holdable"])
+    row["hold_violation_m"] = bound["violation_m"]
     for k, v in r.get("vessel", {}).items():  # the drawn vessel, with --randomisation only
         row[f"vessel_{k}"] = v
     return row

@@ -20,6 +20,7 @@ from baselines.common.batching import Policy
 from mooring_gym import StartDistribution
 from mooring_gym.dynamics import station_keeping
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
+from mooring_gym.feasibility import hold_bound
 from mooring_gym.governor import SurgeProfile
 from mooring_gym.info import TRAJECTORY_COLUMNS as STEP_COLUMNS
 from mooring_gym.info import trajectory_row
@@ -206,6 +207,11 @@ def run_episode(env: gym.Env, policy: Policy, seed: int) -> tuple[dict[str, Any]
             "bow_force_N": hold.bow_force,
             "feasible": bool(hold.feasible),
         },
+        # The hold bound: can eq. (21) be kept for the whole hold at all, under the episode's
+        # mean disturbance (a witness replayed on the plant; mooring_gym.feasibility)?
+        "hold_bound": hold_bound(
+            base.task, base.world, dist, base.episode_vessel, base.episode_hull
+        ).as_dict(),
     }
     return record, rows
 

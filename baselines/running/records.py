@@ -175,6 +175,13 @@ def check_record(
     _numbers(record, "station_keeping", ("azimuth_force_N", "bow_force_N"), problems)
     if isinstance(hold, dict) and not isinstance(hold.get("feasible"), bool):
         problems.append("station_keeping.feasible is not true or false")
+    bound = record.get("hold_bound")
+    if not isinstance(bound, dict) or not isinstance(bound.get("holdable"), bool):
+        problems.append("hold_bound.holdable is not true or false")
+    else:
+        violation = bound.get("violation_m")
+        if violation is not None and not (_is_number(violation) and violation >= 0.0):
+            problems.append(f"hold_bound.violation_m {violation!r} is not a length >= 0")
     if "vessel" in record:
         _numbers(record, "vessel", (), problems)
     if "estimator_resets" in record:

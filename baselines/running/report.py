@@ -81,6 +81,19 @@ def summarize(records: list[dict[str, Any]], scenarios: tuple[str, ...]) -> dict
         entry["mean_arrival_time_s"] = _mean([r["arrival_time_s"] for r in rs])
         entry["quay_contacts"] = sum(r["quay_contacts"] for r in rs)
         entry["holding_feasible"] = sum(bool(r["station_keeping"]["feasible"]) for r in rs)
+        holdable = [bool(r["hold_bound"]["holdable"]) for r in rs]
+        entry["holdable"] = sum(holdable)
+        # Moored where the bound found no witness: counterexamples to its local search (or a
+        # hold the gusts made easier than their mean).
+        entry["moored_beyond_bound"] = sum(
+            bool(r["mooring_success"]) and not h for r, h in zip(rs, holdable, strict=True)
+        )
+        entry["success_of_holdable"] = (
+            sum(bool(r["mooring_success"]) for r, h in zip(rs, holdable, strict=True) if h)
+            / entry["holdable"]
+            if entry["holdable"]
+            else None
+        )
         entry["solver_failures"] = sum(r.get("solver_failures", 0) for r in rs)
         entry["decision_time_ms"] = _time_stats(rs)
         out["scenarios"][sc] = entry
@@ -171,21 +184,30 @@ def _hold_table(summary: dict[str, Any], scs: list[str]) -> list[str]:
     lines = [
         "## Table 4: hold phase",
         "",
-        "| scenario | episodes | successes | failures | MS rate | outcomes | holdable | paper |",
-        "|---|---|---|---|---|---|---|---|",
+        "| scenario | episodes | successes | failures | MS rate | outcomes | moored / holdable "
+        "| static | paper |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for sc in scs:
         e = summary["scenarios"][sc]
         outcomes = ", ".join(f"{k} {v}" for k, v in sorted(e["outcomes"].items()))
+        ceiling = f"{e['successes'] - e['moored_beyond_bound']} / {e['holdable']}"
+        if e["moored_beyond_bound"]:
+            ceiling += f" (+{e['moored_beyond_bound']} beyond)"
         lines.append(
             f"| {sc} | {e['episodes']} | {e['successes']} | {e['failures']} | "
-            f"{e['mooring_success_rate']:.0%} | {outcomes} | {e['holding_feasible']} | 30 / 0 |"
+            f"{e['mooring_success_rate']:.0%} | {outcomes} | {ceiling} | "
+            f"{e['holding_feasible']} | 30 / 0 |"
         )
     return [
         *lines,
         "",
-        "*holdable*: episodes whose wind and current the thrusters can balance at the berth at "
-        "all (static force balance at rest over ground, within the actuator limits).",
+        "*moored / holdable*: the moored episodes among those the hold bound calls holdable "
+        "(a 60 s hold within eq. (21) exists under the episode's mean wind and current, a "
+        "witness replayed on the plant; `mooring_gym.feasibility`), so the holdable count is "
+        "the ceiling of every controller's successes; *beyond*: moored where the bound found no "
+        "witness. *static*: episodes whose wind and current the thrusters can balance at rest "
+        "at the berth pose (static force balance, within the actuator limits).",
         "",
     ]
 

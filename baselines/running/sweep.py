@@ -401,13 +401,14 @@ def _preset_axis(
 def comparable_records(out: Path) -> dict[str, dict[str, Any]]:
     """Every episode record under ``out``'s cells, without what differs between runs.
 
-    The decision times (timing) and the ``worker`` that ran the episode; what remains is the
-    same for every backend and number of workers.
+    The decision times and the hold bound's solve time (timing) and the ``worker`` that ran the
+    episode; what remains is the same for every backend and number of workers.
     """
     found = {}
     for path in sorted(out.glob("*/records/*.json")):
         record = json.loads(path.read_text())
         record.pop("decision_time_ms")
+        record["hold_bound"].pop("solve_time_s")
         record.pop("worker")
         found[f"{path.parent.parent.name}/{path.name}"] = record
     return found
