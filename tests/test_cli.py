@@ -46,6 +46,8 @@ def test_user_mistakes_are_one_line_exit_2_and_leave_no_folder(tmp_path, capsys)
         (["--policy", f"sac:{ROOT / 'examples/models/ppo_heavy.zip'}"], "holds a PPO model"),
         (["--policy", "nmpc", "--horizon", "0"], "--horizon"),
         (["--policy", "pd", "--horizon", "10"], "apply to --policy nmpc only"),
+        (["--nmpc-preset", "fast"], "--nmpc-preset"),
+        (["--policy", "pd", "--nmpc-preset", "realistic"], "apply to --policy nmpc only"),
         (["--policy", "no_such_module:factory"], "cannot import"),
         (["--seed", "-1"], "--seed"),
         (["--workers", "0"], "--workers"),

@@ -159,6 +159,7 @@ def test_a_sweep_run_part_by_part_with_select_equals_the_whole(tmp_path, capsys)
         ({"policies": ["pd"], "scenario": ["none"]}, "unknown key(s) ['scenario']"),
         ({"scenarios": ["storm"]}, "scenario 'storm' is not one of"),
         ({"policies": ["nmpc"], "nmpc": [{"horizon": 0}]}, "horizon"),
+        ({"policies": ["nmpc"], "nmpc": [{"preset": "fast"}]}, "NMPC preset must be one of"),
         ({"episodes": 0}, "episodes must be a whole number >= 1"),
         ({"policies": ["ppo:/nowhere.zip"]}, "policy 'ppo_nowhere.zip'"),
         ({"plants": ["harbour"]}, "plant 'harbour' is not one of ['paper', 'realistic']"),
@@ -323,7 +324,7 @@ def test_the_robustness_study_spec_in_miniature(tmp_path):
     root = Path(__file__).resolve().parents[1]
     data = yaml.safe_load((root / "examples/sweeps/robustness.yaml").read_text())
     full = load_spec(data)
-    assert len(full.cells) == 80  # 3 NMPC settings + PD + PPO, 8 effects, 2 thruster sets
+    assert len(full.cells) == 96  # 4 NMPC settings + PD + PPO, 8 effects, 2 thruster sets
     data.update(policies={"nmpc": "nmpc"}, nmpc=[{"estimator": "ekf"}], actuators=["paper"],
                 effects={k: data["effects"][k] for k in ("paper", "rtk")}, scenarios=["none"],
                 episodes=1)  # fmt: skip

@@ -66,6 +66,7 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -75,7 +76,9 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.common.batching import act_on_each
+from baselines.controllers.approach import planned_profile
 from baselines.controllers.estimator import DisturbanceEKF
+from mooring_gym.berth import hull_outline
 from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
 from mooring_gym.governor import NO_FLOOR, reference_horizon
 from mooring_gym.observation import OBSERVATION_FIELDS
@@ -90,18 +93,36 @@ if TYPE_CHECKING:
     from mooring_gym.world import World
 
 __all__ = [
+    "NMPC_PRESETS",
     "NMPCConfig",
     "NMPCPolicy",
     "build_policy",
     "cache_dir",
     "check_policy",
     "compiled_library",
+    "nmpc_config",
 ]
 
 SOLVERS = ("ipopt", "fatrop")
 PREDICTION_MODELS = ("paper", "plant")
 ESTIMATORS = ("none", "ekf")
 NMPC_CREEP = ("env", "on", "off")
+APPROACHES = ("paper", "planned")
+NMPC_PRESETS: dict[str, dict[str, Any]] = {
+    # The paper's NMPC: eq. (7) with the ideal measurements and its model.
+    "paper": {},
+    # The reference controller of the realistic world (docs/nmpc.md, "The realistic preset").
+    "realistic": {
+        "estimator": "ekf",
+        "prediction_model": "plant",
+        "crab": True,
+        "quay_clearance": 1.0,
+        "hold_offset": 0.5,
+    },
+}
+"""``NMPCConfig.preset(name)``: the named settings (``--nmpc-preset NAME`` on every command)."""
+SMOOTHING = 0.1
+"""ε [m] of the soft quay clearance's smooth maxima: max(a, b) ≈ (a + b + √((a − b)² + ε²))/2."""
 # Stage state z = [x (6), u_prev (3), then with the plant's thruster dynamics: the actual thrusts
 # (2) and the pending commands (3 per step of dead time)], input u, parameters (disturbance, q).
 _NX, _NU, _NP = 6, 3, 7
@@ -146,6 +167,27 @@ class NMPCConfig:
             a vessel short of the berth is always asked forward, also one drifting astern in the
             hold (the literal min(u, …) then follows it astern); "off" the literal rule. A
             teacher for distillation labels recoveries with "on" (``baselines.learning.distill``).
+        approach: The surge profile of the horizon's reference: "paper" (default) the task's
+            eq. (14); "planned" eq. (14)'s ramp with L_d chosen for the vessel's thrusters
+            (``baselines.controllers.approach``).
+        crab: Whether the reference heading is the water-relative course, the direction of
+            u_d t(s) − v̂_c (the desired ground velocity along the route's tangent t less the
+            current the NMPC uses), instead of the route's heading (the paper's eq. 17): the
+            plan then crabs into a cross current as a skipper does. The crab angle is clipped to
+            ``max_crab_angle`` and faded out over the last ``heading_blend_length`` metres (a
+            cosine in the remaining distance), where the hold needs the berth's heading.
+        heading_blend_length: The distance before the berth over which the crab fades [m];
+            None (default): from the berth to the quay's end the vessel comes from, plus a ship
+            length, so the hull is on the berth's heading before any of it is alongside.
+        max_crab_angle: The largest crab angle [rad].
+        quay_clearance: Margin m [m] of the soft quay clearance: a penalty
+            ``quay_clearance_weight`` · max(0, m − c)² per hull vertex and stage, c the vertex's
+            distance-like clearance of the quay segment (its offset from the quay line plus its
+            distance beyond either end); None (default): no such term, the paper's.
+        quay_clearance_weight: The penalty's weight [1/m²], on the scale of ``position_weight``.
+        hold_offset: Shift of the reference away from the quay at the berth [m], blended in over
+            the last ship length (0, default: the route's berth point): room for the sensors'
+            error on the side where eq. (21)'s safety distance ends the hold.
     """
 
     horizon: int = 20
@@ -167,16 +209,37 @@ class NMPCConfig:
     anemometer: bool = True
     compiled: bool = False
     creep: str = "env"
+    approach: str = "paper"
+    crab: bool = False
+    heading_blend_length: float | None = None
+    max_crab_angle: float = 1.0
+    quay_clearance: float | None = None
+    quay_clearance_weight: float = 1e9
+    hold_offset: float = 0.0
+
+    @classmethod
+    def preset(cls, name: str = "paper", **overrides: Any) -> NMPCConfig:
+        """The named settings of :data:`NMPC_PRESETS`, with ``overrides`` on top."""
+        if not isinstance(name, str) or name not in NMPC_PRESETS:
+            raise ValueError(f"NMPC preset must be one of {sorted(NMPC_PRESETS)}, got {name!r}")
+        return cls(**{**NMPC_PRESETS[name], **overrides})
 
     def __post_init__(self) -> None:
         for name, choices in (
+            ("approach", APPROACHES),
             ("creep", NMPC_CREEP),
             ("estimator", ESTIMATORS),
             ("prediction_model", PREDICTION_MODELS),
             ("solver", SOLVERS),
         ):
             require_choice("NMPCConfig", self, name, choices)
-        for name in ("know_disturbance", "warm_start_multipliers", "anemometer", "compiled"):
+        for name in (
+            "know_disturbance",
+            "warm_start_multipliers",
+            "anemometer",
+            "compiled",
+            "crab",
+        ):
             object.__setattr__(self, name, as_flag(f"NMPCConfig.{name}", getattr(self, name)))
         for name, high in (
             ("horizon", MAX_EPISODE_STEPS),  # the whole episode
@@ -201,8 +264,23 @@ class NMPCConfig:
                 "tol",
                 "force_unit",
                 "cost_scale",
+                "max_crab_angle",
+                "quay_clearance_weight",
             ),
         )
+        for name in ("quay_clearance", "heading_blend_length"):
+            if getattr(self, name) is not None:
+                require_numbers("NMPCConfig", self, (name,))
+        require_numbers("NMPCConfig", self, ("hold_offset",), strict=False)
+
+
+def nmpc_config(options: Mapping[str, Any]) -> NMPCConfig:
+    """An :class:`NMPCConfig` from options: an optional ``preset`` name and field overrides.
+
+    The command lines' and sweep specs' form (``{"preset": "realistic", "horizon": 30}``).
+    """
+    fields = dict(options)
+    return NMPCConfig.preset(fields.pop("preset", "paper"), **fields)
 
 
 def cache_dir() -> Path:
@@ -406,7 +484,16 @@ class NMPCPolicy:
         self.task, self.world = task, world  # read, never written
         self.route = task.route
         self.profile = task.surge_profile
+        if config.approach == "planned":
+            self.profile = planned_profile(task, world)
+        if not 0.0 <= config.hold_offset < task.criterion.arrival_distance:
+            raise ValueError(
+                f"NMPCConfig.hold_offset must lie in [0, {task.criterion.arrival_distance:g}) m "
+                f"(the arrival distance: the offset reference must still arrive), got "
+                f"{config.hold_offset!r}"
+            )
         self.actuators = world.actuators
+        self._blend = config.heading_blend_length or self._alongside_length()
         vessel = world.vessel
         self._n = config.horizon
         self._dt = self.task.control_dt
@@ -578,6 +665,8 @@ class NMPCPolicy:
             ref = p_ref[:, k]
             cost += q_pos * ((zn[0] - ref[0]) ** 2 + (zn[1] - ref[1]) ** 2)
             cost += q_psi * (zn[2] - ref[2]) ** 2
+            if cfg.quay_clearance is not None:
+                cost += self._quay_penalty(zn)
         w.append(zs[n])
         lbw += [-np.inf] * nz
         ubw += [np.inf] * nz
@@ -588,6 +677,59 @@ class NMPCPolicy:
             "g": casadi.vertcat(*g),
         }
         return nlp, (lbw, ubw, lbg, ubg), equality, blocks
+
+    def _quay_penalty(self, z: Any) -> Any:
+        """The soft quay clearance of a stage: w Σ_vertices max(0, m − c)², smoothed (scaled).
+
+        c = max(offset, beyond) in the quay's frame, with beyond = max(0, −along) +
+        max(0, along − length) the vertex's distance past the segment's ends along it: the offset
+        from the quay line on the quay's stretch, and never more than the distance to the
+        segment elsewhere, so the term acts only where the hull can touch the quay segment.
+        """
+        cfg, quay = self.config, self.task.port.quay
+        assert cfg.quay_clearance is not None
+        eps2 = SMOOTHING**2
+
+        def positive(x: Any) -> Any:
+            return 0.5 * (x + casadi.sqrt(x * x + eps2))
+
+        total: Any = 0
+        for vx, vy in hull_outline(z[0], z[1], z[2], self.task.loa, self.task.beam, casadi):
+            along, offset = quay.coordinates(vx, vy)
+            beyond = positive(-along) + positive(along - quay.length)
+            clearance = 0.5 * (offset + beyond + casadi.sqrt((offset - beyond) ** 2 + eps2))
+            total += positive(cfg.quay_clearance - clearance) ** 2
+        return cfg.quay_clearance_weight * cfg.cost_scale * total
+
+    def _alongside_length(self) -> float:
+        """From the berth to the quay's end the route comes from, plus a ship length [m]."""
+        task = self.task
+        quay = task.port.quay
+        berth_along, _ = quay.coordinates(*task.port.berth)
+        before = self.route.point(self.route.parameter_at(self.route.length - task.loa))
+        from_start = quay.coordinates(*before)[0] < berth_along
+        return float(berth_along if from_start else quay.length - berth_along) + task.loa
+
+    def _shaped(self, ref: np.ndarray, current: tuple[float, float]) -> np.ndarray:
+        """The NLP's reference rows x_r, y_r, ψ_r (3, N): the offset berth, the crab heading."""
+        cfg = self.config
+        rows = ref[1:, :3].T.copy()
+        remaining = self.route.length * (1.0 - ref[1:, 4])
+        if cfg.hold_offset > 0.0:
+            quay = self.task.port.quay
+            near = 0.5 * (1.0 + np.cos(np.pi * np.minimum(remaining / self.task.loa, 1.0)))
+            rows[0] += cfg.hold_offset * near * quay.nx
+            rows[1] += cfg.hold_offset * near * quay.ny
+        if cfg.crab:
+            psi, u_d = rows[2], ref[1:, 3]
+            north = u_d * np.cos(psi) - current[0]
+            east = u_d * np.sin(psi) - current[1]
+            crab = np.clip(
+                wrap_angle(np.arctan2(east, north) - psi), -cfg.max_crab_angle, cfg.max_crab_angle
+            )
+            far = 0.5 * (1.0 - np.cos(np.pi * np.minimum(remaining / self._blend, 1.0)))
+            rows[2] = psi + crab * far
+        return rows
 
     def _envelope_margins(self, z: Any, u: Any) -> list[Any]:
         """F_T − T_max(V) and −a T_max(−V) − F_T of a stage, in force units (both ≤ 0).
@@ -735,10 +877,11 @@ class NMPCPolicy:
         if self._plan is not None:
             # The env wraps α; continue the plan's continuous angle instead.
             u_last[2] = self._last_alpha + wrap_angle(u_last[2] - self._last_alpha)
+        surge = m.surge
         ref = reference_horizon(
             self.route,
             m.path_parameter,
-            m.surge,
+            surge,
             x0[2],
             self.profile,
             self._dt,
@@ -747,7 +890,8 @@ class NMPCPolicy:
         )
         env_p = self._surroundings(m, estimate)
         z0 = self._initial_state(m, x0, u_last)
-        p = np.concatenate([z0, ref[1:, :3].T.ravel(order="F"), env_p])
+        shaped = self._shaped(ref, (env_p[2], env_p[3]))  # the current the NLP predicts with
+        p = np.concatenate([z0, shaped.ravel(order="F"), env_p])
         guess = self._initial_guess(z0, ref)
         args: dict[str, Any] = {
             "x0": guess,
@@ -927,9 +1071,9 @@ class NMPCPolicy:
 
 def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None:
     """``--policy nmpc``: its options make an :class:`NMPCConfig` (ValueError otherwise)."""
-    NMPCConfig(**nmpc_options)
+    nmpc_config(nmpc_options)
 
 
 def build_policy(kind: str, argument: str, env: Any, seed: int | None, nmpc_options: Any) -> Any:
-    """``--policy nmpc``: the NMPC of ``env`` with the given :class:`NMPCConfig` options."""
-    return NMPCPolicy(env, NMPCConfig(**nmpc_options))
+    """``--policy nmpc``: the NMPC of ``env`` with the given options (:func:`nmpc_config`)."""
+    return NMPCPolicy(env, nmpc_config(nmpc_options))

@@ -26,6 +26,7 @@ import mooring_gym
 from baselines.common import cli
 from baselines.common.files import plain, provenance_history, write_csv, write_json, write_text
 from baselines.common.run_lock import writer_lock
+from baselines.controllers.nmpc import NMPC_PRESETS
 from baselines.controllers.policies import check_policy_spec
 from baselines.running.engine import Backend, Job, JobResult, LocalBackend
 from baselines.running.protocol import START_CHOICES, TRAJECTORY_COLUMNS, EvalConfig
@@ -456,6 +457,14 @@ def add_world_arguments(parser: Any) -> None:
         help="paper: start on the route at rest; random: the env's default; approach: the last "
         "200 m at cruise speed",
     )
+    parser.add_argument(
+        "--nmpc-preset",
+        default=None,
+        choices=sorted(NMPC_PRESETS),
+        help="the NMPC's settings: paper (default), or realistic: the reference controller of the "
+        "realistic world (EKF, the plant's model, a planned approach; docs/nmpc.md); the other "
+        "NMPC options override it",
+    )
     parser.add_argument("--horizon", type=cli.positive_int, default=None, help="NMPC horizon N_p")
     parser.add_argument("--solver", default=None, choices=["ipopt", "fatrop"], help="NMPC solver")
     parser.add_argument(
@@ -486,6 +495,7 @@ def nmpc_options(args: Any) -> dict[str, Any]:
     return {
         k: v
         for k, v in (
+            ("preset", args.nmpc_preset),
             ("horizon", args.horizon),
             ("solver", args.solver),
             ("stage_substeps", args.substeps),
@@ -555,8 +565,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     def plan() -> tuple[EvalConfig, str]:
         if nmpc and args.policy != "nmpc":
             raise cli.UsageError(
-                "--horizon, --solver, --substeps, --prediction-model and --estimator apply to "
-                "--policy nmpc only"
+                "--nmpc-preset, --horizon, --solver, --substeps, --prediction-model, --estimator "
+                "and --nmpc-creep apply to --policy nmpc only"
             )
         check_policy_spec(args.policy, nmpc)
         if not args.no_figures:

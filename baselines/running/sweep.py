@@ -16,7 +16,7 @@ SPEC (YAML or JSON) names the axes; every key but ``episodes``, ``seed`` and ``s
       paper: {}
       all-rtk: {plant: realistic, gusts: standard, sensors: rtk}
     vessels: [loaded]
-    nmpc: [{}, {horizon: 10}]       # NMPCConfig overrides (NMPC cells only)
+    nmpc: [{}, {preset: realistic}] # NMPCConfig overrides, a preset (NMPC cells only)
     episodes: 10
     seed: 0
     start: paper
@@ -48,7 +48,7 @@ from typing import Any
 from baselines.common import cli
 from baselines.common.files import plain, provenance, write_csv, write_json, write_text
 from baselines.common.run_lock import writer_lock
-from baselines.controllers.nmpc import NMPCConfig
+from baselines.controllers.nmpc import nmpc_config
 from baselines.controllers.policies import check_policy_spec
 from baselines.running.engine import BACKENDS, Job, make_backend
 from baselines.running.evaluate import (
@@ -188,7 +188,7 @@ def load_spec(data: Any) -> SweepSpec:
         if not isinstance(overrides, Mapping):
             raise cli.UsageError(f"spec: nmpc entries must be mappings, got {overrides!r}")
         try:
-            NMPCConfig(**overrides)
+            nmpc_config(overrides)
         except (TypeError, ValueError) as exc:
             raise cli.UsageError(f"spec: nmpc {dict(overrides)}: {exc}") from None
     episodes, seed = data.get("episodes", 30), data.get("seed", 0)

@@ -3,8 +3,9 @@
 #   python -m baselines.sweep examples/sweeps/robustness.yaml --out runs/robustness --workers 2
 # Controllers: the NMPC with the truth as in the paper (measured state, known disturbance); the
 # NMPC with the EKF (estimated state, current and lumped force; anemometer on) predicting with
-# the paper's model or with the plant's; the PD tracker and the shipped PPO agent (both act on
-# the sensor-reported observation).
+# the paper's model or with the plant's; the realistic preset (the reference controller of the
+# realistic world, docs/nmpc.md); the PD tracker and the shipped PPO agent (both act on the
+# sensor-reported observation).
 policies:
   nmpc: nmpc
   pd: pd
@@ -13,6 +14,7 @@ nmpc:
   - {}
   - {estimator: ekf}
   - {estimator: ekf, prediction_model: plant}
+  - {preset: realistic}
 actuators: [paper, realistic]
 effects:
   paper: {}
