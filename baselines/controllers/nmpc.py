@@ -111,7 +111,7 @@ APPROACHES = ("paper", "planned")
 NMPC_PRESETS: dict[str, dict[str, Any]] = {
     # The paper's NMPC: eq. (7) with the ideal measurements and its model.
     "paper": {},
-    # The reference controller of the realistic world (docs/nmpc.md, "The realistic preset").
+    # The realistic world's reference, work in progress (docs/nmpc.md, "Presets").
     "realistic": {
         "estimator": "ekf",
         "prediction_model": "plant",
@@ -182,8 +182,8 @@ class NMPCConfig:
         max_crab_angle: The largest crab angle [rad].
         quay_clearance: Margin m [m] of the soft quay clearance: a penalty
             ``quay_clearance_weight`` · max(0, m − c)² per hull vertex and stage, c the vertex's
-            distance-like clearance of the quay segment (its offset from the quay line plus its
-            distance beyond either end); None (default): no such term, the paper's.
+            distance-like clearance of the quay segment (the larger of its offset from the quay
+            line and its distance past either end); None (default): no such term, the paper's.
         quay_clearance_weight: The penalty's weight [1/m²], on the scale of ``position_weight``.
         hold_offset: Shift of the reference away from the quay at the berth [m], blended in over
             the last ship length (0, default: the route's berth point): room for the sensors'
@@ -877,11 +877,10 @@ class NMPCPolicy:
         if self._plan is not None:
             # The env wraps α; continue the plan's continuous angle instead.
             u_last[2] = self._last_alpha + wrap_angle(u_last[2] - self._last_alpha)
-        surge = m.surge
         ref = reference_horizon(
             self.route,
             m.path_parameter,
-            surge,
+            m.surge,
             x0[2],
             self.profile,
             self._dt,
