@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -15,7 +15,7 @@ from mooring_gym.ops import SCALAR, wrap_angle
 from mooring_gym.path import Route
 from mooring_gym.validation import require_numbers, require_range
 
-__all__ = ["CREEP_MODES", "NO_FLOOR", "SurgeProfile", "reference_horizon"]
+__all__ = ["CREEP_MODES", "NO_FLOOR", "SpeedProfile", "SurgeProfile", "reference_horizon"]
 
 CREEP_MODES = ("auto", "on", "off")
 """``SurgeProfile.creep``: "auto" floors u_d where eq. (14) taken literally cannot start a
@@ -26,6 +26,21 @@ creep speed: min(u, …) then follows it down to rest and holds it there); "on" 
 
 NO_FLOOR = -math.inf
 """The floor of an episode without creep: max(u, −∞) = u, so eq. (14) is the paper's exactly."""
+
+
+class SpeedProfile(Protocol):
+    """What :func:`reference_horizon` asks of a desired-speed profile (eq. 14 or a planned one)."""
+
+    @property
+    def cruise_speed(self) -> float:
+        """u_c, the speed far from the berth [m/s]."""
+
+    @property
+    def creep_speed(self) -> float:
+        """The creep floor [m/s]."""
+
+    def desired_surge(self, remaining: Any, surge: Any, ops: Any = ..., floor: Any = ...) -> Any:
+        """u_d at ``remaining`` metres from the berth, for the measured ``surge`` [m/s]."""
 
 
 @dataclass(frozen=True)
@@ -142,7 +157,7 @@ def reference_horizon(
     s_now: float,
     surge: float,
     heading: float,
-    profile: SurgeProfile,
+    profile: SpeedProfile,
     dt: float,
     steps: int,
     floor: float = NO_FLOOR,
@@ -159,7 +174,7 @@ def reference_horizon(
         surge: Measured surge speed over ground u(k) [m/s].
         heading: Measured heading ψ(k) [rad]; the reference heading is unwrapped around it, so
             the cost stays smooth across ±π.
-        profile: The surge profile of eq. (14).
+        profile: The surge profile of eq. (14) (or another :class:`SpeedProfile`).
         dt: T_s, the roll-forward step [s].
         steps: N.
         floor: The episode's creep floor (``SurgeProfile.episode_floor``).

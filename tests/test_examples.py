@@ -255,3 +255,13 @@ def test_nmpc_action_noise_script_perturbs_by_sigma_and_labels_the_learners_stat
     assert mine["moored"] == summary["scenarios"]["mild"]["successes"]
     assert mine["mean_cte_m"] == pytest.approx(summary["scenarios"]["mild"]["mean_cte_m"])
     assert all(v > 0.0 for v in mine["rms_perturbation"].values())
+
+
+def test_preset_benchmark_times_the_realistic_preset_against_cartpole(capsys):
+    bench = _benchmark("bench_preset")
+    result = bench.main(["--steps", "5"])
+    assert json.loads(capsys.readouterr().out)["benchmark"] == "nmpc_preset_decision_time"
+    (entry,) = result["results"]
+    assert entry["options"] == {"preset": "realistic"} and entry["outcomes"] == {"0": "unfinished"}
+    assert 0 < entry["decision_ms"]["median"] <= entry["decision_ms"]["max"]
+    assert all(rate > 1_000 for rate in entry["cartpole_steps_per_s"])

@@ -2,85 +2,182 @@
 
 Eq. (14)'s profile, u_d = u_c cos(π/2 · (L_d − d)/L_d) within L_d of the berth, with the
 paper's u_c = 2 m/s and L_d = 60 m, was sized for the paper's 700 kN and a bow thruster that
-keeps its thrust at speed. The realistic preset keeps the paper's shape (so the pure-pursuit
-roll-forward of eqs. 15–17 and the creep floor stay as they are) and chooses L_d from two
-requirements of the vessel's thrusters, keeping u_c:
+keeps its thrust at speed. Alongside the quay in a cross current the realistic plant's bow
+tunnel thruster, which keeps half its thrust at ``bow_half_speed`` u_½ = 1.25 m/s and less
+above (Brix's loss curve, ``mooring_gym.hydrodynamics``), cannot hold the vessel's line at the
+paper's speed; and the cosine ramp reaches any lower speed only far out, at a cost of minutes.
+The planned profile asks for three speeds and takes the least (d the remaining distance):
 
-1. **Stopping.** The ramp's largest deceleration is u du/dd = u_c² π/(4 L_d) (at d = L_d/2).
-   It must stay within a fraction η of what the azimuth thruster can brake, a_brake = T_0/m_11
-   (its bollard thrust — the pod turns to brake with its ahead thrust — over the surge mass with
-   added mass): L_d ≥ π u_c² / (4 η a_brake).
-2. **Bow thrust alongside.** The bow tunnel thruster keeps half its thrust at the plant's
-   ``bow_half_speed`` u_½ (and less above it: Brix's loss curve, ``mooring_gym.hydrodynamics``).
-   Over the last ship length the vessel must steer sideways onto the berth line, so the ramp
-   should be at or below u_½ there: u_c sin(π L_pp/(2 L_d)) ≤ u_½, i.e.
-   L_d ≥ π L_pp / (2 asin(u_½/u_c)) for u_½ < u_c.
+    u_d(d) = min(u_c,  u_side(d),  √(2 η a_brake (d − δ)))   for d > δ,   0 for d ≤ δ
 
-L_d is the largest of these and the task's own. With the paper's thrusters and plant both are
-below 60 m, so the paper's profile results. η = 0.5 [A]: half the braking thrust, so that the
-other half stays free for the current and the wind the approach meets (the disturbance enters
-the plan through the NMPC's model of it, not through the profile).
+1. **Cruise**: u_c, the task's (the paper's 2 m/s).
+2. **Alongside**: u_side within L_a of the berth, L_a the distance from the berth to the
+   quay's end the vessel comes from plus a ship length (the stretch where the reference
+   heading no longer crabs, ``NMPCConfig.crab``), blended up to u_c over L_b before it (a
+   cosine in d; L_b the ship length, or longer where the blend would brake harder than the
+   braking curve allows: its u du/dd ≤ π u_c (u_c − u_side)/(2 L_b) ≤ η a_brake).
+   Alongside, the hull meets the current as it will in the hold, so the bow thruster must
+   give what holding at the berth takes of it, F_B,hold (the static balance,
+   ``mooring_gym.dynamics.station_keeping``, for the disturbance the NMPC predicts with),
+   with a margin k = 1.25 [A]; with the loss F_B/(1 + (u/u_½)²) that is
 
-Time to the berth: :func:`approach_time` integrates the profile along the route to the
-arrival distance; with the hold it is what the episode limit must leave room for (docs/nmpc.md).
+       u_side = clip(u_½ √(1/(k φ) − 1), u_min, u_c),   φ = |F_B,hold| / F_B,max,
+
+   with u_min = 0.5 m/s [A: about a knot, a berthing approach speed] where even at rest it
+   would not suffice (slower, the approach would not fit the episode), u_c in still water.
+   The NMPC updates it at every decision from its current estimate (:func:`alongside_speed`).
+   Without a bow-thruster loss (the paper's plant) there is no cap.
+3. **Stopping**: the constant-deceleration braking curve, a share η = 0.5 [A] of what the
+   azimuth thruster can brake, a_brake = T_0/m_11 (its bollard thrust — the pod turns to brake
+   with its ahead thrust — over the surge mass with added mass); the other half stays free for
+   the current and the wind the approach meets.
+
+It is a plan, asked of the vessel whatever its surge (eq. 14's min(u(k), ·), which holds a
+vessel slowed within L_d at that speed, is not applied). :func:`approach_time` integrates it to
+the arrival distance: with the hold it is what the episode limit must leave room for.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from mooring_gym.governor import SurgeProfile
+from mooring_gym.governor import NO_FLOOR
+from mooring_gym.ops import SCALAR
 
 if TYPE_CHECKING:
     from mooring_gym.task import Task
     from mooring_gym.world import World
 
-__all__ = ["BRAKING_SHARE", "approach_time", "planned_profile"]
+__all__ = [
+    "ALONGSIDE_FLOOR",
+    "BOW_MARGIN",
+    "BRAKING_SHARE",
+    "PlannedProfile",
+    "alongside_speed",
+    "approach_time",
+    "planned_profile",
+    "with_alongside",
+]
 
 BRAKING_SHARE = 0.5
 """η: the share of the azimuth thruster's bollard thrust the approach's braking may use [A]."""
+ALONGSIDE_FLOOR = 0.5
+"""u_min: the slowest alongside speed the plan asks for [m/s] [A: about a knot]."""
+BOW_MARGIN = 1.25
+"""k: the bow thrust alongside must exceed what holding at the berth takes by this factor [A]."""
+
+
+@dataclass(frozen=True)
+class PlannedProfile:
+    """The planned approach speed (module docstring); the governor's ``desired_surge`` interface.
+
+    Attributes:
+        cruise_speed: u_c [m/s].
+        alongside_speed: u_side within ``alongside_length`` [m/s] (``cruise_speed``: no cap).
+        alongside_length: L_a [m].
+        blend_length: The distance over which u_side rises to u_c beyond L_a [m].
+        braking_deceleration: η a_brake [m/s²].
+        holding_tolerance: δ [m] (the task's).
+        creep_speed: The task's creep speed [m/s] (read by the NMPC's ``creep="on"``; the plan
+            itself has no floor).
+    """
+
+    cruise_speed: float
+    alongside_speed: float
+    alongside_length: float
+    blend_length: float
+    braking_deceleration: float
+    holding_tolerance: float
+    creep_speed: float
+
+    def desired_surge(
+        self, remaining: Any, surge: Any = 0.0, ops: Any = SCALAR, floor: Any = NO_FLOOR
+    ) -> Any:
+        """u_d at ``remaining`` metres (floats or arrays); ``surge`` and ``floor`` are unused."""
+        span = ops.minimum(
+            ops.maximum((remaining - self.alongside_length) / self.blend_length, 0.0), 1.0
+        )
+        blend = 0.5 * (1.0 - ops.cos(math.pi * span))
+        side = self.alongside_speed + (self.cruise_speed - self.alongside_speed) * blend
+        beyond = ops.maximum(remaining - self.holding_tolerance, 0.0)
+        stop = ops.sqrt(2.0 * self.braking_deceleration * beyond)
+        speed = ops.minimum(ops.minimum(side, stop), self.cruise_speed)
+        return ops.where(remaining <= self.holding_tolerance, 0.0, speed)
+
+
+def alongside_speed(
+    bow_fraction: float,
+    half_speed: float,
+    cruise: float,
+    slowest: float = ALONGSIDE_FLOOR,
+    margin: float = BOW_MARGIN,
+) -> float:
+    """u_side = clip(u_½ √(1/(k φ) − 1), u_min, u_c) for the bow-thrust fraction φ (docstring)."""
+    demand = margin * bow_fraction
+    if demand >= 1.0:
+        return min(slowest, cruise)
+    if demand <= 0.0:
+        return cruise
+    return min(max(half_speed * math.sqrt(1.0 / demand - 1.0), slowest), cruise)
 
 
 def braking_deceleration(world: World) -> float:
     """a_brake = T_0 / m_11: the bollard thrust over the surge mass with added mass [m/s²]."""
     thrust = world.actuators.max_azimuth_force
-    plant = world.plant
-    hull = plant.hull_forces(world.vessel, world.actuators)
+    hull = world.plant.hull_forces(world.vessel, world.actuators)
     if hull is not None and hull.propeller is not None:
         thrust = min(thrust, float(hull.propeller.ahead(0.0)))
     return thrust / float(world.vessel.mass_matrix[0][0])
 
 
-def planned_profile(task: Task, world: World, share: float = BRAKING_SHARE) -> SurgeProfile:
-    """Eq. (14)'s profile with L_d from stopping and the bow thrust alongside (module docstring)."""
+def alongside_length(task: Task) -> float:
+    """From the berth to the quay's end the route comes from, plus a ship length [m]."""
+    quay, route = task.port.quay, task.route
+    berth_along, _ = quay.coordinates(*task.port.berth)
+    before = route.point(route.parameter_at(route.length - task.loa))
+    from_start = quay.coordinates(*before)[0] < berth_along
+    return float(berth_along if from_start else quay.length - berth_along) + task.loa
+
+
+def with_alongside(profile: PlannedProfile, speed: float, ship_length: float) -> PlannedProfile:
+    """The profile with u_side = ``speed``, blended in over the length its braking allows."""
+    u_c = profile.cruise_speed
+    blend = math.pi * u_c * (u_c - speed) / (2.0 * profile.braking_deceleration)
+    return dataclasses.replace(profile, alongside_speed=speed, blend_length=max(ship_length, blend))
+
+
+def planned_profile(task: Task, world: World, share: float = BRAKING_SHARE) -> PlannedProfile:
+    """The planned approach speed for the task's port and the world's thrusters and plant.
+
+    u_side is u_½ here (the NMPC replaces it with the disturbance's, :func:`alongside_speed`).
+    """
     profile = task.surge_profile
     u_c = profile.cruise_speed
-    lengths = [profile.deceleration_length]
-    a_brake = braking_deceleration(world)
-    lengths.append(math.pi * u_c**2 / (4.0 * share * a_brake))
     u_half = world.plant.bow_half_speed
-    if u_half is not None and u_half < u_c:
-        lengths.append(math.pi * task.loa / (2.0 * math.asin(u_half / u_c)))
-    return dataclasses.replace(profile, deceleration_length=max(lengths))
+    planned = PlannedProfile(
+        cruise_speed=u_c,
+        alongside_speed=u_c,
+        alongside_length=alongside_length(task),
+        blend_length=task.loa,
+        braking_deceleration=share * braking_deceleration(world),
+        holding_tolerance=profile.holding_tolerance,
+        creep_speed=profile.creep_speed,
+    )
+    return with_alongside(planned, u_c if u_half is None else min(u_half, u_c), task.loa)
 
 
-def approach_time(task: Task, profile: SurgeProfile, samples: int = 20_000) -> float:
-    """Seconds the profile takes from the route's start to the arrival distance of the berth.
+def approach_time(task: Task, profile: Any, samples: int = 20_000) -> float:
+    """Seconds a vessel at the profile's speed takes from the route's start to arrival [s].
 
-    The integral of dd / u_d(d) for a vessel at its desired speed: eq. (14)'s u_d = u_c beyond
-    L_d and its ramp within (the creep floor, max(u, u_min) inside min(·, ramp), never lifts
-    u_d above the ramp), down to the criterion's arrival distance; in closed form
-    (L − L_d)/u_c + (2 L_d/(π u_c)) ln tan(π d_a/(4 L_d))⁻¹ for L > L_d. The acceleration from
-    rest and the settling below the arrival speed are not counted.
+    The integral of dd / u_d(d) from the route's length down to the criterion's arrival
+    distance (``profile.desired_surge`` for a vessel at that speed); the acceleration from rest
+    and the settling below the arrival speed are not counted.
     """
-    length = task.route.length
-    arrival = task.criterion.arrival_distance
-    # Sample the ramp densely in log(d): its 1/u_d grows like 1/d towards the berth.
-    d = np.geomspace(arrival, length, samples)
-    ramp = profile.ramp(np.minimum(d, profile.deceleration_length), np)
-    speed = np.where(d >= profile.deceleration_length, profile.cruise_speed, ramp)
+    d = np.geomspace(task.criterion.arrival_distance, task.route.length, samples)
+    speed = np.array([profile.desired_surge(x, profile.cruise_speed) for x in d])
     return float(np.trapezoid(1.0 / speed, d))

@@ -76,11 +76,21 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.common.batching import act_on_each
-from baselines.controllers.approach import planned_profile
+from baselines.controllers.approach import (
+    alongside_length,
+    alongside_speed,
+    planned_profile,
+    with_alongside,
+)
 from baselines.controllers.estimator import DisturbanceEKF
-from mooring_gym.berth import hull_outline
-from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
-from mooring_gym.governor import NO_FLOOR, reference_horizon
+from mooring_gym.berth import hook_positions, hull_outline
+from mooring_gym.dynamics import (
+    ModelCoefficients,
+    VesselState,
+    control_interval,
+    station_keeping,
+)
+from mooring_gym.governor import NO_FLOOR, SpeedProfile, reference_horizon
 from mooring_gym.observation import OBSERVATION_FIELDS
 from mooring_gym.ops import wrap_angle
 from mooring_gym.task import MAX_EPISODE_STEPS
@@ -115,9 +125,12 @@ NMPC_PRESETS: dict[str, dict[str, Any]] = {
     "realistic": {
         "estimator": "ekf",
         "prediction_model": "plant",
+        "approach": "planned",
         "crab": True,
         "quay_clearance": 1.0,
+        "hook_clearance": 0.5,
         "hold_offset": 0.5,
+        "compiled": True,
     },
 }
 """``NMPCConfig.preset(name)``: the named settings (``--nmpc-preset NAME`` on every command)."""
@@ -168,23 +181,30 @@ class NMPCConfig:
             hold (the literal min(u, …) then follows it astern); "off" the literal rule. A
             teacher for distillation labels recoveries with "on" (``baselines.learning.distill``).
         approach: The surge profile of the horizon's reference: "paper" (default) the task's
-            eq. (14); "planned" eq. (14)'s ramp with L_d chosen for the vessel's thrusters
-            (``baselines.controllers.approach``).
+            eq. (14); "planned" the approach speed planned for the vessel's thrusters: cruise,
+            the bow thruster's half-thrust speed alongside, a braking curve within half the
+            azimuth's bollard thrust (``baselines.controllers.approach``).
         crab: Whether the reference heading is the water-relative course, the direction of
             u_d t(s) − v̂_c (the desired ground velocity along the route's tangent t less the
             current the NMPC uses), instead of the route's heading (the paper's eq. 17): the
             plan then crabs into a cross current as a skipper does. The crab angle is clipped to
-            ``max_crab_angle`` and faded out over the last ``heading_blend_length`` metres (a
-            cosine in the remaining distance), where the hold needs the berth's heading.
-        heading_blend_length: The distance before the berth over which the crab fades [m];
-            None (default): from the berth to the quay's end the vessel comes from, plus a ship
-            length, so the hull is on the berth's heading before any of it is alongside.
+            ``max_crab_angle``, nil within ``heading_blend_length`` of the berth, and faded in
+            over the ship length before (a cosine in the remaining distance).
+        heading_blend_length: The distance before the berth within which the reference is the
+            route's heading [m]; None (default): from the berth to the quay's end the vessel
+            comes from, plus a ship length, so the hull is straight before any of it is
+            alongside the quay.
         max_crab_angle: The largest crab angle [rad].
         quay_clearance: Margin m [m] of the soft quay clearance: a penalty
             ``quay_clearance_weight`` · max(0, m − c)² per hull vertex and stage, c the vertex's
             distance-like clearance of the quay segment (the larger of its offset from the quay
             line and its distance past either end); None (default): no such term, the paper's.
-        quay_clearance_weight: The penalty's weight [1/m²], on the scale of ``position_weight``.
+        quay_clearance_weight: The penalty's weight [1/m²], on the scale of ``position_weight``
+            (also the hooks').
+        hook_clearance: Margin [m] of the hooks beyond eq. (21)'s safety distance, the same
+            penalty on the hooks (their offset less s_safety in place of the offset), so the
+            plan keeps the hold's lateral limit with the heading's share of it; None (default):
+            no such term.
         hold_offset: Shift of the reference away from the quay at the berth [m], blended in over
             the last ship length (0, default: the route's berth point): room for the sensors'
             error on the side where eq. (21)'s safety distance ends the hold.
@@ -215,6 +235,7 @@ class NMPCConfig:
     max_crab_angle: float = 1.0
     quay_clearance: float | None = None
     quay_clearance_weight: float = 1e9
+    hook_clearance: float | None = None
     hold_offset: float = 0.0
 
     @classmethod
@@ -268,7 +289,7 @@ class NMPCConfig:
                 "quay_clearance_weight",
             ),
         )
-        for name in ("quay_clearance", "heading_blend_length"):
+        for name in ("quay_clearance", "hook_clearance", "heading_blend_length"):
             if getattr(self, name) is not None:
                 require_numbers("NMPCConfig", self, (name,))
         require_numbers("NMPCConfig", self, ("hold_offset",), strict=False)
@@ -483,9 +504,14 @@ class NMPCPolicy:
         self.config = config = NMPCConfig() if config is None else config
         self.task, self.world = task, world  # read, never written
         self.route = task.route
-        self.profile = task.surge_profile
+        self.profile: SpeedProfile = task.surge_profile
+        self._planned = None
         if config.approach == "planned":
-            self.profile = planned_profile(task, world)
+            self.profile = self._planned = planned_profile(task, world)
+            # The static balance at the berth with the NMPC's own model (nominal wind constants)
+            self._berth_model = ModelCoefficients.from_params(
+                world.vessel, world.wind_coefficients, world.plant
+            )
         if not 0.0 <= config.hold_offset < task.criterion.arrival_distance:
             raise ValueError(
                 f"NMPCConfig.hold_offset must lie in [0, {task.criterion.arrival_distance:g}) m "
@@ -493,7 +519,7 @@ class NMPCPolicy:
                 f"{config.hold_offset!r}"
             )
         self.actuators = world.actuators
-        self._blend = config.heading_blend_length or self._alongside_length()
+        self._blend = config.heading_blend_length or alongside_length(task)
         vessel = world.vessel
         self._n = config.horizon
         self._dt = self.task.control_dt
@@ -665,7 +691,7 @@ class NMPCPolicy:
             ref = p_ref[:, k]
             cost += q_pos * ((zn[0] - ref[0]) ** 2 + (zn[1] - ref[1]) ** 2)
             cost += q_psi * (zn[2] - ref[2]) ** 2
-            if cfg.quay_clearance is not None:
+            if cfg.quay_clearance is not None or cfg.hook_clearance is not None:
                 cost += self._quay_penalty(zn)
         w.append(zs[n])
         lbw += [-np.inf] * nz
@@ -679,36 +705,36 @@ class NMPCPolicy:
         return nlp, (lbw, ubw, lbg, ubg), equality, blocks
 
     def _quay_penalty(self, z: Any) -> Any:
-        """The soft quay clearance of a stage: w Σ_vertices max(0, m − c)², smoothed (scaled).
+        """The soft quay clearance of a stage: w Σ max(0, m − c)², smoothed (scaled).
 
+        Over the hull's vertices, and the hooks with s_safety taken off their offset;
         c = max(offset, beyond) in the quay's frame, with beyond = max(0, −along) +
         max(0, along − length) the vertex's distance past the segment's ends along it: the offset
         from the quay line on the quay's stretch, and never more than the distance to the
         segment elsewhere, so the term acts only where the hull can touch the quay segment.
         """
         cfg, quay = self.config, self.task.port.quay
-        assert cfg.quay_clearance is not None
         eps2 = SMOOTHING**2
 
         def positive(x: Any) -> Any:
             return 0.5 * (x + casadi.sqrt(x * x + eps2))
 
-        total: Any = 0
-        for vx, vy in hull_outline(z[0], z[1], z[2], self.task.loa, self.task.beam, casadi):
-            along, offset = quay.coordinates(vx, vy)
+        def shortfall(point: tuple[Any, Any], standoff: float, margin: float) -> Any:
+            along, offset = quay.coordinates(*point)
+            offset = offset - standoff
             beyond = positive(-along) + positive(along - quay.length)
             clearance = 0.5 * (offset + beyond + casadi.sqrt((offset - beyond) ** 2 + eps2))
-            total += positive(cfg.quay_clearance - clearance) ** 2
-        return cfg.quay_clearance_weight * cfg.cost_scale * total
+            return positive(margin - clearance) ** 2
 
-    def _alongside_length(self) -> float:
-        """From the berth to the quay's end the route comes from, plus a ship length [m]."""
-        task = self.task
-        quay = task.port.quay
-        berth_along, _ = quay.coordinates(*task.port.berth)
-        before = self.route.point(self.route.parameter_at(self.route.length - task.loa))
-        from_start = quay.coordinates(*before)[0] < berth_along
-        return float(berth_along if from_start else quay.length - berth_along) + task.loa
+        total: Any = 0
+        if cfg.quay_clearance is not None:
+            for vertex in hull_outline(z[0], z[1], z[2], self.task.loa, self.task.beam, casadi):
+                total += shortfall(vertex, 0.0, cfg.quay_clearance)
+        if cfg.hook_clearance is not None:
+            criterion = self.task.criterion
+            for hook in hook_positions(z[0], z[1], z[2], criterion, casadi):
+                total += shortfall(hook, criterion.safety_distance, cfg.hook_clearance)
+        return cfg.quay_clearance_weight * cfg.cost_scale * total
 
     def _shaped(self, ref: np.ndarray, current: tuple[float, float]) -> np.ndarray:
         """The NLP's reference rows x_r, y_r, ψ_r (3, N): the offset berth, the crab heading."""
@@ -727,7 +753,9 @@ class NMPCPolicy:
             crab = np.clip(
                 wrap_angle(np.arctan2(east, north) - psi), -cfg.max_crab_angle, cfg.max_crab_angle
             )
-            far = 0.5 * (1.0 - np.cos(np.pi * np.minimum(remaining / self._blend, 1.0)))
+            # Nil within L_h of the berth, rising to the full crab over the ship length before.
+            span = np.clip((remaining - self._blend) / self.task.loa, 0.0, 1.0)
+            far = 0.5 * (1.0 - np.cos(np.pi * span))
             rows[2] = psi + crab * far
         return rows
 
@@ -877,6 +905,9 @@ class NMPCPolicy:
         if self._plan is not None:
             # The env wraps α; continue the plan's continuous angle instead.
             u_last[2] = self._last_alpha + wrap_angle(u_last[2] - self._last_alpha)
+        env_p = self._surroundings(m, estimate)
+        if self._planned is not None:
+            self.profile = self._alongside(env_p)
         ref = reference_horizon(
             self.route,
             m.path_parameter,
@@ -887,7 +918,6 @@ class NMPCPolicy:
             self._n,
             self._floor(m.surge_floor),
         )
-        env_p = self._surroundings(m, estimate)
         z0 = self._initial_state(m, x0, u_last)
         shaped = self._shaped(ref, (env_p[2], env_p[3]))  # the current the NLP predicts with
         p = np.concatenate([z0, shaped.ravel(order="F"), env_p])
@@ -924,6 +954,27 @@ class NMPCPolicy:
         self.last_applied = applied
         self._report(st, ok, iters, elapsed, ref, estimate)
         return applied
+
+    def _alongside(self, env_p: list[float]) -> Any:
+        """The planned profile with u_side for the disturbance the NLP predicts with."""
+        planned, half = self._planned, self.world.plant.bow_half_speed
+        assert planned is not None
+        if half is None:
+            return planned
+        lim = self.actuators
+        hold = station_keeping(
+            self.task.port.berth_heading,
+            env_p[0:2],
+            env_p[2:4],
+            self._berth_model,
+            self.world.vessel,
+            self._model_hull,
+            lim.max_azimuth_force,
+            lim.max_bow_force,
+        )
+        fraction = abs(hold.bow_force) / lim.max_bow_force
+        speed = alongside_speed(fraction, half, planned.cruise_speed)
+        return with_alongside(planned, speed, self.task.loa)
 
     def _surroundings(self, m: Measurement, estimate: Any) -> list[float]:
         """The NLP's disturbance parameters: wind, current, q_x, q_y, q_n[, the lumped force].
