@@ -17,7 +17,7 @@ from baselines.common.files import print_json, provenance
 from baselines.controllers.approach import approach_time, planned_profile
 from mooring_gym.world import resolve_options
 
-WORLDS: dict[str, dict[str, str]] = {
+WORLDS: dict[str, dict[str, Any]] = {
     "paper_plant_paper_thrusters": {},
     "realistic_plant_paper_thrusters": {"plant": "realistic"},
     "realistic_plant_realistic_thrusters": {"plant": "realistic", "actuators": "realistic"},
@@ -25,6 +25,7 @@ WORLDS: dict[str, dict[str, str]] = {
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
+    """Command-line entry point: print (and with ``--out`` write) the times as JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=None, help="also write the JSON here")
     args = parser.parse_args(argv)
