@@ -19,7 +19,8 @@ The planned profile asks for three speeds and takes the least (d the remaining d
    Alongside, the hull meets the current as it will in the hold, so the bow thruster must
    give what holding at the berth takes of it, F_B,hold (the static balance,
    ``mooring_gym.dynamics.station_keeping``, for the disturbance the NMPC predicts with),
-   with a margin k = 1.25 [A]; with the loss F_B/(1 + (u/u_½)²) that is
+   with a margin k = 2.5 [A] (at speed the yaw moment of the cross current asks more); with
+   the loss F_B/(1 + (u/u_½)²) that is
 
        u_side = clip(u_½ √(1/(k φ) − 1), u_min, u_c),   φ = |F_B,hold| / F_B,max,
 
@@ -68,8 +69,11 @@ BRAKING_SHARE = 0.5
 """η: the share of the azimuth thruster's bollard thrust the approach's braking may use [A]."""
 ALONGSIDE_FLOOR = 0.5
 """u_min: the slowest alongside speed the plan asks for [m/s] [A: about a knot]."""
-BOW_MARGIN = 1.25
-"""k: the bow thrust alongside must exceed what holding at the berth takes by this factor [A]."""
+BOW_MARGIN = 2.5
+"""k: the bow thrust alongside must exceed what holding at the berth takes by this factor [A]:
+at speed the hull's yaw moment in a cross current (Munk's, growing with the speed) asks more
+of the bow than at rest; with k = 1.25, 6 of 30 mild episodes drifted onto the quay's end,
+with 2.5 none of those 6 (measured)."""
 
 
 @dataclass(frozen=True)
