@@ -6,7 +6,7 @@ CartPole-v1's step time is measured in the same process before and after each va
 machine's speed varies severalfold); the figure is the median decision over the median of the
 two CartPole step times. The issue's target: the realistic preset at ≤ 10 ms, ≤ 1,650 of them.
 
-    python benchmarks/bench_preset.py [--variants default compiled] [--seeds 0 1]
+    python benchmarks/bench_preset.py [--variants default uncompiled] [--seeds 0 1]
                                       [--scenario heavy] [--steps N] [--out results.json]
 """
 
@@ -24,9 +24,9 @@ import mooring_gym
 from baselines.controllers.nmpc import NMPCPolicy, nmpc_config
 
 VARIANTS: dict[str, dict[str, object]] = {
-    "default": {"preset": "realistic"},
-    "compiled": {"preset": "realistic", "compiled": True},
-    "fatrop_compiled": {"preset": "realistic", "solver": "fatrop", "compiled": True},
+    "default": {"preset": "realistic"},  # the preset as it is: compiled IPOPT
+    "uncompiled": {"preset": "realistic", "compiled": False},
+    "fatrop": {"preset": "realistic", "solver": "fatrop"},
 }
 WORLD = {"plant": "realistic", "gusts": "standard", "sensors": "rtk"}
 TARGET_CARTPOLE_STEPS = 1650
