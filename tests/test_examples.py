@@ -259,9 +259,11 @@ def test_nmpc_action_noise_script_perturbs_by_sigma_and_labels_the_learners_stat
 
 def test_preset_benchmark_times_the_realistic_preset_against_cartpole(capsys):
     bench = _benchmark("bench_preset")
-    result = bench.main(["--steps", "5"])
+    # (uncompiled: the preset's compiled library takes minutes to build on a fresh machine)
+    result = bench.main(["--steps", "5", "--variants", "uncompiled"])
     assert json.loads(capsys.readouterr().out)["benchmark"] == "nmpc_preset_decision_time"
     (entry,) = result["results"]
-    assert entry["options"] == {"preset": "realistic"} and entry["outcomes"] == {"0": "unfinished"}
+    assert entry["options"] == {"preset": "realistic", "compiled": False}
+    assert entry["outcomes"] == {"0": "unfinished"}
     assert 0 < entry["decision_ms"]["median"] <= entry["decision_ms"]["max"]
     assert all(rate > 1_000 for rate in entry["cartpole_steps_per_s"])
