@@ -182,8 +182,9 @@ class NMPCConfig:
             teacher for distillation labels recoveries with "on" (``baselines.learning.distill``).
         approach: The surge profile of the horizon's reference: "paper" (default) the task's
             eq. (14); "planned" the approach speed planned for the vessel's thrusters: cruise,
-            the bow thruster's half-thrust speed alongside, a braking curve within half the
-            azimuth's bollard thrust (``baselines.controllers.approach``).
+            alongside the speed at which the bow thruster still gives 2.5 times what holding at
+            the berth takes in the estimated current, a braking curve within half the azimuth's
+            bollard thrust (``baselines.controllers.approach``).
         crab: Whether the reference heading is the water-relative course, the direction of
             u_d t(s) − v̂_c (the desired ground velocity along the route's tangent t less the
             current the NMPC uses), instead of the route's heading (the paper's eq. 17): the
