@@ -64,7 +64,7 @@ from mooring_gym.dynamics import (
     station_keeping,
     velocity_over_ground,
 )
-from mooring_gym.ops import to_body, wrap_angle
+from mooring_gym.ops import smooth_max, to_body, wrap_angle
 from mooring_gym.thrusters import lag_constants
 
 if TYPE_CHECKING:
@@ -451,7 +451,7 @@ def _smooth_positive(v: Any) -> Any:
     current often has its inflow); at this smooth inflow the NLP sees a thrust a little below
     the envelope near V = 0 (the envelope falls with V), and the replay applies the true one.
     """
-    return 0.5 * (v + casadi.sqrt(v * v + SMOOTHING**2))
+    return smooth_max(v, 0.0, SMOOTHING, casadi.sqrt)
 
 
 def _coefficients(d: Disturbance) -> tuple[float, float, float]:

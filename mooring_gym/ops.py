@@ -24,6 +24,7 @@ __all__ = [
     "arithmetic_max",
     "arithmetic_min",
     "horner",
+    "smooth_max",
     "to_body",
     "to_earth",
     "wrap_angle",
@@ -71,6 +72,16 @@ def arithmetic_min(a: Any, b: Any) -> Any:
 def arithmetic_max(a: Any, b: Any) -> Any:
     """max(a, b) as ½ (a + b + |a − b|) (see :func:`arithmetic_min`)."""
     return 0.5 * (a + b + abs(a - b))
+
+
+def smooth_max(a: Any, b: Any, epsilon: float, sqrt: Any = math.sqrt) -> Any:
+    """max(a, b) smoothed over ε: ½ (a + b + √((a − b)² + ε²)) ≥ max(a, b), within ε/2 of it.
+
+    The smooth twin of :func:`arithmetic_max` for an NLP, whose Newton steps need a second
+    derivative; ``sqrt`` of the namespace (``casadi.sqrt`` on symbols).
+    """
+    gap = a - b
+    return 0.5 * (a + b + sqrt(gap * gap + epsilon * epsilon))
 
 
 def horner(x: Any, coefficients: tuple[Any, ...]) -> Any:

@@ -82,3 +82,13 @@ def test_an_episode_the_static_balance_holds_is_a_static_witness() -> None:
     assert bound.holdable and bound.static_feasible
     assert bound.status == "static"
     assert bound.drift_m == pytest.approx(0.0, abs=1e-6)
+
+
+def test_the_smooth_max_bounds_max_from_above_within_half_its_epsilon():
+    from mooring_gym.ops import smooth_max
+
+    for a, b in ((0.0, 0.0), (1.0, -2.0), (-3.0, 0.5), (0.01, 0.0)):
+        value = smooth_max(a, b, 0.1)
+        assert max(a, b) <= value <= max(a, b) + 0.05 + 1e-12
+        assert value == pytest.approx(0.5 * (a + b + math.hypot(a - b, 0.1)), rel=1e-15)
+    assert smooth_max(0.0, 0.0, 0.1) == pytest.approx(0.05)  # the largest gap, at a = b

@@ -92,7 +92,7 @@ from mooring_gym.dynamics import (
 )
 from mooring_gym.governor import NO_FLOOR, SpeedProfile, reference_horizon
 from mooring_gym.observation import OBSERVATION_FIELDS
-from mooring_gym.ops import wrap_angle
+from mooring_gym.ops import smooth_max, wrap_angle
 from mooring_gym.task import MAX_EPISODE_STEPS
 from mooring_gym.thrusters import lag_constants
 from mooring_gym.validation import as_count, as_flag, as_number, require_choice, require_numbers
@@ -715,16 +715,15 @@ class NMPCPolicy:
         segment elsewhere, so the term acts only where the hull can touch the quay segment.
         """
         cfg, quay = self.config, self.task.port.quay
-        eps2 = SMOOTHING**2
 
         def positive(x: Any) -> Any:
-            return 0.5 * (x + casadi.sqrt(x * x + eps2))
+            return smooth_max(x, 0.0, SMOOTHING, casadi.sqrt)
 
         def shortfall(point: tuple[Any, Any], standoff: float, margin: float) -> Any:
             along, offset = quay.coordinates(*point)
             offset = offset - standoff
             beyond = positive(-along) + positive(along - quay.length)
-            clearance = 0.5 * (offset + beyond + casadi.sqrt((offset - beyond) ** 2 + eps2))
+            clearance = smooth_max(offset, beyond, SMOOTHING, casadi.sqrt)
             return positive(margin - clearance) ** 2
 
         total: Any = 0
