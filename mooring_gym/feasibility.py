@@ -64,7 +64,8 @@ from mooring_gym.dynamics import (
     station_keeping,
     velocity_over_ground,
 )
-from mooring_gym.ops import smooth_max, to_body, wrap_angle
+from mooring_gym.ops import to_body, wrap_angle
+from mooring_gym.propulsion import axial_inflow
 from mooring_gym.thrusters import lag_constants
 
 if TYPE_CHECKING:
@@ -92,8 +93,6 @@ MAX_VIOLATION = 50.0
 START_VIOLATION = 5.0
 """The slack's starting value [m]. (The starting point, at rest at the berth pose, meets eq. (21)
 with t = 0 but not the dynamics; a t inside its bounds lets the interior point start there.)"""
-SMOOTHING = 0.05
-"""ε of :func:`_smooth_positive` [m/s]."""
 WITNESS_TOLERANCE = 1e-6
 """t [m] below which a solution is a witness (then replayed)."""
 
@@ -250,15 +249,11 @@ class HoldProblem:
                 lbg.append(-max_turn)
                 ubg.append(max_turn)
             if self.envelope is not None:
-                inflow = xk[3] * casadi.cos(uk[2]) + (
-                    xk[4] + self.vessel.l_azimuth * xk[5]
-                ) * casadi.sin(uk[2])
-                ahead = 0.98 * self.envelope.ahead(_smooth_positive(inflow)) / FORCE_UNIT
-                astern = self.envelope.astern_factor * self.envelope.ahead(
-                    _smooth_positive(-inflow)
+                inflow = axial_inflow(
+                    xk[3], xk[4], xk[5], casadi.cos(uk[2]), casadi.sin(uk[2]), self.vessel.l_azimuth
                 )
-                astern = 0.98 * astern
-                g += [uk[0] - ahead, -astern / FORCE_UNIT - uk[0]]
+                ahead, astern = self.envelope.smooth_bounds(inflow, casadi.sqrt)
+                g += [uk[0] - 0.98 * ahead / FORCE_UNIT, -0.98 * astern / FORCE_UNIT - uk[0]]
                 lbg += [-math.inf, -math.inf]
                 ubg += [0.0, 0.0]
             x1 = w[lay.state(k + 1)]
@@ -442,16 +437,6 @@ class HoldProblem:
             if not ok or quay_contact(task.port, outline):
                 return k + 1
         return None
-
-
-def _smooth_positive(v: Any) -> Any:
-    """½ (v + √(v² + ε²)) ≥ max(v, 0), smooth (ε = 0.05 m/s).
-
-    The envelope holds its bollard value at V ≤ 0 (a kink at 0, where a vessel holding in a
-    current often has its inflow); at this smooth inflow the NLP sees a thrust a little below
-    the envelope near V = 0 (the envelope falls with V), and the replay applies the true one.
-    """
-    return smooth_max(v, 0.0, SMOOTHING, casadi.sqrt)
 
 
 def _coefficients(d: Disturbance) -> tuple[float, float, float]:

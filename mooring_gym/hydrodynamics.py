@@ -36,6 +36,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from mooring_gym.ops import arithmetic_min, horner
+from mooring_gym.propulsion import axial_inflow
 from mooring_gym.thrusters import body_thrust
 from mooring_gym.validation import require_range
 
@@ -680,7 +681,7 @@ class HullForces:
         """
         f_t, c, s, bow = inputs
         if self.propeller is not None:
-            f_t = self.propeller.limit(f_t, u_r * c + (v_r + l_azimuth * r) * s)
+            f_t = self.propeller.limit(f_t, axial_inflow(u_r, v_r, r, c, s, l_azimuth))
         if self.bow_half_speed is not None:
             ratio = u_r / self.bow_half_speed
             bow = bow / (1.0 + ratio * ratio)

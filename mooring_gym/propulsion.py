@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
-from mooring_gym.ops import arithmetic_max, arithmetic_min, horner
+from mooring_gym.ops import arithmetic_max, arithmetic_min, horner, smooth_max
 from mooring_gym.validation import require_range
 
 __all__ = [
@@ -311,6 +311,21 @@ def open_water(propeller: Propeller, shaft_speed: float, inflow: float) -> Opera
     return OperatingPoint(shaft_speed, j, thrust, torque, 2.0 * math.pi * shaft_speed * torque)
 
 
+INFLOW_SMOOTHING = 0.05
+"""ε [m/s] of the envelope's smooth positive inflow in an NLP (``ThrustEnvelope.smooth_bounds``)."""
+
+
+def axial_inflow(
+    u_r: Any, v_r: Any, r: Any, cos_alpha: Any, sin_alpha: Any, l_azimuth: float
+) -> Any:
+    """V = u_r cos α + (v_r + l_T r) sin α [m/s]: the water's velocity at the azimuth, axially.
+
+    The inflow the thrust envelope is read at (floats, arrays or symbols; l_T [m] the thruster's
+    lever, negative aft), for the plant's clamp and the NLPs' envelope constraints alike.
+    """
+    return u_r * cos_alpha + (v_r + l_azimuth * r) * sin_alpha
+
+
 @dataclass(frozen=True)
 class ThrustEnvelope:
     """The largest ahead thrust on the hull against the axial inflow V [m/s], as a polynomial.
@@ -340,6 +355,21 @@ class ThrustEnvelope:
         """T_max at axial inflows V (floats, arrays or CasADi symbols), arithmetic only."""
         v = arithmetic_min(arithmetic_max(inflow, 0.0), self.inflow_limit)
         return horner(v, (self.c0, self.c1, self.c2, self.c3, self.c4))
+
+    def smooth_bounds(
+        self, inflow: Any, sqrt: Any, epsilon: float = INFLOW_SMOOTHING
+    ) -> tuple[Any, Any]:
+        """T_max(V⁺) and a T_max((−V)⁺) at a smooth positive part V⁺ = ½ (V + √(V² + ε²)).
+
+        For an NLP: :meth:`ahead` holds its bollard value at V ≤ 0, a kink at V = 0 where a vessel
+        holding in a current or crabbing has its inflow, and Newton steps across a kink stall. The
+        envelope falls with V, so the smooth bounds sit at most T_max(0) − T_max(ε/2) below the
+        true ones near V = 0 (0.2 % at ε = 0.05 m/s for the realistic azimuth); the plant's
+        :meth:`limit` stays the truth. ``sqrt`` of the namespace (``casadi.sqrt`` on symbols).
+        """
+        ahead = self.ahead(smooth_max(inflow, 0.0, epsilon, sqrt))
+        astern = self.astern_factor * self.ahead(smooth_max(-inflow, 0.0, epsilon, sqrt))
+        return ahead, astern
 
     def limit(self, force: Any, inflow: Any) -> Any:
         """A commanded thrust F [N] within [−astern T_max(−V), T_max(V)]."""

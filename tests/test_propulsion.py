@@ -142,6 +142,34 @@ def test_limit_caps_ahead_and_astern_thrust_by_the_inflow():
     assert env.limit(-1.0e6, -3.0) == pytest.approx(-0.65 * env.ahead(3.0))
 
 
+def test_the_smooth_bounds_sit_just_below_the_envelope_and_have_a_slope_at_zero_inflow():
+    import casadi
+
+    env = KEMPENAAR_POWER.envelope
+    eps = 0.05
+    # Below the true bounds by at most T_max(0) − T_max(ε/2): the envelope falls with V and the
+    # smooth positive part lies in [max(V, 0), max(V, 0) + ε/2].
+    worst = env.ahead(0.0) - env.ahead(eps / 2)
+    assert 0.0 < worst < 0.002 * env.ahead(0.0)
+    for v in np.linspace(-4.0, 4.0, 161):
+        ahead, astern = env.smooth_bounds(float(v), math.sqrt, eps)
+        true_ahead = env.limit(1.0e9, float(v))
+        true_astern = -env.limit(-1.0e9, float(v))
+        assert true_ahead - worst - 1e-9 <= ahead <= true_ahead + 1e-9
+        assert true_astern - env.astern_factor * worst - 1e-9 <= astern <= true_astern + 1e-9
+    # The clamp's kink at V = 0 is gone: a central difference of the symbolic bound's gradient
+    # is continuous there, where max(V, 0)'s jumps from 0 to T_max'(0).
+    v = casadi.SX.sym("v")
+    ahead, _ = env.smooth_bounds(v, casadi.sqrt, eps)
+    slope = casadi.Function("slope", [v], [casadi.gradient(ahead, v)])
+    left, mid, right = (float(slope(x)) for x in (-1e-4, 0.0, 1e-4))
+    assert abs(right - left) < 0.01 * abs(env.c1)  # the clamp jumps by |c₁|
+    # The chain rule at V = 0: T_max'(ε/2) · ½ (the smooth part is ε/2 with slope ½ there).
+    at = eps / 2
+    slope_at = env.c1 + 2 * env.c2 * at + 3 * env.c3 * at**2 + 4 * env.c4 * at**3
+    assert mid == pytest.approx(0.5 * slope_at, rel=1e-9)
+
+
 def test_the_dynamics_feel_the_envelope_at_the_thrusters_inflow():
     plant = mooring_gym.PlantModel()  # the paper's hull, with the realistic thrusters' power
     hull = plant.hull_forces(KEMPENAAR_LOADED, REALISTIC_ACTUATORS)

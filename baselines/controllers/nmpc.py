@@ -93,6 +93,7 @@ from mooring_gym.dynamics import (
 from mooring_gym.governor import NO_FLOOR, SpeedProfile, reference_horizon
 from mooring_gym.observation import OBSERVATION_FIELDS
 from mooring_gym.ops import smooth_max, wrap_angle
+from mooring_gym.propulsion import axial_inflow
 from mooring_gym.task import MAX_EPISODE_STEPS
 from mooring_gym.thrusters import lag_constants
 from mooring_gym.validation import as_count, as_flag, as_number, require_choice, require_numbers
@@ -769,10 +770,9 @@ class NMPCPolicy:
         """
         envelope, fu = self._envelope, self.config.force_unit
         assert envelope is not None
-        inflow = z[3] * casadi.cos(u[2]) + (z[4] + self._l_azimuth * z[5]) * casadi.sin(u[2])
-        ahead = envelope.ahead(inflow) / fu
-        astern = envelope.astern_factor * envelope.ahead(-inflow) / fu
-        return [u[0] - ahead, -astern - u[0]]
+        inflow = axial_inflow(z[3], z[4], z[5], casadi.cos(u[2]), casadi.sin(u[2]), self._l_azimuth)
+        ahead, astern = envelope.smooth_bounds(inflow, casadi.sqrt)
+        return [u[0] - ahead / fu, -astern / fu - u[0]]
 
     def _solver_options(self) -> dict[str, Any]:
         """CasADi's nlpsol options for the configured solver."""
