@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from mooring_gym.ops import SCALAR, to_earth
+from mooring_gym.ops import ARRAY, SCALAR, to_earth
 from mooring_gym.validation import as_pair, require_numbers, require_range, require_text
 
 __all__ = [
@@ -22,8 +22,10 @@ __all__ = [
     "MooringCriterion",
     "PortLayout",
     "QuayFrame",
+    "hold_station_offset",
     "hook_positions",
     "hull_outline",
+    "mooring_margin",
     "mooring_success",
     "polygon_contains",
     "quay_contact",
@@ -297,6 +299,38 @@ def mooring_success(
         & (gap_b >= criterion.safety_distance)
     )
     return ok, (reach_a, reach_b, gap_a, gap_b)
+
+
+def mooring_margin(
+    port: PortLayout, criterion: MooringCriterion, x: Any, y: Any, psi: Any, ops: Any = SCALAR
+) -> Any:
+    """Eq. (21)'s least margin at a pose [m]: > 0 inside the criterion, < 0 outside it.
+
+    min(r − ‖A − A_bollard‖, r − ‖B − B_bollard‖, ‖A − A_quay‖ − s_safety, ‖B − B_quay‖ − s_safety)
+    of :func:`mooring_success`'s distances (floats or arrays).
+    """
+    _, (reach_a, reach_b, gap_a, gap_b) = mooring_success(port, criterion, x, y, psi, ops)
+    r, s = criterion.reach, criterion.safety_distance
+    return ops.minimum(ops.minimum(r - reach_a, r - reach_b), ops.minimum(gap_a - s, gap_b - s))
+
+
+HOLD_STATION_STEP = 0.01
+"""Resolution [m] of :func:`hold_station_offset`'s search."""
+
+
+def hold_station_offset(port: PortLayout, criterion: MooringCriterion) -> float:
+    """The CoG's offset from the berth point away from the quay [m] with the most margin.
+
+    At the berth heading, the offset o along the quay's water-side normal that maximises
+    :func:`mooring_margin` (searched every ``HOLD_STATION_STEP`` over o ∈ [−s_safety, r]): where
+    a vessel holds with equal room towards the quay and away from it. At the default berth the
+    hooks abeam the bollards give the window s_safety = 6 m to r = 15 m off the quay for the
+    hooks, so o = 3.5 m (hooks 10.5 m off, 4.5 m of margin either way).
+    """
+    quay, (x0, y0), psi = port.quay, port.berth, port.berth_heading
+    o = np.arange(-criterion.safety_distance, criterion.reach, HOLD_STATION_STEP)
+    margin = mooring_margin(port, criterion, x0 + o * quay.nx, y0 + o * quay.ny, psi + 0 * o, ARRAY)
+    return float(o[int(np.argmax(margin))])
 
 
 def _default_port() -> PortLayout:

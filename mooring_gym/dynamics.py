@@ -37,15 +37,19 @@ if TYPE_CHECKING:
     from mooring_gym.plant import PlantModel
 
 __all__ = [
+    "DRIFT_RATIOS",
     "ModelCoefficients",
     "StationKeeping",
+    "SteadyTurn",
     "VesselState",
+    "available_thrusts",
     "control_interval",
     "require_stable_integration",
     "rk4_step",
     "state_derivative",
     "station_keeping",
     "station_keeping_force",
+    "steady_turn",
     "velocity_over_ground",
 ]
 
@@ -455,13 +459,96 @@ def station_keeping(
     """
     tau = station_keeping_force(heading, wind, current, coeffs, vessel.mass_matrix, hull)
     f_t, f_b, alpha = allocate_thrust(*tau, vessel.l_azimuth, vessel.l_bow)
-    azimuth, bow = max_azimuth_force, max_bow_force
-    if hull is not None:
-        c, s = math.cos(heading), math.sin(heading)
-        u_r, v_r = (-x for x in to_body(c, s, current[0], current[1]))
-        along, athwart, _ = hull.thrust(
-            (azimuth, math.cos(alpha), math.sin(alpha), 0.0), u_r, v_r, 0.0, 0.0, 0.0
-        )
-        azimuth = math.hypot(along, athwart)
-        bow = hull.thrust((0.0, 1.0, 0.0, bow), u_r, v_r, 0.0, 0.0, 0.0)[1]
+    c, s = math.cos(heading), math.sin(heading)
+    u_r, v_r = (-x for x in to_body(c, s, current[0], current[1]))
+    azimuth, bow = available_thrusts(
+        (u_r, v_r, 0.0), alpha, vessel, hull, max_azimuth_force, max_bow_force
+    )
     return StationKeeping(f_t, f_b, alpha, azimuth, bow, f_t <= azimuth and abs(f_b) <= bow)
+
+
+def available_thrusts(
+    velocity: tuple[Any, Any, Any],
+    azimuth_angle: Any,
+    vessel: VesselParams,
+    hull: HullForces | None,
+    max_azimuth_force: float,
+    max_bow_force: float,
+    ops: Any = math,
+) -> tuple[Any, Any]:
+    """What full commands give at ν_r = (u_r, v_r, r) and α [N, N]: the hull terms' view.
+
+    The azimuth's thrust within the power model's envelope at its inflow, the bow thruster's
+    less its loss with the flow (``HullForces.thrust``, so no effect is written twice); the
+    limits themselves with the paper's terms. Floats (``math``) or arrays (``numpy``).
+    """
+    if hull is None:
+        return max_azimuth_force, max_bow_force
+    u_r, v_r, r = velocity
+    levers = (vessel.l_azimuth, vessel.l_bow)
+    full = (max_azimuth_force, ops.cos(azimuth_angle), ops.sin(azimuth_angle), 0.0)
+    along, athwart, _ = hull.thrust(full, u_r, v_r, r, *levers)
+    bow = hull.thrust((0.0, 1.0, 0.0, max_bow_force), u_r, v_r, r, *levers)[1]
+    return ops.hypot(along, athwart), bow
+
+
+DRIFT_RATIOS = tuple(float(b) for b in np.linspace(-0.8, 0.8, 81))
+"""β = v_r/u_r [-] searched by :func:`steady_turn` (drift angles to ±39°, steps of 0.02)."""
+
+
+class SteadyTurn(NamedTuple):
+    """What a steady turn in still water takes of the thrusters (:func:`steady_turn`).
+
+    Attributes:
+        utilisation: max(F_T / F_T,available, |F_B| / F_B,available) [-] at the best drift.
+        sway: v_r [m/s] of that drift.
+        azimuth_force: F_T [N] (the command; within the envelope it is the thrust).
+        bow_force: F_B [N], the command: the loss with the flow inverted, so the thrust the
+            turn takes is F_B · F_B,available / F_B,max.
+        azimuth_angle: α [rad].
+    """
+
+    utilisation: float
+    sway: float
+    azimuth_force: float
+    bow_force: float
+    azimuth_angle: float
+
+
+def steady_turn(
+    surge: float,
+    yaw_rate: float,
+    coeffs: ModelCoefficients,
+    vessel: VesselParams,
+    hull: HullForces | None,
+    max_azimuth_force: float,
+    max_bow_force: float,
+    drifts: Sequence[float] = DRIFT_RATIOS,
+) -> SteadyTurn:
+    """The least share of the thrusters that holds a steady turn at u_r [m/s] and r [rad/s].
+
+    In a steady turn in still water ν̇_r = 0, so the thrusters must give τ = −M ν̇_r(τ = 0) at
+    ν_r = (u_r, v_r, r) (:func:`state_derivative`, as :func:`station_keeping_force` does at
+    rest). Two thrusters give any τ exactly (:func:`~mooring_gym.thrusters.allocate_thrust`),
+    and the sway v_r = β u_r the hull takes up in the turn is free: the turn takes the least of
+    max(F_T / F_T,avail, |F_B| / F_B,avail) over β in ``drifts``. The turning radius is u_r / r.
+    """
+    beta = np.asarray(drifts, dtype=float)
+    v_r = beta * surge
+    zero = np.zeros_like(v_r)
+    u_r, r = zero + surge, zero + yaw_rate
+    state = VesselState(zero, zero, zero, u_r, v_r, r)
+    d = state_derivative(state, (zero, zero, zero), (0.0, 0.0), (0.0, 0.0), coeffs, np, hull)
+    m = vessel.mass_matrix
+    tau_u, tau_v, tau_r = (-sum(m[i][j] * d[3 + j] for j in range(3)) for i in range(3))
+    f_t, f_b, alpha = allocate_thrust(tau_u, tau_v, tau_r, vessel.l_azimuth, vessel.l_bow, np)
+    azimuth, bow = available_thrusts(
+        (u_r, v_r, r), alpha, vessel, hull, max_azimuth_force, max_bow_force, np
+    )
+    azimuth, bow = np.broadcast_to(azimuth, v_r.shape), np.broadcast_to(bow, v_r.shape)
+    share = np.maximum(f_t / azimuth, np.abs(f_b) / bow)
+    best = int(np.argmin(share))
+    command = f_b[best] * max_bow_force / bow[best]
+    return SteadyTurn(
+        float(share[best]), float(v_r[best]), float(f_t[best]), float(command), float(alpha[best])
+    )

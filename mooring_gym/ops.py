@@ -112,6 +112,10 @@ def _norm_array(a: Any, b: Any) -> Any:
     return np.sqrt(a * a + b * b)
 
 
+def _interp_scalar(x: float, xp: Any, fp: Any) -> float:
+    return float(np.interp(x, xp, fp))
+
+
 def _index_array(a: Any) -> Any:
     return a.astype(np.intp)
 
@@ -138,10 +142,12 @@ SCALAR = SimpleNamespace(
     logical_or=operator.or_,
     degrees=math.degrees,
     wrap_angle=wrap_angle,
+    interp=_interp_scalar,
     dynamics=math,
 )
 """Python floats: ``where`` and ``clip`` as conditionals; ``index`` truncates a number ≥ 0; the
-logical operations on bools (``&``, ``|``); ``dynamics``: the module the dynamics take."""
+logical operations on bools (``&``, ``|``); ``interp`` piecewise-linear in a table (NumPy's, as a
+float); ``dynamics``: the module the dynamics take."""
 
 ARRAY = SimpleNamespace(
     sin=np.sin,
@@ -160,6 +166,7 @@ ARRAY = SimpleNamespace(
     logical_or=np.logical_or,
     degrees=np.degrees,
     wrap_angle=wrap_angle,
+    interp=np.interp,
     dynamics=np,
 )
 """NumPy arrays, element-wise."""

@@ -173,16 +173,17 @@ def lag_constants(time_constant: float, dt: float) -> tuple[float, float]:
 
 
 def allocate_thrust(
-    tau_u: float, tau_v: float, tau_r: float, l_azimuth: float, l_bow: float
-) -> tuple[float, float, float]:
+    tau_u: Any, tau_v: Any, tau_r: Any, l_azimuth: float, l_bow: float, ops: Any = math
+) -> tuple[Any, Any, Any]:
     """Invert :func:`thrust_forces`: the unique (F_T ≥ 0, F_B, α) producing a body force τ.
 
     Two thrusters give three forces exactly (the sway/yaw pair fixes F_B and F_T sin α, the surge
-    component fixes F_T cos α). Limits are not applied here.
+    component fixes F_T cos α). Limits are not applied here. ``ops``: ``math`` for floats,
+    ``numpy`` for arrays (both have ``hypot`` and ``atan2``).
     """
     athwart = (tau_r - l_bow * tau_v) / (l_azimuth - l_bow)
     bow_force = tau_v - athwart
-    return math.hypot(tau_u, athwart), bow_force, math.atan2(athwart, tau_u)
+    return ops.hypot(tau_u, athwart), bow_force, ops.atan2(athwart, tau_u)
 
 
 def rate_limit_azimuth(current: Any, commanded: Any, max_step: float, ops: Any = SCALAR) -> Any:

@@ -214,3 +214,28 @@ def test_a_vessel_stalled_by_a_head_current_gets_the_floor_from_the_next_step(cr
     assert stall is not None
     if creep == "off":
         assert env.measurement().surge_floor == NO_FLOOR
+
+
+def test_the_hold_station_is_midway_in_the_hooks_window_and_its_margin_is_eq21s():
+    from mooring_gym.berth import hold_station_offset, mooring_margin
+
+    task = InlineMooringEnv().task
+    port, crit = task.port, task.criterion
+    quay = port.quay
+    # Hooks abeam the bollards at the berth heading: their window off the quay runs from
+    # s_safety to the reach, and the berth point is 7 m off; the middle is (6 + 15)/2 − 7.
+    berth_gap = quay.coordinates(*port.berth)[1]
+    expected = (crit.safety_distance + crit.reach) / 2 - berth_gap
+    assert expected == pytest.approx(3.5)
+    o = hold_station_offset(port, crit)
+    assert o == pytest.approx(expected, abs=0.011)
+    x, y = port.berth[0] + o * quay.nx, port.berth[1] + o * quay.ny
+    assert mooring_margin(port, crit, x, y, port.berth_heading) == pytest.approx(4.5, abs=0.011)
+    # The margin's sign is eq. (21)'s verdict, at the berth (1 m to the safety distance) and
+    # past either edge of the window.
+    for shift, inside in ((0.0, True), (-1.2, False), (8.2, False), (4.0, True)):
+        px, py = port.berth[0] + shift * quay.nx, port.berth[1] + shift * quay.ny
+        margin = mooring_margin(port, crit, px, py, port.berth_heading)
+        assert (margin >= 0) == inside
+        assert mooring_success(port, crit, px, py, port.berth_heading)[0] == inside
+    assert mooring_margin(port, crit, *port.berth, port.berth_heading) == pytest.approx(1.0)

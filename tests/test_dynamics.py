@@ -265,3 +265,38 @@ def test_paper_thrusters_hold_heavy_wind_and_current_from_any_direction():
     assert worst_b == pytest.approx(83e3, rel=0.1)
     assert worst_t < PAPER_ACTUATORS.max_azimuth_force and worst_b < PAPER_ACTUATORS.max_bow_force
     assert worst_b > REALISTIC_ACTUATORS.max_bow_force  # the realistic bow thruster cannot
+
+
+@pytest.mark.parametrize(
+    ("plant", "actuators"), [("paper", "paper"), ("realistic", "paper"), ("realistic", "realistic")]
+)
+def test_a_steady_turn_holds_its_velocities_and_circles_at_u_over_r(plant, actuators):
+    from mooring_gym.dynamics import steady_turn
+    from mooring_gym.world import resolve_options
+
+    _, world = resolve_options(plant=plant, actuators=actuators)
+    v, lim = world.vessel, world.actuators
+    hull = world.plant.hull_forces(v, lim)
+    c = ModelCoefficients.from_params(v, world.wind_coefficients, world.plant)
+    u, r = 1.5, 1.5 / 120.0
+    turn = steady_turn(u, r, c, v, hull, lim.max_azimuth_force, lim.max_bow_force)
+    assert 0.0 < turn.utilisation < 1.0  # within the limits: the envelope does not clamp it
+    # Integrated with the env's RK4 for a minute, the thrusts keep ν_r where it started and the
+    # track is the circle of radius |V|/r (V the speed over ground, still water).
+    state = (0.0, 0.0, 0.0, u, turn.sway, r)
+    inputs = (turn.azimuth_force, turn.bow_force, turn.azimuth_angle)
+    track = [state]
+    for _ in range(600):
+        state = rk4_step(state, inputs, (0.0, 0.0), (0.0, 0.0), c, 0.1, hull=hull)
+        track.append(state)
+    np.testing.assert_allclose(state[3:], (u, turn.sway, r), rtol=1e-6, atol=1e-8)
+    xy = np.array([(s[0], s[1]) for s in track])
+    radius = math.hypot(u, turn.sway) / r
+    # The turn's centre: radius off the start, square to the velocity over ground.
+    course = math.atan2(turn.sway, u)
+    centre = np.array([-radius * math.sin(course), radius * math.cos(course)])
+    np.testing.assert_allclose(np.hypot(*(xy - centre).T), radius, rtol=1e-6)
+    # No drift does better: the share is the least over the searched sways.
+    for beta in np.linspace(-0.8, 0.8, 17):
+        other = steady_turn(u, r, c, v, hull, lim.max_azimuth_force, lim.max_bow_force, (beta,))
+        assert other.utilisation >= turn.utilisation - 1e-12

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import casadi
@@ -10,12 +11,16 @@ import pytest
 
 from baselines.controllers.approach import (
     ALONGSIDE_FLOOR,
+    BEND_SHARE,
+    BEND_SPEED_STEP,
     BOW_MARGIN,
     BRAKING_SHARE,
     alongside_speed,
     approach_time,
     braking_deceleration,
     planned_profile,
+    route_curvature,
+    turning_curvatures,
 )
 from baselines.controllers.nmpc import NMPC_PRESETS, NMPCConfig, NMPCPolicy, nmpc_config
 from mooring_gym.world import resolve_options
@@ -57,10 +62,14 @@ def test_the_planned_speed_is_the_least_of_cruise_alongside_and_a_braking_curve(
     # beyond the braking curve's last 2 m, where they cannot resolve its √)
     rate = u[1:] * np.diff(u) / np.diff(d)
     assert np.max(rate[d[1:] > 2.0]) <= BRAKING_SHARE * a_brake * (1 + 1e-3)
-    # ... at the bow thruster's half-thrust speed alongside, the cruise speed far out.
+    # ... at the bow thruster's half-thrust speed alongside, the cruise speed far out but for
+    # the bends' cap (its own test below).
     alongside = (d > 40.0) & (d <= 125.0)  # beyond the braking curve's 33 m
     assert np.allclose(u[alongside], world.plant.bow_half_speed)
-    assert np.allclose(u[d >= 125.0 + profile.blend_length], 2.0)
+    far = d >= 125.0 + profile.blend_length
+    bends = np.sqrt(np.interp(d[far], profile.bend_distances, profile.bend_speeds_squared))
+    assert np.allclose(u[far], np.minimum(2.0, bends))
+    assert np.mean(u[far] == 2.0) > 0.5  # the straights at cruise
     assert profile.blend_length > task.loa  # the weak thrusters need a longer blend
     assert profile.desired_surge(0.01) == 0.0  # within δ
     # The paper's thrusters and plant: no alongside cap, the braking curve of 700 kN only.
@@ -68,6 +77,53 @@ def test_the_planned_speed_is_the_least_of_cruise_alongside_and_a_braking_curve(
     paper = planned_profile(task_p, world_p)
     assert paper.alongside_speed == 2.0
     assert paper.desired_surge(1.0) == pytest.approx(math.sqrt(2 * 0.5 * 700e3 / 850.2e3 * 0.986))
+
+
+def test_the_route_curvature_is_that_of_a_circle_of_known_radius():
+    from mooring_gym.path import Route
+
+    # A quarter circle of radius 100 m through 60 way-points: κ = 1/100 but near its ends.
+    theta = np.linspace(0.0, math.pi / 2, 60)
+    circle = Route([(100.0 * math.sin(t), 100.0 - 100.0 * math.cos(t)) for t in theta])
+    assert circle.length == pytest.approx(50.0 * math.pi, rel=1e-4)
+    d, kappa = route_curvature(circle)
+    assert d[0] == 0.0 and d[-1] == pytest.approx(circle.length)
+    inner = (d > 10.0) & (d < circle.length - 10.0)
+    assert np.allclose(kappa[inner], 0.01, rtol=0.01)
+    straight = Route([(0.0, 0.0), (50.0, 0.0), (100.0, 0.0)])
+    assert np.allclose(route_curvature(straight)[1], 0.0, atol=1e-12)
+
+
+def test_the_bend_cap_turns_within_its_share_and_brakes_into_the_bend():
+    task, world = resolve_options(plant="realistic", actuators="realistic")
+    profile = planned_profile(task, world)
+    d = np.array(profile.bend_distances)
+    cap = np.sqrt(profile.bend_speeds_squared)
+    _, kappa = route_curvature(task.route)
+    speeds = np.arange(BEND_SPEED_STEP, 2.0 + BEND_SPEED_STEP / 2, BEND_SPEED_STEP)
+    reach = turning_curvatures(world, speeds)
+    # Where the cap binds without braking, a steady turn at it takes at most the bend's share
+    # of the thrusters, and one grid step faster more (the fastest speed that turns).
+    from mooring_gym.dynamics import ModelCoefficients, steady_turn
+
+    hull = world.plant.hull_forces(world.vessel, world.actuators)
+    coeffs = ModelCoefficients.from_params(world.vessel, world.wind_coefficients, world.plant)
+    lim = world.actuators
+    sharpest = int(np.argmax(kappa))
+    u = cap[sharpest]
+    assert 1.0 < u < 2.0  # the 90 m bend: slower than cruise, not a crawl
+    args = (coeffs, world.vessel, hull, lim.max_azimuth_force, lim.max_bow_force)
+    assert steady_turn(u, u * kappa[sharpest], *args).utilisation <= BEND_SHARE + 1e-6
+    faster = u + BEND_SPEED_STEP
+    assert steady_turn(faster, faster * kappa[sharpest], *args).utilisation > BEND_SHARE
+    assert reach[speeds <= u + 1e-9].min() >= kappa[sharpest]
+    # Towards a bend (d falling) the cap falls no faster than the braking allows.
+    rate = (cap[1:] ** 2 - cap[:-1] ** 2) / (2.0 * np.diff(d))
+    assert np.max(rate) <= profile.braking_deceleration * (1 + 1e-9)
+    # The paper's thrusters turn every bend at cruise: no cap, the profile unchanged.
+    for options in ({}, {"plant": "realistic"}):
+        paper = planned_profile(*resolve_options(**options))
+        assert paper.bend_distances == () and paper.bend_speeds_squared == ()
 
 
 def test_the_alongside_speed_keeps_the_bow_thrust_that_holding_at_the_berth_takes():
@@ -155,6 +211,83 @@ def test_the_reference_offsets_the_berth_and_crabs_into_the_current_far_from_it(
     # The paper's preset: the route's reference.
     paper = NMPCPolicy.from_values(task, world, NMPCConfig())
     np.testing.assert_array_equal(paper._shaped(ref, current), ref[1:, :3].T)
+
+
+def test_in_the_hold_the_reference_moves_to_the_hold_station_over_its_ramp():
+    from baselines.controllers.hold import HOLD_STATION_RAMP, station_offset
+
+    # The station at 3 σ of the sensors, within [the hold offset, eq. (21)'s best 3.5 m].
+    for sensors, expected in (("ideal", 0.5), ("rtk", 0.5), ("dgps", 2.25)):
+        task, world = resolve_options(plant="realistic", sensors=sensors)
+        assert station_offset(task, world, 0.5) == pytest.approx(expected)
+    wide = dataclasses.replace(
+        world, sensors=dataclasses.replace(world.sensors, position_sigma=2.0)
+    )
+    assert station_offset(task, wide, 0.5) == pytest.approx(3.5, abs=0.011)
+    policy = NMPCPolicy.from_values(task, world, NMPCConfig.preset("realistic", compiled=False))
+    n = policy.config.horizon
+    berth = task.port.berth
+    ref = np.zeros((n + 1, 5))
+    ref[:] = (*berth, math.pi / 2, 0.0, 1.0)  # the governor's reference at the berth
+    rows = policy._shaped(ref, (0.0, 0.0))
+    calm = [0.0, 0.0, 0.0, 0.0]  # wind, current: the berth heading holds, no yaw
+    # Arrival at t = 100 s (DGPS): every stage k (at 100 + 0.8 k s) shifts by (2.25 − 0.5) m
+    # times the cosine ramp of its time since arrival, away from the quay (north here).
+    first = policy._at_station(rows, 100.0, calm)
+    later = policy._at_station(rows, 110.0, calm)  # the arrival time is kept from the first call
+    for moved, since in ((first, 0.0), (later, 10.0)):
+        t = since + 0.8 * np.arange(1, n + 1)
+        ramp = 0.5 * (1 - np.cos(np.pi * np.minimum(t / HOLD_STATION_RAMP, 1.0)))
+        np.testing.assert_allclose(moved[0], berth[0] + 0.5 + 1.75 * ramp, atol=1e-9)
+        np.testing.assert_allclose(moved[1:], rows[1:], atol=1e-12)
+    assert policy._at_station(rows, 200.0, calm)[0] == pytest.approx(berth[0] + 2.25)
+    policy.reset()  # a new episode forgets the arrival
+    assert policy._at_station(rows, 5.0, calm)[0, 0] < berth[0] + 0.6
+
+
+def test_the_hold_heading_turns_the_bow_up_only_where_the_berth_heading_cannot_hold():
+    from baselines.controllers.hold import HOLD_MARGIN, HOLD_SHARE, hold_heading
+    from mooring_gym.berth import hold_station_offset, mooring_margin
+    from mooring_gym.dynamics import ModelCoefficients, station_keeping
+
+    task, world = resolve_options(plant="realistic")
+    lim, vessel = world.actuators, world.vessel
+    hull = world.plant.hull_forces(vessel, lim)
+    coeffs = ModelCoefficients.from_params(vessel, world.wind_coefficients, world.plant)
+    station = hold_station_offset(task.port, task.criterion)
+    args = (coeffs, vessel, hull, lim.max_azimuth_force, lim.max_bow_force)
+
+    def share(psi, wind, current):
+        hold = station_keeping(psi, wind, current, *args)
+        return max(
+            hold.azimuth_force / hold.azimuth_available, abs(hold.bow_force) / hold.bow_available
+        )
+
+    berth = task.port.berth_heading
+    quay = task.port.quay
+    x, y = task.port.berth[0] + station * quay.nx, task.port.berth[1] + station * quay.ny
+    # Calm water and a beam current the berth heading holds within the share: no yaw (turning
+    # would only add cross flow).
+    assert hold_heading(task, station, (0.0, 0.0), (0.0, 0.0), *args) == 0.0
+    assert share(berth, (0.0, 0.0), (1.0, 0.0)) < HOLD_SHARE
+    assert hold_heading(task, station, (0.0, 0.0), (1.0, 0.0), *args) == 0.0
+    # Heavy seed 10's mean wind and current (1.9 m/s along the quay): beam-on the bow cannot
+    # hold (a share above 1); bow up by about 10° it takes about half. Among the headings that
+    # keep HOLD_MARGIN of eq. (21) at the station, none reaches HOLD_SHARE, so the yaw is the
+    # one of the least share, checked against every degree.
+    wind, current = (19.2, -5.5), (0.53, 1.93)
+    assert share(berth, wind, current) > 1.0
+    yaw = hold_heading(task, station, wind, current, *args)
+    allowed = [
+        d
+        for d in np.radians(np.arange(-12, 13))
+        if mooring_margin(task.port, task.criterion, x, y, berth + d) >= HOLD_MARGIN
+    ]
+    assert math.degrees(max(abs(d) for d in allowed)) == pytest.approx(10.0)  # 4.5 − 20 sin δ ≥ 1
+    assert yaw in allowed
+    best = min(share(berth + d, wind, current) for d in allowed)
+    assert share(berth + yaw, wind, current) == pytest.approx(best)
+    assert best > HOLD_SHARE and best < 0.6 * share(berth, wind, current)
 
 
 def _smooth(x):

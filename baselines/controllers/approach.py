@@ -6,12 +6,26 @@ keeps its thrust at speed. Alongside the quay in a cross current the realistic p
 tunnel thruster, which keeps half its thrust at ``bow_half_speed`` u_½ = 1.25 m/s and less
 above (Brix's loss curve, ``mooring_gym.hydrodynamics``), cannot hold the vessel's line at the
 paper's speed; and the cosine ramp reaches any lower speed only far out, at a cost of minutes.
-The planned profile asks for three speeds and takes the least (d the remaining distance):
+The planned profile asks for four speeds and takes the least (d the remaining distance):
 
-    u_d(d) = min(u_c,  u_side(d),  √(2 η a_brake (d − δ)))   for d > δ,   0 for d ≤ δ
+    u_d(d) = min(u_c,  u_bend(d),  u_side(d),  √(2 η a_brake (d − δ)))   for d > δ,   0 for d ≤ δ
 
 1. **Cruise**: u_c, the task's (the paper's 2 m/s).
-2. **Alongside**: u_side within L_a of the berth, L_a the distance from the berth to the
+2. **Bends**: the speed at which the thrusters can still turn the vessel along the route.
+   A steady turn in still water at u and radius R = 1/κ takes a share of the thrusters
+   (``mooring_gym.dynamics.steady_turn``: the τ that keeps ν̇_r = 0, allocated, over the drift
+   the hull takes up); κ_max(u) is the curvature at which that share is η_bend = 0.5 [A: as
+   braking, the rest for the disturbance and the tracking], and the route's κ(d) (its heading's
+   rate along its arc) asks for u_κ(d) = the fastest u whose κ_max — and every slower speed's —
+   is at least κ(d). Braked to within η a_brake, the forward–backward pass of minimum-time
+   speed planning over a fixed path [Lipp & Boyd 2014, "Minimum-time speed optimisation over a
+   fixed path", Int. J. Control 87(6)]:
+
+       u_bend(d) = min over d' ≤ d of √(u_κ(d')² + 2 η a_brake (d − d')).
+
+   With the paper's 700 kN the cap lies above u_c everywhere (no change); the realistic
+   thrusters (40.6 kN, 23.1 kN) turn the route's 90 m bend at 1.7 m/s, its 123 m bend at 1.8.
+3. **Alongside**: u_side within L_a of the berth, L_a the distance from the berth to the
    quay's end the vessel comes from plus a ship length (the stretch where the reference
    heading no longer crabs, ``NMPCConfig.crab``), blended up to u_c over L_b before it (a
    cosine in d; L_b the ship length, or longer where the blend would brake harder than the
@@ -28,7 +42,7 @@ The planned profile asks for three speeds and takes the least (d the remaining d
    would not suffice (slower, the approach would not fit the episode), u_c in still water.
    The NMPC updates it at every decision from its current estimate (:func:`alongside_speed`).
    Without a bow-thruster loss (the paper's plant) there is no cap.
-3. **Stopping**: the constant-deceleration braking curve, a share η = 0.5 [A] of what the
+4. **Stopping**: the constant-deceleration braking curve, a share η = 0.5 [A] of what the
    azimuth thruster can brake, a_brake = T_0/m_11 (its bollard thrust — the pod turns to brake
    with its ahead thrust — over the surge mass with added mass); the other half stays free for
    the current and the wind the approach meets.
@@ -47,26 +61,38 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from mooring_gym.dynamics import ModelCoefficients, steady_turn
 from mooring_gym.governor import NO_FLOOR
 from mooring_gym.ops import SCALAR
 
 if TYPE_CHECKING:
+    from mooring_gym.path import Route
     from mooring_gym.task import Task
     from mooring_gym.world import World
 
 __all__ = [
     "ALONGSIDE_FLOOR",
+    "BEND_SHARE",
     "BOW_MARGIN",
     "BRAKING_SHARE",
     "PlannedProfile",
     "alongside_speed",
     "approach_time",
+    "bend_speeds",
     "planned_profile",
+    "route_curvature",
+    "turning_curvatures",
     "with_alongside",
 ]
 
 BRAKING_SHARE = 0.5
 """η: the share of the azimuth thruster's bollard thrust the approach's braking may use [A]."""
+BEND_SHARE = 0.5
+"""η_bend: the share of the thrusters a steady turn along the route may take [A]."""
+BEND_SPEED_STEP = 0.05
+"""The speed grid of κ_max(u) [m/s]: u_κ is read down to a grid speed (conservative)."""
+ROUTE_STEP = 1.0
+"""Arc-length step [m] of the route's curvature and of the u_bend table."""
 ALONGSIDE_FLOOR = 0.5
 """u_min: the slowest alongside speed the plan asks for [m/s] [A: about a knot]."""
 BOW_MARGIN = 2.5
@@ -89,6 +115,10 @@ class PlannedProfile:
         holding_tolerance: δ [m] (the task's).
         creep_speed: The task's creep speed [m/s] (read by the NMPC's ``creep="on"``; the plan
             itself has no floor).
+        bend_distances: The remaining distances d [m] of the u_bend table, ascending (empty:
+            the bends never ask for less than u_c).
+        bend_speeds_squared: u_bend(d)² [m²/s²] there, interpolated linearly between (so that
+            between the table's points too the cap brakes at no more than η a_brake).
     """
 
     cruise_speed: float
@@ -98,6 +128,8 @@ class PlannedProfile:
     braking_deceleration: float
     holding_tolerance: float
     creep_speed: float
+    bend_distances: tuple[float, ...] = ()
+    bend_speeds_squared: tuple[float, ...] = ()
 
     def desired_surge(
         self, remaining: Any, surge: Any = 0.0, ops: Any = SCALAR, floor: Any = NO_FLOOR
@@ -111,6 +143,9 @@ class PlannedProfile:
         beyond = ops.maximum(remaining - self.holding_tolerance, 0.0)
         stop = ops.sqrt(2.0 * self.braking_deceleration * beyond)
         speed = ops.minimum(ops.minimum(side, stop), self.cruise_speed)
+        if self.bend_distances:
+            bend = ops.interp(remaining, self.bend_distances, self.bend_speeds_squared)
+            speed = ops.minimum(speed, ops.sqrt(bend))
         return ops.where(remaining <= self.holding_tolerance, 0.0, speed)
 
 
@@ -139,6 +174,64 @@ def braking_deceleration(world: World) -> float:
     return thrust / float(world.vessel.mass_matrix[0][0])
 
 
+def turning_curvatures(world: World, speeds: np.ndarray, share: float = BEND_SHARE) -> np.ndarray:
+    """κ_max(u) [1/m]: the curvature of the steady turn that takes ``share`` of the thrusters.
+
+    Bisection on the yaw rate r of :func:`~mooring_gym.dynamics.steady_turn` with the plant's
+    hull terms (the share grows with r at a given u), κ_max = r/u.
+    """
+    vessel, lim = world.vessel, world.actuators
+    hull = world.plant.hull_forces(vessel, lim)
+    coeffs = ModelCoefficients.from_params(vessel, world.wind_coefficients, world.plant)
+    result = np.empty(len(speeds))
+    for i, u in enumerate(speeds):
+        low, high = 0.0, 0.5  # rad/s: beyond any turn of a 55 m vessel; 2⁻²⁴ of it at the end
+        for _ in range(24):
+            mid = 0.5 * (low + high)
+            turn = steady_turn(
+                float(u), mid, coeffs, vessel, hull, lim.max_azimuth_force, lim.max_bow_force
+            )
+            low, high = (mid, high) if turn.utilisation <= share else (low, mid)
+        result[i] = low / u
+    return result
+
+
+def route_curvature(route: Route, step: float = ROUTE_STEP) -> tuple[np.ndarray, np.ndarray]:
+    """The route's |κ| [1/m] against the remaining distance d [m] (ascending), every ``step``.
+
+    κ = dψ/ds along the arc, by central differences of the unwrapped heading.
+    """
+    arc = np.linspace(0.0, route.length, max(int(route.length / step), 2) + 1)
+    heading = np.unwrap([route.heading(float(route.parameter_at(a))) for a in arc])
+    kappa = np.abs(np.gradient(heading, arc))
+    return (route.length - arc)[::-1], kappa[::-1]
+
+
+def bend_speeds(
+    task: Task, world: World, deceleration: float, share: float = BEND_SHARE
+) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The u_bend(d)² table (module docstring), or empty tuples where it never binds.
+
+    ``deceleration``: η a_brake [m/s²], the braking the backward pass allows.
+    """
+    u_c = task.surge_profile.cruise_speed
+    speeds = np.arange(BEND_SPEED_STEP, u_c + 0.5 * BEND_SPEED_STEP, BEND_SPEED_STEP)
+    reach = np.minimum.accumulate(turning_curvatures(world, speeds, share))
+    distances, kappa = route_curvature(task.route)
+    # u_κ: the fastest grid speed whose (non-increasing) reach still covers κ; the slowest one
+    # where none does (the plan then asks for the grid's floor).
+    fits = reach[None, :] >= kappa[:, None]
+    fastest = np.where(fits.any(axis=1), fits.shape[1] - 1 - np.argmax(fits[:, ::-1], axis=1), 0)
+    cap = speeds[fastest]
+    cap[fits.all(axis=1)] = math.inf  # no bend here: u_c holds
+    for i in range(1, cap.size):  # backward in time: from the berth outwards
+        braked = math.sqrt(cap[i - 1] ** 2 + 2.0 * deceleration * (distances[i] - distances[i - 1]))
+        cap[i] = min(cap[i], braked)
+    if np.all(cap >= u_c):
+        return (), ()
+    return tuple(float(d) for d in distances), tuple(float(min(c, u_c)) ** 2 for c in cap)
+
+
 def alongside_length(task: Task) -> float:
     """From the berth to the quay's end the route comes from, plus a ship length [m]."""
     quay, route = task.port.quay, task.route
@@ -163,14 +256,18 @@ def planned_profile(task: Task, world: World, share: float = BRAKING_SHARE) -> P
     profile = task.surge_profile
     u_c = profile.cruise_speed
     u_half = world.plant.bow_half_speed
+    deceleration = share * braking_deceleration(world)
+    bend_d, bend_u = bend_speeds(task, world, deceleration)
     planned = PlannedProfile(
         cruise_speed=u_c,
         alongside_speed=u_c,
         alongside_length=alongside_length(task),
         blend_length=task.loa,
-        braking_deceleration=share * braking_deceleration(world),
+        braking_deceleration=deceleration,
         holding_tolerance=profile.holding_tolerance,
         creep_speed=profile.creep_speed,
+        bend_distances=bend_d,
+        bend_speeds_squared=bend_u,
     )
     return with_alongside(planned, u_c if u_half is None else min(u_half, u_c), task.loa)
 

@@ -83,6 +83,7 @@ from baselines.controllers.approach import (
     with_alongside,
 )
 from baselines.controllers.estimator import DisturbanceEKF
+from baselines.controllers.hold import hold_heading, station_offset, station_ramp
 from mooring_gym.berth import hook_positions, hull_outline
 from mooring_gym.dynamics import (
     ModelCoefficients,
@@ -131,6 +132,7 @@ NMPC_PRESETS: dict[str, dict[str, Any]] = {
         "quay_clearance": 1.0,
         "hook_clearance": 0.5,
         "hold_offset": 0.5,
+        "hold_station": True,
         "compiled": True,
     },
 }
@@ -210,6 +212,14 @@ class NMPCConfig:
         hold_offset: Shift of the reference away from the quay at the berth [m], blended in over
             the last ship length (0, default: the route's berth point): room for the sensors'
             error on the side where eq. (21)'s safety distance ends the hold.
+        hold_station: In the hold phase (the env's, ``Measurement.holding``), move the
+            reference to the hold station, off the berth point by 3 position σ of the sensors
+            within [``hold_offset``, the offset with the most margin of eq. (21)], and to the
+            hold heading (the bow up into what the bow thruster cannot hold beam-on), over 20 s
+            from arrival (``baselines.controllers.hold``). Arrival asks for the berth point
+            within 1 m; the hold only for eq. (21), whose window for the hooks runs from
+            s_safety = 6 m to the 15 m reach off the quay
+            (default False: the berth point, as the paper).
     """
 
     horizon: int = 20
@@ -239,6 +249,7 @@ class NMPCConfig:
     quay_clearance_weight: float = 1e9
     hook_clearance: float | None = None
     hold_offset: float = 0.0
+    hold_station: bool = False
 
     @classmethod
     def preset(cls, name: str = "paper", **overrides: Any) -> NMPCConfig:
@@ -262,6 +273,7 @@ class NMPCConfig:
             "anemometer",
             "compiled",
             "crab",
+            "hold_station",
         ):
             object.__setattr__(self, name, as_flag(f"NMPCConfig.{name}", getattr(self, name)))
         for name, high in (
@@ -501,6 +513,7 @@ class NMPCPolicy:
         self.last_applied: np.ndarray | None = None
         self._last_alpha = 0.0  # the continuous azimuth angle of the last applied input [rad]
         self._previous: Any = None  # the last measurement the estimator saw
+        self._holding_since: float | None = None  # the first hold-phase measurement's time [s]
 
     def _setup(self, task: Task, world: World, config: NMPCConfig | None) -> None:
         self.config = config = NMPCConfig() if config is None else config
@@ -510,10 +523,11 @@ class NMPCPolicy:
         self._planned = None
         if config.approach == "planned":
             self.profile = self._planned = planned_profile(task, world)
-            # The static balance at the berth with the NMPC's own model (nominal wind constants)
-            self._berth_model = ModelCoefficients.from_params(
-                world.vessel, world.wind_coefficients, world.plant
-            )
+        # The static balance at the berth with the NMPC's own model (nominal wind constants):
+        # the planned approach's alongside speed and the hold heading read it.
+        self._berth_model = ModelCoefficients.from_params(
+            world.vessel, world.wind_coefficients, world.plant
+        )
         if not 0.0 <= config.hold_offset < task.criterion.arrival_distance:
             raise ValueError(
                 f"NMPCConfig.hold_offset must lie in [0, {task.criterion.arrival_distance:g}) m "
@@ -522,6 +536,7 @@ class NMPCPolicy:
             )
         self.actuators = world.actuators
         self._blend = config.heading_blend_length or alongside_length(task)
+        self._station = station_offset(task, world, config.hold_offset)
         vessel = world.vessel
         self._n = config.horizon
         self._dt = self.task.control_dt
@@ -760,6 +775,36 @@ class NMPCPolicy:
             rows[2] = psi + crab * far
         return rows
 
+    def _at_station(self, rows: np.ndarray, now: float, env_p: list[float]) -> np.ndarray:
+        """The reference rows moved to the hold station and heading, stage by stage.
+
+        ``hold_station`` (``baselines.controllers.hold``): from the reference's own offset
+        (``hold_offset``'s) to the station's and from the berth heading to the hold heading,
+        for the disturbance the NLP predicts with, along the ramp since arrival.
+        """
+        if self._holding_since is None:
+            self._holding_since = now
+        ramp = station_ramp(now - self._holding_since + self._dt * np.arange(1, rows.shape[1] + 1))
+        lim = self.actuators
+        yaw = hold_heading(
+            self.task,
+            self._station,
+            env_p[0:2],
+            env_p[2:4],
+            self._berth_model,
+            self.world.vessel,
+            self._model_hull,
+            lim.max_azimuth_force,
+            lim.max_bow_force,
+        )
+        quay = self.task.port.quay
+        shift = (self._station - self.config.hold_offset) * ramp
+        moved = rows.copy()
+        moved[0] += shift * quay.nx
+        moved[1] += shift * quay.ny
+        moved[2] += yaw * ramp
+        return moved
+
     def _envelope_margins(self, z: Any, u: Any) -> list[Any]:
         """F_T − T_max(V) and −a T_max(−V) − F_T of a stage, in force units (both ≤ 0).
 
@@ -809,6 +854,7 @@ class NMPCPolicy:
         self.last_info = {}
         self.last_applied = None
         self._previous = None  # the estimator restarts from the next measurement
+        self._holding_since = None
 
     def predict(
         self,
@@ -920,6 +966,8 @@ class NMPCPolicy:
         )
         z0 = self._initial_state(m, x0, u_last)
         shaped = self._shaped(ref, (env_p[2], env_p[3]))  # the current the NLP predicts with
+        if cfg.hold_station and m.holding:
+            shaped = self._at_station(shaped, m.time, env_p)
         p = np.concatenate([z0, shaped.ravel(order="F"), env_p])
         guess = self._initial_guess(z0, ref)
         args: dict[str, Any] = {

@@ -99,6 +99,8 @@ class Measurement:
         surge: Surge speed over ground u(k) [m/s].
         disturbance: This episode's wind, current and wind coefficients.
         time: Time since the episode's start [s].
+        holding: Whether the episode is in its hold phase (the observation's ``hold_phase``:
+            the episode's own bookkeeping, as the crew knows the lines are out).
     """
 
     state: VesselState
@@ -110,6 +112,7 @@ class Measurement:
     thrust: tuple[float, float] = (0.0, 0.0)
     surge_floor: float = NO_FLOOR
     pending: tuple[tuple[float, float, float], ...] = ()
+    holding: bool = False
 
 
 # Rendering needs pygame (the ``render`` extra); without it the env declares no render modes, so
@@ -391,6 +394,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             thrust=self._forces,
             surge_floor=self._floor,
             pending=tuple(scale_action(*a, self.world.actuators) for a in self._pending),
+            holding=bool(self._record.hold),
         )
 
     @property

@@ -546,6 +546,7 @@ class InlineMooringVectorEnv(VectorEnv):
                 thrusters.scale_action(c[0], c[1], c[2], lim)
                 for c in (command[:, i].tolist() for command in self._pending)
             ),
+            holding=bool(self._hold[i]),
         )
 
     def scale_action(self, action: np.ndarray) -> tuple[float, float, float]:
