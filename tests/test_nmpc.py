@@ -460,3 +460,36 @@ def test_nmpc_creep_setting_asks_a_vessel_drifting_astern_forward():
     ahead_on = applied_on[0] * math.cos(applied_on[2])
     ahead_off = applied_off[0] * math.cos(applied_off[2])
     assert ahead_on > 0.0 and ahead_on > ahead_off + 1e3
+
+
+def _build_tiny(args):
+    """Compile a one-variable NLP's library in a fresh process (the test below)."""
+    cache, _ = args
+    os.environ["MOORING_GYM_CACHE"] = cache
+    import casadi
+
+    from baselines.controllers.nmpc import compiled_library
+
+    x = casadi.SX.sym("x")
+    solver = casadi.nlpsol("tiny", "ipopt", {"x": x, "f": (x - 1) ** 2}, {"print_time": False})
+    return str(compiled_library(solver, "tiny"))
+
+
+def test_processes_that_need_the_same_library_at_once_compile_it_once(tmp_path, monkeypatch):
+    import multiprocessing
+    import shutil
+
+    gcc = shutil.which("gcc")
+    if gcc is None:
+        pytest.skip("no C compiler")
+    # A compiler that records each call and takes a second, so that the two builds overlap.
+    log = tmp_path / "calls.log"
+    wrapper = tmp_path / "cc"
+    wrapper.write_text(f'#!/bin/sh\necho call >> "{log}"\nsleep 1\nexec "{gcc}" "$@"\n')
+    wrapper.chmod(0o700)
+    monkeypatch.setenv("CC", str(wrapper))
+    cache = str(tmp_path / "cache")
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        paths = pool.map(_build_tiny, [(cache, 0), (cache, 1)])
+    assert paths[0] == paths[1] and os.path.exists(paths[0])
+    assert log.read_text().count("call") == 1

@@ -54,6 +54,7 @@ ones, not the episode's draws.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import hashlib
@@ -66,7 +67,7 @@ import sys
 import tempfile
 import threading
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -375,8 +376,37 @@ def compiled_library(solver: casadi.Function, name: str) -> Path:
     problem = _trusted(library, record)
     if problem is None:
         return library
-    if problem != "missing":
-        print(f"NMPC cache: rebuilding {library} ({problem})", file=sys.stderr, flush=True)
+    # One build per library: the processes of a run (a pool's workers, a sweep's cells) that
+    # need it at once wait for the first one's instead of compiling the same code side by side.
+    with _build_lock(library.with_suffix(".lock")):
+        problem = _trusted(library, record)
+        if problem is None:
+            return library
+        if problem != "missing":
+            print(f"NMPC cache: rebuilding {library} ({problem})", file=sys.stderr, flush=True)
+        _build(code, library, record)
+    return library
+
+
+@contextlib.contextmanager
+def _build_lock(path: Path) -> Iterator[None]:
+    """An exclusive advisory lock on ``path`` while a library is built (POSIX ``flock``)."""
+    try:
+        import fcntl
+    except ImportError:  # no flock (Windows): parallel builds stay correct, only wasteful
+        yield
+        return
+    with open(path, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _build(code: str, library: Path, record: Path) -> None:
+    """Compile ``code`` into ``library`` and record its hash, both by atomic renames."""
+    directory = library.parent
     compiler = os.environ.get("CC", "gcc")
     if shutil.which(compiler) is None:
         raise RuntimeError(
@@ -404,7 +434,6 @@ def compiled_library(solver: casadi.Function, name: str) -> Path:
         # Atomic renames: parallel workers never load a half-written file.
         pending.replace(record)
         partial.replace(library)
-    return library
 
 
 def _solve_interruptibly(solver: casadi.Function, args: dict[str, Any]) -> dict[str, np.ndarray]:
