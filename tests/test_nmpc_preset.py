@@ -245,49 +245,57 @@ def test_in_the_hold_the_reference_moves_to_the_hold_station_over_its_ramp():
     assert policy._at_station(rows, 5.0, calm)[0, 0] < berth[0] + 0.6
 
 
-def test_the_hold_heading_turns_the_bow_up_only_where_the_berth_heading_cannot_hold():
-    from baselines.controllers.hold import HOLD_MARGIN, HOLD_SHARE, hold_heading
-    from mooring_gym.berth import hold_station_offset, mooring_margin
-    from mooring_gym.dynamics import ModelCoefficients, station_keeping
+def _holding(world, wind, current):
+    from baselines.controllers.hold import Holding
+    from mooring_gym.dynamics import ModelCoefficients
 
-    task, world = resolve_options(plant="realistic")
     lim, vessel = world.actuators, world.vessel
     hull = world.plant.hull_forces(vessel, lim)
     coeffs = ModelCoefficients.from_params(vessel, world.wind_coefficients, world.plant)
-    station = hold_station_offset(task.port, task.criterion)
-    args = (coeffs, vessel, hull, lim.max_azimuth_force, lim.max_bow_force)
+    return Holding(wind, current, coeffs, vessel, hull, lim.max_azimuth_force, lim.max_bow_force)
 
-    def share(psi, wind, current):
-        hold = station_keeping(psi, wind, current, *args)
-        return max(
-            hold.azimuth_force / hold.azimuth_available, abs(hold.bow_force) / hold.bow_available
-        )
 
+def test_the_hold_heading_turns_the_bow_up_only_where_the_berth_heading_cannot_hold():
+    from baselines.controllers.hold import HOLD_MARGIN, HOLD_SHARE, hold_heading, hold_pose
+    from mooring_gym.berth import hold_station_offset, mooring_margin
+    from mooring_gym.dynamics import station_keeping
+
+    task, world = resolve_options(plant="realistic", sensors="rtk")
     berth = task.port.berth_heading
     quay = task.port.quay
+    station = hold_station_offset(task.port, task.criterion)
     x, y = task.port.berth[0] + station * quay.nx, task.port.berth[1] + station * quay.ny
-    # Calm water and a beam current the berth heading holds within the share: no yaw (turning
-    # would only add cross flow).
-    assert hold_heading(task, station, (0.0, 0.0), (0.0, 0.0), *args) == 0.0
-    assert share(berth, (0.0, 0.0), (1.0, 0.0)) < HOLD_SHARE
-    assert hold_heading(task, station, (0.0, 0.0), (1.0, 0.0), *args) == 0.0
+    # The share against station_keeping's own thrusts, by hand.
+    calm = _holding(world, (0.0, 0.0), (1.0, 0.0))
+    hold = station_keeping(berth, (0.0, 0.0), (1.0, 0.0), *calm[2:])
+    assert calm.share(berth) == pytest.approx(
+        max(hold.azimuth_force / hold.azimuth_available, abs(hold.bow_force) / hold.bow_available)
+    )
+    # Still water and a beam current the berth heading holds within the share: no yaw, no
+    # move (RTK's 3 σ is below the 0.5 m hold offset).
+    assert hold_pose(task, world, 0.5, _holding(world, (0.0, 0.0), (0.0, 0.0)))[:2] == (0.5, 0.0)
+    assert calm.share(berth) < HOLD_SHARE
+    assert hold_pose(task, world, 0.5, calm)[:2] == (0.5, 0.0)
     # Heavy seed 10's mean wind and current (1.9 m/s along the quay): beam-on the bow cannot
-    # hold (a share above 1); bow up by about 10° it takes about half. Among the headings that
-    # keep HOLD_MARGIN of eq. (21) at the station, none reaches HOLD_SHARE, so the yaw is the
-    # one of the least share, checked against every degree.
-    wind, current = (19.2, -5.5), (0.53, 1.93)
-    assert share(berth, wind, current) > 1.0
-    yaw = hold_heading(task, station, wind, current, *args)
+    # hold (a share above 1). At the 0.5 m offset eq. (21)'s margin allows 1° of yaw; at the
+    # station of most margin 10° (4.5 − 20 sin δ ≥ 1), where bowing up takes about half: the
+    # pose moves out and turns, by the yaw of the least share, checked against every degree.
+    heavy = _holding(world, (19.2, -5.5), (0.53, 1.93))
+    assert heavy.share(berth) > 1.0
     allowed = [
         d
         for d in np.radians(np.arange(-12, 13))
         if mooring_margin(task.port, task.criterion, x, y, berth + d) >= HOLD_MARGIN
     ]
-    assert math.degrees(max(abs(d) for d in allowed)) == pytest.approx(10.0)  # 4.5 − 20 sin δ ≥ 1
-    assert yaw in allowed
-    best = min(share(berth + d, wind, current) for d in allowed)
-    assert share(berth + yaw, wind, current) == pytest.approx(best)
-    assert best > HOLD_SHARE and best < 0.6 * share(berth, wind, current)
+    assert math.degrees(max(abs(d) for d in allowed)) == pytest.approx(10.0)
+    best = min(heavy.share(berth + d) for d in allowed)
+    assert best > HOLD_SHARE and best < 0.6 * heavy.share(berth)
+    yaw, share = hold_heading(task, station, heavy)
+    assert yaw in allowed and share == pytest.approx(best) == heavy.share(berth + yaw)
+    near_yaw, near_share = hold_heading(task, 0.5, heavy)
+    assert abs(near_yaw) <= math.radians(1.0) + 1e-12 and near_share > share
+    pose = hold_pose(task, world, 0.5, heavy)
+    assert pose.offset == pytest.approx(station) and pose.yaw == yaw
 
 
 def _smooth(x):

@@ -12,23 +12,26 @@ quay. Once the env reports the hold phase the preset's reference moves
    heading (``mooring_gym.berth.hold_station_offset``: 3.5 m here, 4.5 m of margin either way):
    with DGPS's 0.75 m 2.25 m, the hooks then 3.25 m outside s_safety; with RTK's 0.02 m no move
    (a move takes the bow thruster off the disturbance: in one heavy episode of 30 the full
-   3.5 m cost the hold), and
+   3.5 m cost a hold the berth point kept), and
 2. **to the hold heading**: the berth heading turned by the δ ∈ [−δ_max, δ_max] (every degree)
    of the smallest |δ| at which holding still at the station takes at most ``HOLD_SHARE`` of the
    thrusters (``mooring_gym.dynamics.station_keeping`` for the disturbance the NMPC predicts
    with), among the headings that keep ``HOLD_MARGIN`` of eq. (21) there; where none does, the
    δ that takes the least. A skipper holds the bow up into a wind or current the bow thruster
-   cannot hold beam-on; at the station the window leaves room for it (a yaw δ moves the hooks
-   ±20 sin δ m).
+   cannot hold beam-on. Where no yaw at the sensors' station holds, the vessel moves out to the
+   offset with the most margin instead, whose room allows the larger yaw (at the default berth
+   10° against 1°), if that takes less.
 
-both along a cosine over ``HOLD_STATION_RAMP`` seconds from the arrival.
+Both are chosen once, at arrival, for the disturbance estimated then (a choice that flipped
+with the estimate would move the reference back and forth during the hold), and reached
+along a cosine over ``HOLD_STATION_RAMP`` seconds from the arrival.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -48,7 +51,10 @@ __all__ = [
     "HOLD_SIGMAS",
     "HOLD_STATION_RAMP",
     "MAX_HOLD_YAW",
+    "HoldPose",
+    "Holding",
     "hold_heading",
+    "hold_pose",
     "station_offset",
     "station_ramp",
 ]
@@ -83,36 +89,79 @@ def station_offset(task: Task, world: World, hold_offset: float) -> float:
     return min(best, max(hold_offset, HOLD_SIGMAS * world.sensors.position_sigma))
 
 
-def hold_heading(
-    task: Task,
-    station: float,
-    wind: Sequence[float],
-    current: Sequence[float],
-    coeffs: ModelCoefficients,
-    vessel: VesselParams,
-    hull: HullForces | None,
-    max_azimuth_force: float,
-    max_bow_force: float,
-) -> float:
-    """δ [rad]: the hold heading's turn from the berth heading (module docstring)."""
+class HoldPose(NamedTuple):
+    """The hold reference chosen at arrival (:func:`hold_pose`).
+
+    Attributes:
+        offset: Off the berth point along the quay's water-side normal [m].
+        yaw: The turn from the berth heading [rad].
+        share: What holding still there takes of the thrusters [-] (> 1: more than they give).
+    """
+
+    offset: float
+    yaw: float
+    share: float
+
+
+def hold_heading(task: Task, offset: float, hold: Holding) -> tuple[float, float]:
+    """(δ [rad], its share): the hold heading's turn at a station ``offset`` (module docstring)."""
     port, criterion = task.port, task.criterion
     quay = port.quay
-    x = port.berth[0] + station * quay.nx
-    y = port.berth[1] + station * quay.ny
+    x = port.berth[0] + offset * quay.nx
+    y = port.berth[1] + offset * quay.ny
     steps = round(math.degrees(MAX_HOLD_YAW))
     best, best_share = 0.0, math.inf
     for delta in sorted(np.radians(np.arange(-steps, steps + 1)), key=abs):
         psi = port.berth_heading + float(delta)
         if mooring_margin(port, criterion, x, y, psi) < HOLD_MARGIN:
             continue
-        hold = station_keeping(
-            psi, wind, current, coeffs, vessel, hull, max_azimuth_force, max_bow_force
-        )
-        share = max(
-            hold.azimuth_force / hold.azimuth_available, abs(hold.bow_force) / hold.bow_available
-        )
+        share = hold.share(psi)
         if share <= HOLD_SHARE:
-            return float(delta)
+            return float(delta), share
         if share < best_share:
             best, best_share = float(delta), share
-    return best
+    return best, best_share
+
+
+def hold_pose(task: Task, world: World, hold_offset: float, hold: Holding) -> HoldPose:
+    """The hold station and heading for the disturbance ``hold`` holds against.
+
+    At the sensors' station (:func:`station_offset`) the least yaw within ``HOLD_SHARE``
+    (:func:`hold_heading`); where none holds there, the offset with the most margin of eq. (21)
+    instead if its room for a yaw takes less: the vessel moves out only to turn its bow up.
+    """
+    near = station_offset(task, world, hold_offset)
+    pose = HoldPose(near, *hold_heading(task, near, hold))
+    if pose.share <= HOLD_SHARE:
+        return pose
+    far = hold_station_offset(task.port, task.criterion)
+    wide = HoldPose(far, *hold_heading(task, far, hold))
+    return wide if wide.share < pose.share else pose
+
+
+class Holding(NamedTuple):
+    """What holding still at a heading takes, for one disturbance and model (:meth:`share`)."""
+
+    wind: Sequence[float]
+    current: Sequence[float]
+    coeffs: ModelCoefficients
+    vessel: VesselParams
+    hull: HullForces | None
+    max_azimuth_force: float
+    max_bow_force: float
+
+    def share(self, heading: float) -> float:
+        """max(F_T / F_T,avail, |F_B| / F_B,avail) of ``station_keeping`` at ``heading`` [-]."""
+        hold = station_keeping(
+            heading,
+            self.wind,
+            self.current,
+            self.coeffs,
+            self.vessel,
+            self.hull,
+            self.max_azimuth_force,
+            self.max_bow_force,
+        )
+        return max(
+            hold.azimuth_force / hold.azimuth_available, abs(hold.bow_force) / hold.bow_available
+        )

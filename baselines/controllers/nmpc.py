@@ -84,7 +84,7 @@ from baselines.controllers.approach import (
     with_alongside,
 )
 from baselines.controllers.estimator import DisturbanceEKF
-from baselines.controllers.hold import hold_heading, station_offset, station_ramp
+from baselines.controllers.hold import Holding, HoldPose, hold_pose, station_ramp
 from mooring_gym.berth import hook_positions, hull_outline
 from mooring_gym.dynamics import (
     ModelCoefficients,
@@ -543,6 +543,7 @@ class NMPCPolicy:
         self._last_alpha = 0.0  # the continuous azimuth angle of the last applied input [rad]
         self._previous: Any = None  # the last measurement the estimator saw
         self._holding_since: float | None = None  # the first hold-phase measurement's time [s]
+        self._hold_pose: HoldPose | None = None  # the hold station and heading chosen then
 
     def _setup(self, task: Task, world: World, config: NMPCConfig | None) -> None:
         self.config = config = NMPCConfig() if config is None else config
@@ -565,7 +566,6 @@ class NMPCPolicy:
             )
         self.actuators = world.actuators
         self._blend = config.heading_blend_length or alongside_length(task)
-        self._station = station_offset(task, world, config.hold_offset)
         vessel = world.vessel
         self._n = config.horizon
         self._dt = self.task.control_dt
@@ -807,31 +807,32 @@ class NMPCPolicy:
     def _at_station(self, rows: np.ndarray, now: float, env_p: list[float]) -> np.ndarray:
         """The reference rows moved to the hold station and heading, stage by stage.
 
-        ``hold_station`` (``baselines.controllers.hold``): from the reference's own offset
-        (``hold_offset``'s) to the station's and from the berth heading to the hold heading,
-        for the disturbance the NLP predicts with, along the ramp since arrival.
+        ``hold_station`` (``baselines.controllers.hold``): the pose chosen at the first
+        hold-phase decision for the disturbance the NLP predicts with then, reached from the
+        reference's own offset (``hold_offset``'s) and the berth heading along the ramp.
         """
-        if self._holding_since is None:
+        if self._hold_pose is None:
+            lim = self.actuators
+            holding = Holding(
+                tuple(env_p[0:2]),
+                tuple(env_p[2:4]),
+                self._berth_model,
+                self.world.vessel,
+                self._model_hull,
+                lim.max_azimuth_force,
+                lim.max_bow_force,
+            )
+            self._hold_pose = hold_pose(self.task, self.world, self.config.hold_offset, holding)
             self._holding_since = now
+        pose = self._hold_pose
+        assert self._holding_since is not None  # set with the pose
         ramp = station_ramp(now - self._holding_since + self._dt * np.arange(1, rows.shape[1] + 1))
-        lim = self.actuators
-        yaw = hold_heading(
-            self.task,
-            self._station,
-            env_p[0:2],
-            env_p[2:4],
-            self._berth_model,
-            self.world.vessel,
-            self._model_hull,
-            lim.max_azimuth_force,
-            lim.max_bow_force,
-        )
         quay = self.task.port.quay
-        shift = (self._station - self.config.hold_offset) * ramp
+        shift = (pose.offset - self.config.hold_offset) * ramp
         moved = rows.copy()
         moved[0] += shift * quay.nx
         moved[1] += shift * quay.ny
-        moved[2] += yaw * ramp
+        moved[2] += pose.yaw * ramp
         return moved
 
     def _envelope_margins(self, z: Any, u: Any) -> list[Any]:
@@ -884,6 +885,7 @@ class NMPCPolicy:
         self.last_applied = None
         self._previous = None  # the estimator restarts from the next measurement
         self._holding_since = None
+        self._hold_pose = None
 
     def predict(
         self,
