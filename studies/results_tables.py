@@ -433,10 +433,9 @@ def robustness_study(actuators: str) -> Callable[[], str]:
         effects = [e for e in order if e in found_effects]
         found = {f"{r['policy']} {r['nmpc']}" for r in rows}
         controllers = [c for c in CONTROLLER_NAMES if c in found]
-        lines = [
-            "| effects | " + " | ".join(CONTROLLER_NAMES[c] for c in controllers) + " |",
-            "|---|" + "---|" * len(controllers),
-        ]
+        bound = any(r.get("holdable", "") != "" for r in rows)
+        names = [CONTROLLER_NAMES[c] for c in controllers] + (["holdable (bound)"] if bound else [])
+        lines = ["| effects | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
         for effect in effects:
             cells = []
             for controller in controllers:
@@ -453,6 +452,16 @@ def robustness_study(actuators: str) -> Callable[[], str]:
                 cte = [r["mean_abs_cte_m"] for r in sel if r["mean_abs_cte_m"] not in (None, "")]
                 mean = sum(cte) / len(cte) if cte else None
                 cells.append(f"{moored} · {_f(mean, 3)} m")
+            if bound:
+                # The bound is the episode's (its disturbance and world), not the controller's:
+                # any cell of this effect that has it gives the same ceiling.
+                counts = {
+                    r["scenario"]: r["holdable"]
+                    for r in rows
+                    if r["effects"] == effect and r.get("holdable", "") != ""
+                }
+                held = [str(counts[sc]) for sc in scenarios if sc in counts]
+                cells.append("/".join(held) if len(held) == len(scenarios) else "–")
             lines.append(f"| {effect} | " + " | ".join(cells) + " |")
         return "\n".join(lines) + "\n"
 

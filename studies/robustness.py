@@ -44,6 +44,7 @@ CONTROLLER_NAMES = {
     "nmpc default": "NMPC, truth",
     "nmpc estimator=ekf": "NMPC + EKF",
     "nmpc estimator=ekf,prediction_model=plant": "NMPC + EKF, plant model",
+    "nmpc preset=realistic": "NMPC, realistic preset",
     "pd default": "PD",
     "ppo default": "PPO (heavy)",
 }
@@ -62,7 +63,9 @@ COLUMNS = (
     "scenario",
     "episodes",
     "successes",
+    "holdable",
     "success_rate",
+    "time_to_berth_s",
     "mean_abs_cte_m",
     "max_abs_cte_m",
     "mean_abs_he_deg",
@@ -116,6 +119,8 @@ def study_rows(out: Path) -> list[dict[str, Any]]:
                     "safety_margin_m": float(np.mean([m[1] for m in held])) if held else None,
                     "held_episodes": len(held),
                     "solver_failures": s["solver_failures"],
+                    # The hold bound's ceiling (runs made before it have none: "").
+                    "holdable": s.get("holdable", ""),
                 }
             )
     return [{c: r.get(c, "") for c in COLUMNS} for r in rows]
@@ -222,7 +227,11 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     previous = args.out / "robustness.json"
     if args.merge and previous.is_file():
         cells = {r["cell"] for r in rows}
-        kept = [r for r in json.loads(previous.read_text())["rows"] if r["cell"] not in cells]
+        kept = [
+            {c: r.get(c, "") for c in COLUMNS}  # rows from before a column was added
+            for r in json.loads(previous.read_text())["rows"]
+            if r["cell"] not in cells
+        ]
         # The spec's order, then the scenario registry's (none, mild, heavy) for the kept rows'
         # other scenarios.
         ordered = dict.fromkeys([*spec.get("scenarios", []), *SCENARIOS])

@@ -352,9 +352,17 @@ def test_the_robustness_study_spec_in_miniature(tmp_path):
     assert rtk["held_episodes"] == 1 and 0.0 <= rtk["reach_margin_m"] <= 15.0
     assert 0.0 <= rtk["safety_margin_m"] <= 1.0 + 0.05
     assert (tmp_path / "report" / "robustness.csv").exists()
-    # A study run part by part: --merge keeps the rows of the cells this folder lacks.
+    # The hold bound's ceiling and the time to the berth come from the cell's own files.
+    cell = tmp_path / "mini/nmpc__paper__rtk__loaded__estimator=ekf"
+    summary = json.loads((cell / "summary.json").read_text())["scenarios"]["none"]
+    assert rtk["holdable"] == summary["holdable"] == 1
+    arrival = float(next(csv.DictReader(open(cell / "episodes.csv")))["arrival_time_s"])
+    assert rtk["time_to_berth_s"] == pytest.approx(arrival)
+    # A study run part by part: --merge keeps the rows of the cells this folder lacks (rows
+    # written before a column existed get it empty).
     saved = json.loads((tmp_path / "report" / "robustness.json").read_text())
-    other = {**saved["rows"][0], "cell": "pd__realistic__paper__loaded__default"}
+    old = {k: v for k, v in saved["rows"][0].items() if k != "holdable"}
+    other = {**old, "cell": "pd__realistic__paper__loaded__default"}
     saved["rows"] += [{**other, "scenario": s} for s in ("heavy", "none", "mild")]
     (tmp_path / "report" / "robustness.json").write_text(json.dumps(saved))
     merged = report([str(tmp_path / "mini"), "--out", str(tmp_path / "report"), "--no-figures",
@@ -364,5 +372,6 @@ def test_the_robustness_study_spec_in_miniature(tmp_path):
     # Each cell's rows in the spec's scenario order (none, mild, heavy), whatever order they had.
     kept = [r["scenario"] for r in merged if r["cell"] == other["cell"]]
     assert kept == ["none", "mild", "heavy"]
+    assert all(r["holdable"] == "" for r in merged if r["cell"] == other["cell"])
     fresh = report([str(tmp_path / "mini"), "--out", str(tmp_path / "report"), "--no-figures"])
     assert len(fresh) == len(rows)  # without --merge the folder's rows alone
