@@ -439,6 +439,25 @@ class StationKeeping(NamedTuple):
     bow_available: float
     feasible: bool
 
+    @property
+    def share(self) -> float:
+        """What holding takes of the thrusters [-] (:func:`thruster_share`; > 1: not given)."""
+        return float(
+            thruster_share(
+                self.azimuth_force, self.bow_force, self.azimuth_available, self.bow_available
+            )
+        )
+
+
+def thruster_share(
+    azimuth_force: Any, bow_force: Any, azimuth_available: Any, bow_available: Any
+) -> Any:
+    """max(F_T / F_T,available, |F_B| / F_B,available) [-]: the busier thruster's share.
+
+    Floats or arrays (NumPy's element-wise maximum).
+    """
+    return np.maximum(azimuth_force / azimuth_available, np.abs(bow_force) / bow_available)
+
 
 def station_keeping(
     heading: float,
@@ -546,7 +565,7 @@ def steady_turn(
         (u_r, v_r, r), alpha, vessel, hull, max_azimuth_force, max_bow_force, np
     )
     azimuth, bow = np.broadcast_to(azimuth, v_r.shape), np.broadcast_to(bow, v_r.shape)
-    share = np.maximum(f_t / azimuth, np.abs(f_b) / bow)
+    share = thruster_share(f_t, f_b, azimuth, bow)
     best = int(np.argmin(share))
     command = f_b[best] * max_bow_force / bow[best]
     return SteadyTurn(

@@ -140,7 +140,17 @@ def hold_pose(task: Task, world: World, hold_offset: float, hold: Holding) -> Ho
 
 
 class Holding(NamedTuple):
-    """What holding still at a heading takes, for one disturbance and model (:meth:`share`)."""
+    """What holding still at a heading takes, for one disturbance and model (:meth:`share`).
+
+    Attributes:
+        wind: The wind v_a [north, east] [m/s].
+        current: The current v_c [north, east] [m/s].
+        coeffs: The model's coefficients.
+        vessel: The vessel.
+        hull: The model's hull terms (None: the paper's linear damping).
+        max_azimuth_force: F_T,max [N].
+        max_bow_force: F_B,max [N].
+    """
 
     wind: Sequence[float]
     current: Sequence[float]
@@ -151,8 +161,8 @@ class Holding(NamedTuple):
     max_bow_force: float
 
     def share(self, heading: float) -> float:
-        """max(F_T / F_T,avail, |F_B| / F_B,avail) of ``station_keeping`` at ``heading`` [-]."""
-        hold = station_keeping(
+        """``station_keeping``'s share of the thrusters at ``heading`` [-]."""
+        return station_keeping(
             heading,
             self.wind,
             self.current,
@@ -161,7 +171,4 @@ class Holding(NamedTuple):
             self.hull,
             self.max_azimuth_force,
             self.max_bow_force,
-        )
-        return max(
-            hold.azimuth_force / hold.azimuth_available, abs(hold.bow_force) / hold.bow_available
-        )
+        ).share
