@@ -328,3 +328,24 @@ def test_the_hook_clearance_is_the_squared_shortfall_of_both_hooks_inside_the_sa
     lateral = 20.0 * math.sin(math.radians(2.0))
     expected = _hook_term(1.0 - lateral) + _hook_term(1.0 + lateral)
     assert turned == pytest.approx(weight * expected, rel=1e-3)
+
+
+def test_the_turning_heading_weight_applies_only_where_the_bends_cap_the_speed():
+    config = NMPCConfig.preset("realistic", compiled=False)
+    assert config.turning_heading_weight == pytest.approx(1e6 * (55.0 / 2) ** 2, rel=0.01)
+    weights = {}
+    for actuators in ("paper", "realistic"):
+        task, world = resolve_options(plant="realistic", actuators=actuators)
+        policy = NMPCPolicy.from_values(task, world, config)
+        weights[actuators] = policy._heading_weight()
+        assert bool(policy.profile.bend_distances) == (actuators == "realistic")
+    # The paper's 700 kN turn every bend at cruise: the paper's Q_ψ, the preset's NLP unchanged.
+    assert weights == {"paper": 1e8, "realistic": 7.5e8}
+    # Without the planned approach there is no cap to read: Q_ψ everywhere.
+    task, world = resolve_options(plant="realistic", actuators="realistic")
+    eq14 = NMPCPolicy.from_values(
+        task, world, NMPCConfig.preset("realistic", approach="paper", compiled=False)
+    )
+    assert eq14._heading_weight() == 1e8
+    with pytest.raises(ValueError, match="turning_heading_weight"):
+        NMPCConfig(turning_heading_weight=-1.0)

@@ -134,6 +134,7 @@ NMPC_PRESETS: dict[str, dict[str, Any]] = {
         "hook_clearance": 0.5,
         "hold_offset": 0.5,
         "hold_station": True,
+        "turning_heading_weight": 7.5e8,
         "compiled": True,
     },
 }
@@ -154,6 +155,12 @@ class NMPCConfig:
         stage_substeps: RK4 steps per stage (1: the paper's single 0.8 s step).
         position_weight: Q_x = Q_y [1/m²].
         heading_weight: Q_ψ [1/rad²].
+        turning_heading_weight: Q_ψ [1/rad²] where the thrusters cannot turn the route's bends
+            at cruise (the planned approach's bend cap binds somewhere: ``approach="planned"``
+            only); None (default): ``heading_weight`` everywhere. A vessel whose bow thruster
+            has lost most of its thrust at speed and whose turn takes longer than the horizon
+            corrects a cross-track error by steering, not by pushing sideways: its plan must
+            value the heading it steers with (``docs/nmpc.md``).
         force_change_weight: S for F_T and F_B [1/kN²] (see the module docstring).
         azimuth_change_weight: S_α [1/rad²].
         solver: "ipopt" or "fatrop" (structure-exploiting interior point, stage-wise problem).
@@ -227,6 +234,7 @@ class NMPCConfig:
     stage_substeps: int = 1
     position_weight: float = 1e6
     heading_weight: float = 1e8
+    turning_heading_weight: float | None = None
     force_change_weight: float = 1e3
     azimuth_change_weight: float = 1e6
     solver: str = "ipopt"
@@ -304,7 +312,12 @@ class NMPCConfig:
                 "quay_clearance_weight",
             ),
         )
-        for name in ("quay_clearance", "hook_clearance", "heading_blend_length"):
+        for name in (
+            "quay_clearance",
+            "hook_clearance",
+            "heading_blend_length",
+            "turning_heading_weight",
+        ):
             if getattr(self, name) is not None:
                 require_numbers("NMPCConfig", self, (name,))
         require_numbers("NMPCConfig", self, ("hold_offset",), strict=False)
@@ -686,7 +699,7 @@ class NMPCPolicy:
         s_force = cfg.force_change_weight * (fu / 1e3) ** 2 * cfg.cost_scale
         s_alpha = cfg.azimuth_change_weight * cfg.cost_scale
         q_pos = cfg.position_weight * cfg.cost_scale
-        q_psi = cfg.heading_weight * cfg.cost_scale
+        q_psi = self._heading_weight() * cfg.cost_scale
 
         nz = self._nz
         p_z0 = casadi.SX.sym("z0", nz)
@@ -803,6 +816,14 @@ class NMPCPolicy:
             far = 0.5 * (1.0 - np.cos(np.pi * span))
             rows[2] = psi + crab * far
         return rows
+
+    def _heading_weight(self) -> float:
+        """Q_ψ: ``turning_heading_weight`` where the bends cap the planned speed, else Q_ψ."""
+        cfg, planned = self.config, self._planned
+        turning = planned is not None and bool(planned.bend_distances)
+        if turning and cfg.turning_heading_weight is not None:
+            return cfg.turning_heading_weight
+        return cfg.heading_weight
 
     def _at_station(self, rows: np.ndarray, now: float, env_p: list[float]) -> np.ndarray:
         """The reference rows moved to the hold station and heading, stage by stage.
