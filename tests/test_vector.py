@@ -351,3 +351,29 @@ def test_each_vessels_measurement_is_the_single_envs(options):
         assert not any(ended)  # (25 steps of slow ahead end no episode)
     with pytest.raises(ValueError, match="index must lie in"):
         venv.measurement(n)
+
+
+def test_each_vessels_hold_phase_in_its_measurement_is_the_single_envs():
+    """``Measurement.holding`` (the hold station's switch) against single envs through arrival."""
+    n = 2
+    start = StartDistribution(along_track=15.0, cross_track=0.3, heading=0.01, from_berth=True)
+    options = {"scenario": "none", "start": start}
+    venv = gym.make_vec(
+        "InlineMooring-v0", num_envs=n, vectorization_mode="vector_entry_point", **options
+    ).unwrapped
+    singles = [gym.make("InlineMooring-v0", **options).unwrapped for _ in range(n)]
+    obs, _ = venv.reset(seed=3)
+    for i, env in enumerate(singles):
+        env.reset(seed=3 + i)
+    pd = PDPathTracker.from_env(singles[0])
+    held = []
+    for _ in range(200):  # until the first episode ends (the autoresets are the vector's own)
+        flags = [venv.measurement(i).holding for i in range(n)]
+        assert flags == [env.measurement().holding for env in singles]
+        assert flags == [env.phase == "hold" for env in singles]
+        held.append(flags)
+        actions = np.stack([pd.predict(env.observe())[0] for env in singles])
+        venv.step(actions)
+        if any([any(env.step(a)[2:4]) for env, a in zip(singles, actions, strict=True)]):
+            break
+    assert any(all(f) for f in held) and not any(held[0])  # both arrive, neither at the start
