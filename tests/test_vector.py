@@ -362,7 +362,7 @@ def test_each_vessels_hold_phase_in_its_measurement_is_the_single_envs():
         "InlineMooring-v0", num_envs=n, vectorization_mode="vector_entry_point", **options
     ).unwrapped
     singles = [gym.make("InlineMooring-v0", **options).unwrapped for _ in range(n)]
-    obs, _ = venv.reset(seed=3)
+    venv.reset(seed=3)
     for i, env in enumerate(singles):
         env.reset(seed=3 + i)
     pd = PDPathTracker.from_env(singles[0])
