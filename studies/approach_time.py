@@ -3,7 +3,8 @@
     python -m studies.approach_time --out results/preset-realistic/approach_time.json
 
 For each world a vessel at the profile's speed takes ``approach_time`` seconds from the route's
-start to the arrival distance (``baselines.controllers.approach``); beside it the hold and the
+start to the arrival distance (``baselines.controllers.approach``): in still water, and the
+slowest the preset plans (alongside at its 0.5 m/s floor); beside them the hold and the
 episode limit, which the realistic preset's approach must fit.
 """
 
@@ -14,7 +15,12 @@ from pathlib import Path
 from typing import Any
 
 from baselines.common.files import print_json, provenance
-from baselines.controllers.approach import approach_time, planned_profile
+from baselines.controllers.approach import (
+    ALONGSIDE_FLOOR,
+    approach_time,
+    planned_profile,
+    with_alongside,
+)
 from mooring_gym.world import resolve_options
 
 WORLDS: dict[str, dict[str, Any]] = {
@@ -32,7 +38,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     result: dict[str, Any] = {}
     for name, options in WORLDS.items():
         task, world = resolve_options(**options)
-        result[f"{name}_s"] = approach_time(task, planned_profile(task, world))
+        planned = planned_profile(task, world)
+        result[f"{name}_s"] = approach_time(task, planned)
+        # The slowest the preset plans: alongside at the floor, where the bow thruster could
+        # not hold the berth's current even at rest.
+        slowest = with_alongside(planned, ALONGSIDE_FLOOR, task.loa)
+        result[f"{name}_slowest_s"] = approach_time(task, slowest)
         result[f"{name}_eq14_s"] = approach_time(task, task.surge_profile)
     task, _ = resolve_options()
     result["hold_s"] = task.criterion.hold_duration

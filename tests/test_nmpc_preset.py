@@ -21,6 +21,7 @@ from baselines.controllers.approach import (
     planned_profile,
     route_curvature,
     turning_curvatures,
+    with_alongside,
 )
 from baselines.controllers.nmpc import NMPC_PRESETS, NMPCConfig, NMPCPolicy, nmpc_config
 from mooring_gym.world import resolve_options
@@ -157,6 +158,12 @@ def test_approach_time_equals_a_rollout_and_the_closed_form_of_eq_14():
     # room for half as much again (the acceleration from rest, the settling, the disturbance).
     planned = approach_time(task, planned_profile(task, world))
     assert 1.5 * (planned + task.criterion.hold_duration) < task.max_duration
+    # The slowest plan of either thruster set (alongside at the floor, the weak thrusters' bend
+    # cap too) and the hold still fit, with a fifth to spare.
+    for actuators in ("paper", "realistic"):
+        task, world = resolve_options(plant="realistic", actuators=actuators)
+        slowest = with_alongside(planned_profile(task, world), ALONGSIDE_FLOOR, task.loa)
+        assert 1.2 * (approach_time(task, slowest) + task.criterion.hold_duration) < 800.0
 
 
 def _penalty(policy):
