@@ -164,11 +164,8 @@ def test_the_shipped_benchmark_specs_load_with_their_trainings(tmp_path, monkeyp
         assert cell.config.plant == data["world"]["plant"]
         assert cell.config.sensors == data["world"]["sensors"]
     if name == "realistic":  # the agents train in the world they are evaluated in
-        kwargs = text.split("env_kwargs=")[1].split("'")[0]
-        env_kwargs = yaml.safe_load(kwargs)
-        assert {k: env_kwargs[k] for k in ("plant", "gusts", "sensors")} == {
-            k: data["world"][k] for k in ("plant", "gusts", "sensors")
-        }
+        for key in ("plant", "gusts", "sensors"):
+            assert f"--{key} {data['world'][key]} " in text
 
 
 def _distillation(out, seed, iterations=1):
@@ -231,3 +228,34 @@ def test_distillation_runs_are_an_agent_with_one_row_over_their_seeds(tmp_path, 
         load_benchmark({"agents": {"d": [str(other)]}})
     with pytest.raises(cli.UsageError, match="must name a folder or a list of runs"):
         load_benchmark({"agents": {"d": 3}})
+
+
+def test_an_agent_trained_in_another_world_is_named_and_its_world_recorded(tmp_path, capsys):
+    from baselines.learning.benchmark import trained_world
+
+    def run(folder, env_kwargs, flags):
+        folder.mkdir(parents=True)
+        record = {"algo": "ppo", "hyperparams": {"env_kwargs": env_kwargs}, "world": flags}
+        _write(folder / "config.json", json.dumps(record))
+        with zipfile.ZipFile(folder / "model.zip", "w") as archive:
+            archive.writestr("data", json.dumps({"clip_range": 0.2, "n_steps": 256}))
+        return folder
+
+    # The hyperparameters' env_kwargs under the flags, the env's defaults for the rest.
+    realistic = run(
+        tmp_path / "r/seed_0", {"plant": "paper", "sensors": "rtk"}, {"plant": "realistic"}
+    )
+    assert trained_world(realistic) == {
+        "actuators": "paper", "plant": "realistic", "gusts": "none", "sensors": "rtk"
+    }  # fmt: skip
+    paper = run(tmp_path / "p/seed_0", {}, {})
+    assert trained_world(paper) == {
+        "actuators": "paper", "plant": "paper", "gusts": "none", "sensors": "ideal"
+    }  # fmt: skip
+    assert trained_world(tmp_path) is None  # no training record
+    spec = {"agents": {"realistic": str(tmp_path / "r"), "paper": str(tmp_path / "p")},
+            "world": {"plant": "paper"}, "episodes": 1, "scenarios": ["none"]}  # fmt: skip
+    load_benchmark(spec)
+    err = capsys.readouterr().err
+    assert "agent 'realistic' seed 0 trained with {'plant': 'realistic', 'sensors': 'rtk'}" in err
+    assert err.count("warning: agent") == 1  # the paper-trained agent fits the paper world

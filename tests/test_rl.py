@@ -249,3 +249,44 @@ def test_shipped_ppo_models_moor_from_the_protocol_start(model, scenario, seed):
     assert record["outcome"] == "moored"
     assert record["hold_checks_passed"] == 75
     assert len(rows) == record["steps"]
+
+
+def test_the_world_flags_of_training_merge_into_env_kwargs_and_are_recorded(tmp_path, capsys):
+    from baselines.learning.train import load_hyperparams, main, plan_training
+    from baselines.running.protocol import APPROACH_START
+    from mooring_gym.plant import PlantModel
+
+    # Each flag becomes the env's option; randomisation goes into the plant, start by name;
+    # a flag wins over the packaged hyperparameters' env_kwargs (their curriculum start), with
+    # a line that says so.
+    plan = plan_training(
+        "ppo",
+        tmp_path / "plan",
+        world={"plant": "realistic", "sensors": "rtk", "start": "approach", "gusts": None},
+    )
+    assert plan.env_kwargs["plant"] == "realistic" and plan.env_kwargs["sensors"] == "rtk"
+    assert plan.env_kwargs["start"] == APPROACH_START and "gusts" not in plan.env_kwargs
+    assert plan.world == {"plant": "realistic", "sensors": "rtk", "start": "approach"}
+    assert (
+        "--start approach replaces the hyperparameters' env_kwargs start" in capsys.readouterr().err
+    )
+    kept = plan_training("ppo", tmp_path / "k", world={"plant": "realistic"})
+    assert kept.env_kwargs["start"] == load_hyperparams("ppo")["env_kwargs"]["start"]
+    drawn = plan_training("ppo", tmp_path / "r", world={"randomisation": "standard"})
+    assert isinstance(drawn.env_kwargs["plant"], PlantModel)
+    assert drawn.env_kwargs["plant"].randomisation != PlantModel().randomisation
+    with pytest.raises(ValueError, match="start must be one of"):
+        plan_training("ppo", tmp_path / "s", world={"start": "somewhere"})
+    # On the command line: recorded in config.json and training.json, and a wrong flag value
+    # is argparse's one-line error.
+    out = tmp_path / "cli"
+    result = main(
+        ["--algo", "ppo", "--total-timesteps", "64", "--set", "n_envs=1", "--set", "n_steps=64",
+         "--set", "batch_size=64", "--set", "policy_kwargs={net_arch: [8]}",
+         "--eval-freq", "1000000", "--no-progress", "--out", str(out),
+         "--plant", "realistic", "--sensors", "rtk"]
+    )  # fmt: skip
+    assert result["world"] == {"plant": "realistic", "sensors": "rtk"}
+    assert json.loads((out / "config.json").read_text())["world"] == result["world"]
+    with pytest.raises(SystemExit):
+        main(["--plant", "storm", "--out", str(tmp_path / "bad")])

@@ -233,6 +233,7 @@ def load_benchmark(data: Any) -> BenchmarkSpec:
             policies[f"{label}.seed_{seed}"] = policy
             cells[seed] = f"{label}.seed_{seed}"
         rows.append(Agent(str(label), "agent", cells, {s: f for s, (f, _) in seeds.items()}))
+        _check_worlds(str(label), rows[-1].folders, world)
     settings: dict[str, dict[str, Any]] = {}  # each NMPC label's NMPCConfig overrides
     wanted = {label: "default" for label in policies}  # each policy label's NMPC label
     for label, value in controllers_in.items():
@@ -265,6 +266,47 @@ def load_benchmark(data: Any) -> BenchmarkSpec:
         for a in rows
     ]
     return BenchmarkSpec(tuple(rows), baseline, spec, dict(data))
+
+
+WORLD_DEFAULTS = {"actuators": "paper", "plant": "paper", "gusts": "none", "sensors": "ideal"}
+"""The env's world where a spec or a training run names none (randomisation left aside: it
+lives in the plant)."""
+
+
+def trained_world(folder: Path) -> dict[str, str] | None:
+    """The world a training run's env had: its hyperparameters' ``env_kwargs`` under its flags.
+
+    From ``training.json`` (or ``config.json``) of ``baselines.train``: the named (string)
+    options of :data:`WORLD_DEFAULTS`, the env's defaults for the rest; None for a run without
+    such a record (a distillation's world is its evaluation's, recorded with it).
+    """
+    for name in ("training.json", "config.json"):
+        try:
+            record = json.loads((folder / name).read_text())
+        except (OSError, json.JSONDecodeError):
+            continue
+        if not isinstance(record, Mapping) or "hyperparams" not in record:
+            continue
+        env_kwargs = (record.get("hyperparams") or {}).get("env_kwargs") or {}
+        world = dict(WORLD_DEFAULTS)
+        world.update({k: v for k, v in env_kwargs.items() if k in world and isinstance(v, str)})
+        world.update({k: v for k, v in (record.get("world") or {}).items() if k in world})
+        return world
+    return None
+
+
+def _check_worlds(label: str, folders: Mapping[int, Path], world: Mapping[str, Any]) -> None:
+    """A line for each agent whose seeds trained in another world than the benchmark's."""
+    wanted = {k: world.get(k, v) for k, v in WORLD_DEFAULTS.items()}
+    for seed, folder in sorted(folders.items()):
+        trained = trained_world(folder)
+        if trained is not None and trained != wanted:
+            other = {k: v for k, v in trained.items() if v != wanted[k]}
+            cli.warn(
+                f"agent {label!r} seed {seed} trained with {other}, evaluated with "
+                f"{ {k: wanted[k] for k in other} }: a transfer, not its own world"
+            )
+            return
 
 
 def _controller(label: str, value: Any) -> tuple[str, dict[str, Any]]:
@@ -397,6 +439,7 @@ def _row(agent: Agent, base: Agent | None, evaluations: Path, scenarios: tuple[s
         ),
         "training": {
             str(seed): {k: t.get(k) for k in ("timesteps", "steps_per_s", "wall_time_s")}
+            | {"world": trained_world(agent.folders[seed])}
             for seed, t in training.items()
         },
         "learning_curves": _curves(agent.folders) if agent.folders else None,

@@ -46,6 +46,8 @@ from baselines.common import cli
 from baselines.common.files import provenance, write_json
 from baselines.common.run_lock import writer_lock
 from baselines.running.engine import BACKENDS
+from baselines.running.evaluate import add_world_flags
+from baselines.running.protocol import WORLD_OPTIONS
 from mooring_gym import StartDistribution
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 
@@ -142,6 +144,24 @@ def env_options(env_kwargs: Any) -> dict[str, Any]:
     kwargs = dict(env_kwargs)
     InlineMooringEnv(**kwargs).close()  # the env's own validation, with its own messages
     return kwargs
+
+
+def _with_world(env_kwargs: Any, world: Mapping[str, str]) -> Any:
+    """``env_kwargs`` with the world flags' options (``protocol.world_kwargs``).
+
+    A flag wins over the hyperparameters' ``env_kwargs`` (rl-zoo's ``--env-kwargs`` over its
+    file's), with a line that says which setting it replaced.
+    """
+    from baselines.running.protocol import world_kwargs
+
+    if not isinstance(env_kwargs, Mapping) or not world:
+        return env_kwargs
+    options = world_kwargs(**world)
+    for key in sorted(set(env_kwargs) & set(options)):
+        flags = [f for f in world if f == key or (key == "plant" and f == "randomisation")]
+        given = " ".join(f"--{f} {world[f]}" for f in flags)
+        cli.warn(f"{given} replaces the hyperparameters' env_kwargs {key}: {env_kwargs[key]!r}")
+    return {**env_kwargs, **options}
 
 
 def make_vec_env(
@@ -321,6 +341,9 @@ class TrainingPlan:
     residual: tuple[str, float] | None = None
     """``(distilled:PATH, scale)`` of a residual run (:mod:`baselines.controllers.residual`),
     checked."""
+    world: dict[str, str] = dataclasses.field(default_factory=dict)
+    """The world's options given as flags (``--plant realistic`` …), merged into ``env_kwargs``
+    and recorded in ``config.json`` and ``training.json``."""
 
 
 def plan_training(
@@ -341,6 +364,7 @@ def plan_training(
     residual_on: str | None = None,
     residual_scale: float = DEFAULT_RESIDUAL_SCALE,
     evaluation_required: bool = False,
+    world: Mapping[str, str | None] | None = None,
 ) -> TrainingPlan:
     """Check every input of a run (``ValueError`` naming it); nothing is written here.
 
@@ -348,6 +372,9 @@ def plan_training(
     differ from what was asked (budget rounded to whole rollouts, no evaluation within it).
     ``residual_on`` (``distilled:PATH``) trains a correction of that policy, each action
     component changed by at most ``residual_scale`` (:mod:`baselines.controllers.residual`).
+    ``world``: the world's options by their flags' names (``{"plant": "realistic"}``,
+    :data:`~baselines.running.protocol.WORLD_OPTIONS`; None values left out), merged into the
+    hyperparameters' ``env_kwargs``, a flag over the file (with a warning).
     """
     if scenario not in mooring_gym.SCENARIOS:
         raise ValueError(
@@ -372,7 +399,8 @@ def plan_training(
     if not (isinstance(n_envs, int) and n_envs >= 1):
         raise ValueError(f"hyperparams n_envs must be a whole number >= 1, got {n_envs!r}")
     normalize = _normalize_options(params.get("normalize"))
-    env_kwargs = env_options(params.get("env_kwargs") or {})
+    given = {k: v for k, v in (world or {}).items() if v is not None}
+    env_kwargs = env_options(_with_world(params.get("env_kwargs") or {}, given))
     algo_kwargs = _algorithm_kwargs(algo, params, 3)
     residual = None
     if residual_on is not None:
@@ -390,7 +418,7 @@ def plan_training(
     return TrainingPlan(
         algo, out, mode == "overwrite", scenario, seed, budget, params, algo_kwargs,
         env_kwargs, normalize, n_envs, eval_freq, eval_episodes, checkpoint_freq, progress_bar,
-        verbose, command, residual,
+        verbose, command, residual, given,
     )  # fmt: skip
 
 
@@ -497,6 +525,7 @@ def _train(plan: TrainingPlan) -> dict[str, Any]:
         "seed": plan.seed,
         "total_timesteps": plan.budget,
         "hyperparams": params,
+        "world": plan.world,
         "command": plan.command,
         "provenance": provenance(),
     }
@@ -659,6 +688,9 @@ def _parser(prog: str) -> argparse.ArgumentParser:
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--verbose", type=int, default=0)
+    add_world_flags(
+        parser, defaults=False
+    )  # left out: the hyperparameters' env_kwargs, or the env's
     return parser
 
 
@@ -687,6 +719,7 @@ def _plan_one(
                 DEFAULT_RESIDUAL_SCALE if args.residual_scale is None else args.residual_scale
             ),
             evaluation_required=evaluation_required,
+            world={name: getattr(args, name, None) for name in WORLD_OPTIONS},
         )
     except ValueError as exc:
         raise cli.UsageError(str(exc)) from None

@@ -13,6 +13,7 @@ the paper's figures) and, unless ``--no-figures``, the figures of ``baselines.ru
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
@@ -424,39 +425,74 @@ def _write_episodes(path: Path, records: list[dict[str, Any]]) -> None:
 
 def add_world_arguments(parser: Any) -> None:
     """The world's and the NMPC's options of the evaluation's command line (also distill's)."""
-    parser.add_argument("--actuators", default="paper", choices=["paper", "realistic"])
-    parser.add_argument("--vessel", default="loaded", choices=["loaded", "ballast"])
+    add_world_flags(parser)
+    add_nmpc_flags(parser)
+
+
+WORLD_FLAG_DEFAULTS = {
+    "actuators": "paper",
+    "vessel": "loaded",
+    "plant": "paper",
+    "gusts": "none",
+    "sensors": "ideal",
+    "randomisation": "none",
+    "start": "paper",
+}
+"""The evaluation's world when a flag is left out (the paper's protocol)."""
+
+
+def add_world_flags(parser: Any, defaults: bool = True) -> None:
+    """The world's flags of a command (:data:`WORLD_FLAG_DEFAULTS`' names, ``--plant`` …).
+
+    ``defaults``: the evaluation's (the paper's protocol); without, a flag left out is absent
+    from the parsed arguments (training leaves it to its hyperparameters' ``env_kwargs``, else
+    to the env), and the flags are a group of their own that says so.
+    """
+    if not defaults:
+        parser = parser.add_argument_group(
+            "world", "left out: the hyperparameters' env_kwargs, else the env's default"
+        )
+
+    def default(name: str) -> str:
+        return WORLD_FLAG_DEFAULTS[name] if defaults else argparse.SUPPRESS
+
+    parser.add_argument("--actuators", default=default("actuators"), choices=["paper", "realistic"])
+    parser.add_argument("--vessel", default=default("vessel"), choices=["loaded", "ballast"])
     parser.add_argument(
         "--plant",
-        default="paper",
+        default=default("plant"),
         choices=sorted(PLANT_PRESETS),
         help="paper: the paper's model; realistic: hydrodynamics and thruster dynamics",
     )
     parser.add_argument(
         "--gusts",
-        default="none",
+        default=default("gusts"),
         choices=sorted(GUST_PRESETS),
         help="none: constant wind and current; standard: Harris gusts, varying current",
     )
     parser.add_argument(
         "--sensors",
-        default="ideal",
+        default=default("sensors"),
         choices=sorted(SENSOR_PRESETS),
         help="ideal: the exact state; rtk, dgps: GNSS noise and delay",
     )
     parser.add_argument(
         "--randomisation",
-        default="none",
+        default=default("randomisation"),
         choices=sorted(RANDOMISATION_PRESETS),
         help="none: the vessel preset; standard: loading and coefficients drawn per episode",
     )
     parser.add_argument(
         "--start",
-        default="paper",
+        default=default("start"),
         choices=START_CHOICES,
         help="paper: start on the route at rest; random: the env's default; approach: the last "
         "200 m at cruise speed",
     )
+
+
+def add_nmpc_flags(parser: Any) -> None:
+    """The NMPC's options of a command line (:func:`nmpc_options`)."""
     parser.add_argument(
         "--nmpc-preset",
         default=None,

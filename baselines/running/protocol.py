@@ -30,8 +30,12 @@ __all__ = [
     "APPROACH_START",
     "START_CHOICES",
     "TRAJECTORY_COLUMNS",
+    "WORLD_OPTIONS",
     "EvalConfig",
+    "plant_model",
     "run_episode",
+    "start_distribution",
+    "world_kwargs",
 ]
 
 ESTIMATE_COLUMNS = (
@@ -67,6 +71,8 @@ route. A start within the deceleration length L_d = 60 m is faster than the gove
 states of an arrival too fast. An episode is about half the protocol's, so a run of the same
 labelled states sees about twice as many disturbance draws near the berth."""
 START_CHOICES = ("paper", "random", "approach")
+WORLD_OPTIONS = ("actuators", "vessel", "plant", "gusts", "sensors", "randomisation", "start")
+"""The world's options of the commands (``--actuators`` …, :func:`world_kwargs`)."""
 
 
 @dataclass(frozen=True)
@@ -107,25 +113,62 @@ class EvalConfig:
 
     def plant_model(self) -> str | dict[str, Any] | PlantModel:
         """The env's ``plant``: :attr:`plant`, with :attr:`randomisation` unless "none"."""
-        if self.randomisation == "none":
-            return self.plant
-        return resolve_plant(self.plant).replace(randomisation=self.randomisation)
+        return plant_model(self.plant, self.randomisation)
 
     def env_kwargs(self, scenario: str) -> dict[str, Any]:
         """The kwargs of ``gymnasium.make`` for one scenario."""
-        kwargs: dict[str, Any] = {
-            "scenario": scenario,
-            "actuators": self.actuators,
-            "vessel": self.vessel,
-            "plant": self.plant_model(),
-            "gusts": self.gusts,
-            "sensors": self.sensors,
-        }
-        if self.start == "paper":
-            kwargs["start"] = StartDistribution(0.0, 0.0, 0.0, 0.0)
-        elif self.start == "approach":
-            kwargs["start"] = APPROACH_START
-        return kwargs
+        world = world_kwargs(
+            actuators=self.actuators,
+            vessel=self.vessel,
+            plant=self.plant,
+            gusts=self.gusts,
+            sensors=self.sensors,
+            randomisation=self.randomisation,
+            start=self.start,
+        )
+        return {"scenario": scenario, **world}
+
+
+def plant_model(
+    plant: str | dict[str, Any], randomisation: str | dict[str, Any]
+) -> str | dict[str, Any] | PlantModel:
+    """The env's ``plant``: ``plant``, with ``randomisation`` unless "none"."""
+    if randomisation == "none":
+        return plant
+    return resolve_plant(plant).replace(randomisation=randomisation)
+
+
+def start_distribution(start: str) -> StartDistribution | None:
+    """The env's ``start`` of a :data:`START_CHOICES` name (None: "random", the env's default)."""
+    if start not in START_CHOICES:
+        raise ValueError(f"start must be one of {list(START_CHOICES)}, got {start!r}")
+    if start == "paper":
+        return StartDistribution(0.0, 0.0, 0.0, 0.0)
+    return APPROACH_START if start == "approach" else None
+
+
+def world_kwargs(**world: Any) -> dict[str, Any]:
+    """The env's options of the world options given (the names of the commands' world flags).
+
+    ``actuators``, ``vessel``, ``plant``, ``gusts`` and ``sensors`` are the env's own;
+    ``randomisation`` goes into the plant (the paper's where no plant is given) and ``start``
+    names a :data:`START_CHOICES` start. Options left out (or None) are left to the env.
+    """
+    given = {k: v for k, v in world.items() if v is not None}
+    unknown = set(given) - set(WORLD_OPTIONS)
+    if unknown:
+        raise ValueError(
+            f"world options must be among {list(WORLD_OPTIONS)}, got {sorted(unknown)}"
+        )
+    own = ("actuators", "vessel", "plant", "gusts", "sensors")
+    kwargs: dict[str, Any] = {k: given[k] for k in own if k in given}
+    if given.get("randomisation", "none") != "none":
+        kwargs["plant"] = plant_model(given.get("plant", "paper"), given["randomisation"])
+    if "start" in given:
+        start = start_distribution(given["start"])
+        if start is not None:
+            kwargs["start"] = start
+    return kwargs
 
 
 def _estimator_record(info: dict[str, Any]) -> dict[str, Any]:

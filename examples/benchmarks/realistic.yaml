@@ -3,7 +3,8 @@
 # the NMPC with the truth and the PD tracker, on the protocol's episodes.
 #   python -m baselines.train --algo ppo --scenario heavy --seeds 0 1 2 3 4 \
 #       --total-timesteps 8000000 --workers 2 --backend local --no-progress --out runs/ppo-realistic \
-#       --set 'env_kwargs={start: {along_track: 700.0, cross_track: 2.0, heading: 0.08726646259971647, from_berth: true}, plant: realistic, gusts: standard, sensors: rtk}'
+#       --plant realistic --gusts standard --sensors rtk \
+#       --set 'env_kwargs={start: {along_track: 700.0, cross_track: 2.0, heading: 0.08726646259971647, from_berth: true}}'
 #   the distilled NMPC's runs: results/distilled-fourth/README.md (its recipe, seeds 1000-5000, and
 #   the ensemble of the five)
 #   python -m baselines.benchmark examples/benchmarks/realistic.yaml --out runs/benchmark-realistic --workers 2
