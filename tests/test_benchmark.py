@@ -253,6 +253,11 @@ def test_an_agent_trained_in_another_world_is_named_and_its_world_recorded(tmp_p
         "actuators": "paper", "plant": "paper", "gusts": "none", "sensors": "ideal"
     }  # fmt: skip
     assert trained_world(tmp_path) is None  # no training record
+    # A distillation's config.json names the world it labelled in (the shipped one's).
+    root = Path(__file__).resolve().parents[1]
+    assert trained_world(root / "results" / "distilled-realistic") == {
+        "actuators": "paper", "plant": "realistic", "gusts": "standard", "sensors": "rtk"
+    }  # fmt: skip
     spec = {"agents": {"realistic": str(tmp_path / "r"), "paper": str(tmp_path / "p")},
             "world": {"plant": "paper"}, "episodes": 1, "scenarios": ["none"]}  # fmt: skip
     load_benchmark(spec)

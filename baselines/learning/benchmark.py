@@ -276,21 +276,21 @@ lives in the plant)."""
 def trained_world(folder: Path) -> dict[str, str] | None:
     """The world a training run's env had: its hyperparameters' ``env_kwargs`` under its flags.
 
-    From ``training.json`` (or ``config.json``) of ``baselines.train``: the named (string)
-    options of :data:`WORLD_DEFAULTS`, the env's defaults for the rest; None for a run without
-    such a record (a distillation's world is its evaluation's, recorded with it).
+    From ``training.json`` (or ``config.json``) of ``baselines.train``, the named (string)
+    options of :data:`WORLD_DEFAULTS` and the env's defaults for the rest; from a
+    distillation's ``config.json``, the world it labelled in. None for a folder with neither.
     """
     for name in ("training.json", "config.json"):
         try:
             record = json.loads((folder / name).read_text())
         except (OSError, json.JSONDecodeError):
             continue
-        if not isinstance(record, Mapping) or "hyperparams" not in record:
+        if not isinstance(record, Mapping) or not ({"hyperparams", "world"} & set(record)):
             continue
         env_kwargs = (record.get("hyperparams") or {}).get("env_kwargs") or {}
         world = dict(WORLD_DEFAULTS)
-        world.update({k: v for k, v in env_kwargs.items() if k in world and isinstance(v, str)})
-        world.update({k: v for k, v in (record.get("world") or {}).items() if k in world})
+        for given in (env_kwargs, record.get("world") or {}):
+            world.update({k: v for k, v in given.items() if k in world and isinstance(v, str)})
         return world
     return None
 
