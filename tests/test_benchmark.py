@@ -208,6 +208,8 @@ def test_distillation_runs_are_an_agent_with_one_row_over_their_seeds(tmp_path, 
             "timesteps": record["dataset_states"],
             "steps_per_s": pytest.approx(record["dataset_states"] / wall),
             "wall_time_s": pytest.approx(wall),
+            # The world it labelled in, from its config.json: the evaluation's defaults.
+            "world": {"actuators": "paper", "plant": "paper", "gusts": "none", "sensors": "ideal"},
         }
     assert row["learning_curves"] is None  # a distillation has no training-time evaluations
     assert "| distilled | 1000 |" in (out / "report.md").read_text()
