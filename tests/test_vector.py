@@ -314,6 +314,18 @@ def test_native_vector_env_equals_single_envs_when_vessels_stall_within_the_ramp
     assert any(k > 0 for k in late) and np.any(floors[-1] == 0.25)
 
 
+def _batch_and_singles(n, options, seed):
+    """The batched env and n single envs with the same options, reset on the same seeds."""
+    venv = gym.make_vec(
+        "InlineMooring-v0", num_envs=n, vectorization_mode="vector_entry_point", **options
+    ).unwrapped
+    singles = [gym.make("InlineMooring-v0", **options).unwrapped for _ in range(n)]
+    venv.reset(seed=seed)
+    for i, env in enumerate(singles):
+        env.reset(seed=seed + i)
+    return venv, singles
+
+
 @pytest.mark.parametrize(
     "options",
     [
@@ -328,13 +340,7 @@ def test_native_vector_env_equals_single_envs_when_vessels_stall_within_the_ramp
 def test_each_vessels_measurement_is_the_single_envs(options):
     """What the NMPC and the EKF read, vessel by vessel, against single envs on the same seeds."""
     n = 3
-    venv = gym.make_vec(
-        "InlineMooring-v0", num_envs=n, vectorization_mode="vector_entry_point", **options
-    ).unwrapped
-    singles = [gym.make("InlineMooring-v0", **options).unwrapped for _ in range(n)]
-    venv.reset(seed=7)
-    for i, env in enumerate(singles):
-        env.reset(seed=7 + i)
+    venv, singles = _batch_and_singles(n, options, seed=7)
     rng = np.random.default_rng(0)
     for _ in range(25):
         for i, env in enumerate(singles):
@@ -357,14 +363,7 @@ def test_each_vessels_hold_phase_in_its_measurement_is_the_single_envs():
     """``Measurement.holding`` (the hold station's switch) against single envs through arrival."""
     n = 2
     start = StartDistribution(along_track=15.0, cross_track=0.3, heading=0.01, from_berth=True)
-    options = {"scenario": "none", "start": start}
-    venv = gym.make_vec(
-        "InlineMooring-v0", num_envs=n, vectorization_mode="vector_entry_point", **options
-    ).unwrapped
-    singles = [gym.make("InlineMooring-v0", **options).unwrapped for _ in range(n)]
-    venv.reset(seed=3)
-    for i, env in enumerate(singles):
-        env.reset(seed=3 + i)
+    venv, singles = _batch_and_singles(n, {"scenario": "none", "start": start}, seed=3)
     pd = PDPathTracker.from_env(singles[0])
     held = []
     for _ in range(200):  # until the first episode ends (the autoresets are the vector's own)
