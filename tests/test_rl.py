@@ -254,7 +254,7 @@ def test_shipped_ppo_models_moor_from_the_protocol_start(model, scenario, seed):
 def test_the_world_flags_of_training_merge_into_env_kwargs_and_are_recorded(tmp_path, capsys):
     from baselines.learning.train import load_hyperparams, main, plan_training
     from baselines.running.protocol import APPROACH_START
-    from mooring_gym.plant import PlantModel
+    from mooring_gym.plant import PlantModel, resolve_plant
 
     # Each flag becomes the env's option; randomisation goes into the plant, start by name;
     # a flag wins over the packaged hyperparameters' env_kwargs (their curriculum start), with
@@ -275,6 +275,14 @@ def test_the_world_flags_of_training_merge_into_env_kwargs_and_are_recorded(tmp_
     drawn = plan_training("ppo", tmp_path / "r", world={"randomisation": "standard"})
     assert isinstance(drawn.env_kwargs["plant"], PlantModel)
     assert drawn.env_kwargs["plant"].randomisation != PlantModel().randomisation
+    # The draws apply to the file's plant where no --plant is given.
+    realistic_file = {"env_kwargs": {"plant": "realistic"}}
+    on_file = plan_training(
+        "ppo", tmp_path / "f", overrides=realistic_file, world={"randomisation": "standard"}
+    )
+    assert on_file.env_kwargs["plant"] == resolve_plant("realistic").replace(
+        randomisation="standard"
+    )
     with pytest.raises(ValueError, match="start must be one of"):
         plan_training("ppo", tmp_path / "s", world={"start": "somewhere"})
     # On the command line: recorded in config.json and training.json, and a wrong flag value

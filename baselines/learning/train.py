@@ -156,8 +156,11 @@ def _with_world(env_kwargs: Any, world: Mapping[str, str]) -> Any:
 
     if not isinstance(env_kwargs, Mapping) or not world:
         return env_kwargs
-    options = world_kwargs(**world)
-    for key in sorted(set(env_kwargs) & set(options)):
+    combined = dict(world)
+    if "randomisation" in world and "plant" not in world and "plant" in env_kwargs:
+        combined["plant"] = env_kwargs["plant"]  # the draws apply to the file's plant
+    options = world_kwargs(**combined)
+    for key in sorted(set(env_kwargs) & set(options) & set(world)):
         flags = [f for f in world if f == key or (key == "plant" and f == "randomisation")]
         given = " ".join(f"--{f} {world[f]}" for f in flags)
         cli.warn(f"{given} replaces the hyperparameters' env_kwargs {key}: {env_kwargs[key]!r}")
@@ -688,9 +691,8 @@ def _parser(prog: str) -> argparse.ArgumentParser:
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--verbose", type=int, default=0)
-    add_world_flags(
-        parser, defaults=False
-    )  # left out: the hyperparameters' env_kwargs, or the env's
+    # A world flag left out: the hyperparameters' env_kwargs, else the env's default.
+    add_world_flags(parser, defaults=False)
     return parser
 
 
