@@ -50,6 +50,7 @@ __all__ = [
     "station_keeping",
     "station_keeping_force",
     "steady_turn",
+    "thruster_share",
     "velocity_over_ground",
 ]
 

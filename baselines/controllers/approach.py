@@ -55,6 +55,7 @@ the arrival distance: with the hold it is what the episode limit must leave room
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -207,12 +208,15 @@ def route_curvature(route: Route, step: float = ROUTE_STEP) -> tuple[np.ndarray,
     return (route.length - arc)[::-1], kappa[::-1]
 
 
+@functools.lru_cache(maxsize=8)
 def bend_speeds(
     task: Task, world: World, deceleration: float, share: float = BEND_SHARE
 ) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """The u_bend(d)² table (module docstring), or empty tuples where it never binds.
 
-    ``deceleration``: η a_brake [m/s²], the braking the backward pass allows.
+    ``deceleration``: η a_brake [m/s²], the braking the backward pass allows. Kept per task and
+    world (both frozen): a process builds an NMPC per scenario, and each build would otherwise
+    repeat the 960 steady-turn solves of :func:`turning_curvatures` (a third of a second).
     """
     u_c = task.surge_profile.cruise_speed
     speeds = np.arange(BEND_SPEED_STEP, u_c + 0.5 * BEND_SPEED_STEP, BEND_SPEED_STEP)

@@ -63,6 +63,7 @@ from baselines.learning.intervals import (
 from baselines.learning.train_sweep import learning_curves
 from baselines.running.compare import peak_speed
 from baselines.running.engine import BACKENDS
+from baselines.running.evaluate import WORLD_FLAG_DEFAULTS
 from baselines.running.plots import load_trajectory
 from baselines.running.sweep import SweepSpec, check_run, load_spec, nmpc_label, read_spec, sweep
 
@@ -268,9 +269,9 @@ def load_benchmark(data: Any) -> BenchmarkSpec:
     return BenchmarkSpec(tuple(rows), baseline, spec, dict(data))
 
 
-WORLD_DEFAULTS = {"actuators": "paper", "plant": "paper", "gusts": "none", "sensors": "ideal"}
-"""The env's world where a spec or a training run names none (randomisation left aside: it
-lives in the plant)."""
+WORLD_DEFAULTS = {k: WORLD_FLAG_DEFAULTS[k] for k in ("actuators", "plant", "gusts", "sensors")}
+"""The world where a spec or a training run names none: the evaluation's defaults, which are the
+env's (randomisation left aside: it lives in the plant)."""
 
 
 def trained_world(folder: Path) -> dict[str, str] | None:

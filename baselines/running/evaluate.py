@@ -30,7 +30,12 @@ from baselines.common.run_lock import writer_lock
 from baselines.controllers.nmpc import NMPC_PRESETS
 from baselines.controllers.policies import check_policy_spec
 from baselines.running.engine import Backend, Job, JobResult, LocalBackend
-from baselines.running.protocol import START_CHOICES, TRAJECTORY_COLUMNS, EvalConfig
+from baselines.running.protocol import (
+    START_CHOICES,
+    TRAJECTORY_COLUMNS,
+    WORLD_OPTIONS,
+    EvalConfig,
+)
 from baselines.running.records import INDEX, file_hash, read_index, record_problems, write_index
 from baselines.running.report import render_report, summarize
 from mooring_gym.gusts import GUST_PRESETS
@@ -429,16 +434,10 @@ def add_world_arguments(parser: Any) -> None:
     add_nmpc_flags(parser)
 
 
-WORLD_FLAG_DEFAULTS = {
-    "actuators": "paper",
-    "vessel": "loaded",
-    "plant": "paper",
-    "gusts": "none",
-    "sensors": "ideal",
-    "randomisation": "none",
-    "start": "paper",
+WORLD_FLAG_DEFAULTS: dict[str, str] = {
+    f.name: str(f.default) for f in fields(EvalConfig) if f.name in WORLD_OPTIONS
 }
-"""The evaluation's world when a flag is left out (the paper's protocol)."""
+"""The evaluation's world when a flag is left out (:class:`EvalConfig`'s: the paper's protocol)."""
 
 
 def add_world_flags(parser: Any, defaults: bool = True) -> None:
