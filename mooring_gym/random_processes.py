@@ -14,7 +14,17 @@ import math
 import numpy as np
 from scipy.signal import lfilter
 
-__all__ = ["gauss_markov"]
+__all__ = ["gauss_markov", "gauss_markov_step"]
+
+
+def gauss_markov_step(sigma: float, time_constant: float, dt: float) -> tuple[float, float]:
+    """φ = e^(−Δt/τ) and the driving noise's σ √(1 − φ²) of one step x_{k+1} = φ x_k + … w_k.
+
+    The exact discretisation of ẋ = −x/τ + w with stationary variance σ² (Fossen 2021, §10.3);
+    ``time_constant`` > 0. The sensors' correlated errors and the EKF's model of them use it.
+    """
+    phi = math.exp(-dt / time_constant)
+    return phi, sigma * math.sqrt(1.0 - phi * phi)
 
 
 def gauss_markov(noise: np.ndarray, sigma: float, time_constant: float, dt: float) -> np.ndarray:
@@ -28,8 +38,7 @@ def gauss_markov(noise: np.ndarray, sigma: float, time_constant: float, dt: floa
         return np.zeros_like(noise)
     if time_constant == 0.0:
         return sigma * noise
-    phi = math.exp(-dt / time_constant)
-    gain = sigma * math.sqrt(1.0 - phi * phi)
+    phi, gain = gauss_markov_step(sigma, time_constant, dt)
     if gain == 0.0:  # τ ≫ Δt (φ rounds to 1): the process keeps its first value, x_k = x_0
         return np.repeat(sigma * noise[..., :1], noise.shape[-1], axis=-1)
     scaled = noise.copy()

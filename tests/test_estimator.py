@@ -1,12 +1,14 @@
 """The EKF and the offset-free NMPC against the truth the env keeps."""
 
+import dataclasses
 import math
+import types
 
 import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from baselines.controllers.estimator import DisturbanceEKF, EstimatorConfig
+from baselines.controllers.estimator import NX, DisturbanceEKF, EstimatorConfig
 from baselines.controllers.nmpc import NMPCConfig, NMPCPolicy
 from mooring_gym.dynamics import ModelCoefficients
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
@@ -53,6 +55,85 @@ def test_ekf_current_converges_and_its_error_stays_within_the_chi_square_bound()
     # ... and its time-averaged NEES stays below the upper bound of a consistent filter's.
     t = len(nees[20:])
     assert nees[20:].mean() <= chi2.ppf(0.975, 8 * t) / t
+
+
+def _unaware(env, plant=None, substeps=1):
+    """A filter that takes the env's sensors for white and current (no delay, no correlation)."""
+    sensors = env.world.sensors.replace(delay_steps=0, position_time_constant=0.0)
+    world = dataclasses.replace(env.world, sensors=sensors)
+    bound = types.SimpleNamespace(task=env.task, world=world)
+    return DisturbanceEKF(bound, plant, substeps=substeps)
+
+
+def _dgps_open_loop(filters, steps=250, seed=3):
+    """The open loop of ``_open_loop`` with DGPS; per filter its estimates against the truth."""
+    env = InlineMooringEnv(sensors="dgps", current=CURRENT, wind=(0.0, 0.0), start=AT_REST)
+    env.reset(seed=seed)
+    ekfs = [make(env) for make in filters]
+    c = ModelCoefficients.from_params(env.world.vessel, env.world.wind_coefficients)
+    m = env.measurement()
+    for ekf in ekfs:
+        ekf.reset(m.state)
+    action = np.array([0.03, 0.05, 0.3], dtype=np.float32)
+    truths = [np.array([*env.physical_state, *CURRENT])]
+    rows = [[] for _ in ekfs]
+    for k in range(steps):
+        if k == 100:
+            action = np.array([0.05, -0.05, -0.2], dtype=np.float32)
+        previous = m
+        env.step(action)
+        m = env.measurement()
+        truths.append(np.array([*env.physical_state, *CURRENT]))
+        for ekf, row in zip(ekfs, rows, strict=True):
+            q = (c.q_x, c.q_y, c.q_n)
+            now = ekf.update(m.state, m.applied_input, previous.thrust, (0.0, 0.0), q)
+            row.append((now, ekf.estimate, ekf.covariance))
+    return truths, rows
+
+
+def test_ekf_on_dgps_filters_the_delayed_correlated_fix_and_reports_the_state_now():
+    truths, (aware, unaware) = _dgps_open_loop([DisturbanceEKF, _unaware])
+    # On its own timeline (the fix's, one step back) the filter with the error's Gauss–Markov
+    # states is consistent: NEES of the vessel state and current (8 dof) against χ²(8).
+    nees = []
+    for k, (_, xi, p) in enumerate(aware):
+        assert xi.shape == (NX + 2,)
+        e = truths[k] - xi[:8]  # truths[k]: the state one step before truths[k + 1]
+        e[2] = math.remainder(e[2], 2.0 * math.pi)
+        nees.append(e @ np.linalg.solve(p[:8, :8], e))
+    assert np.mean(np.array(nees[20:]) <= chi2.ppf(0.99, 8)) >= 0.99
+
+    # The reported estimate is predicted to now: about half the position error of a filter
+    # that takes the fix for current (0.54 m against 1.10 m median, a step's travel 0.8 m).
+    def position_error(rows):
+        pairs = zip(rows, truths[1:], strict=True)
+        now = [np.hypot(*(np.array(r[0].state[:2]) - t[:2])) for r, t in pairs]
+        return float(np.median(now[20:]))
+
+    assert position_error(aware) < 0.7 < 1.0 < position_error(unaware)
+    current = [np.hypot(*(np.array(r[0].current) - CURRENT)) for r in aware[100:]]
+    assert max(current) < 0.25 and np.median(current) < 0.05
+
+
+def test_preset_on_dgps_keeps_its_filter_where_one_taking_the_fix_for_white_restarts():
+    # Closed loop, the realistic preset on the paper plant with DGPS (calm water, seed 2): the
+    # controller acts on the estimate, so a filter a step behind feeds back its own lag. Taking
+    # the fix for white and current, the filter restarted 39 times in 360 steps there.
+    outcomes = {}
+    for name in ("aware", "unaware"):
+        env = InlineMooringEnv(sensors="dgps")
+        policy = NMPCPolicy(env, NMPCConfig.preset("realistic", compiled=False))
+        if name == "unaware":
+            policy.estimator = _unaware(env, env.world.plant, policy.config.stage_substeps)
+        obs, _ = env.reset(seed=2)
+        steps = 0
+        for steps in range(1, 151):  # noqa: B007  (the count is the result)
+            obs, _, terminated, truncated, _ = env.step(policy.predict(obs)[0])
+            if terminated or truncated:
+                break
+        outcomes[name] = (policy.last_info["estimator_resets"], steps)
+    assert outcomes["aware"] == (0, 150)
+    assert outcomes["unaware"][0] >= 3
 
 
 def test_offset_free_nmpc_removes_the_offset_a_blind_predictor_keeps():

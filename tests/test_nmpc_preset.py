@@ -166,9 +166,9 @@ def test_approach_time_equals_a_rollout_and_the_closed_form_of_eq_14():
         assert 1.2 * (approach_time(task, slowest) + task.criterion.hold_duration) < 800.0
 
 
-def _penalty(policy):
+def _penalty(policy, hooks=1.0):
     z = casadi.SX.sym("z", 3)
-    return casadi.Function("p", [z], [policy._quay_penalty(z)])
+    return casadi.Function("p", [z], [policy._quay_penalty(z, hooks)])
 
 
 def test_the_soft_quay_clearance_is_the_squared_shortfall_of_the_hull_on_the_quay_side():
@@ -300,9 +300,15 @@ def test_the_hold_heading_turns_the_bow_up_only_where_the_berth_heading_cannot_h
     yaw, share = hold_heading(task, station, heavy)
     assert yaw in allowed and share == pytest.approx(best) == heavy.share(berth + yaw)
     near_yaw, near_share = hold_heading(task, 0.5, heavy)
-    assert abs(near_yaw) <= math.radians(1.0) + 1e-12 and near_share > share
+    assert abs(near_yaw) <= math.radians(1.0) + 1e-12 and near_share > 1.0 > share
     pose = hold_pose(task, world, 0.5, heavy)
     assert pose.offset == pytest.approx(station) and pose.yaw == yaw
+    # 90 % of that disturbance: the near station holds within the thrusters (a share between
+    # HOLD_SHARE and 1), so the vessel stays there, though the far station would take less.
+    strong = _holding(world, (0.9 * 19.2, -0.9 * 5.5), (0.9 * 0.53, 0.9 * 1.93))
+    near_yaw, near_share = hold_heading(task, 0.5, strong)
+    assert HOLD_SHARE < near_share <= 1.0 and hold_heading(task, station, strong)[1] < near_share
+    assert hold_pose(task, world, 0.5, strong) == (0.5, near_yaw, near_share)
 
 
 def _smooth(x):
@@ -311,8 +317,8 @@ def _smooth(x):
 
 
 def _hook_term(clear_of_safety, margin=0.5):
-    """One hook's term, alongside the quay (there c = smooth max(offset − s_safety, 0))."""
-    return _smooth(margin - _smooth(clear_of_safety)) ** 2
+    """One hook's term: the smooth shortfall of its offset less s_safety, squared."""
+    return _smooth(margin - clear_of_safety) ** 2
 
 
 def test_the_hook_clearance_is_the_squared_shortfall_of_both_hooks_inside_the_safety_margin():
@@ -335,6 +341,36 @@ def test_the_hook_clearance_is_the_squared_shortfall_of_both_hooks_inside_the_sa
     lateral = 20.0 * math.sin(math.radians(2.0))
     expected = _hook_term(1.0 - lateral) + _hook_term(1.0 + lateral)
     assert turned == pytest.approx(weight * expected, rel=1e-3)
+
+
+def test_the_hook_clearance_follows_the_reference_and_never_holds_the_vessel_back():
+    # The bow turned 8° towards the quay on the route's line (7 m off the quay), the bow hook
+    # 20 sin 8° = 2.8 m in: short of its margin by 2.3 m wherever the CoG is along the quay,
+    # before its start or at the berth, so moving on costs nothing; the term's weight is the
+    # reference's, 0 more than a ship length before the berth (the NLP's 4th reference row).
+    task, world = resolve_options(plant="realistic")
+    config = NMPCConfig.preset("realistic", compiled=False, quay_clearance=None)  # hooks only
+    policy = NMPCPolicy.from_values(task, world, config)
+    penalty = _penalty(policy)
+    psi = math.pi / 2 + math.radians(8.0)  # heading east, the bow turned south (to the quay)
+    berth_x = task.port.berth[0]
+    ys = (task.port.quay_start[1] - 20.0, 330.0, task.port.berth[1])
+    values = [float(penalty([berth_x, y, psi])) for y in ys]
+    lateral = 20.0 * math.sin(math.radians(8.0))
+    weight = config.quay_clearance_weight * config.cost_scale
+    by_hand = weight * (_hook_term(1.0 - lateral) + _hook_term(1.0 + lateral))
+    assert values == pytest.approx([by_hand] * 3, rel=1e-9)
+    assert float(_penalty(policy, 0.0)([berth_x, ys[0], psi])) == 0.0
+    ref = np.zeros((3, 5))
+    for row, s in zip(ref, (0.0, 1.0 - 30.0 / task.route.length, 1.0), strict=True):  # D = L(1 − s)
+        x, y, dx, dy, *_ = task.route.evaluate(s)
+        row[:] = (x, y, math.atan2(dy, dx), 1.0, s)
+    hook_rows = policy._shaped(ref, (0.0, 0.0))[3]
+    assert hook_rows[0] == pytest.approx(0.5 * (1.0 + math.cos(math.pi * 30.0 / task.loa)))
+    assert hook_rows[1] == pytest.approx(1.0)
+    far = np.array([ref[0], ref[0], ref[0]])
+    far[1:, 4] = 1.0 - 90.0 / task.route.length
+    assert policy._shaped(far, (0.0, 0.0))[3] == pytest.approx([0.0, 0.0])
 
 
 def test_the_turning_heading_weight_applies_only_where_the_bends_cap_the_speed():

@@ -15,8 +15,22 @@ symbols, the same function the NMPC's stage model and the envs step with, and it
 comes from CasADi (no second copy of the model); the filter runs once per control interval.
 
 Measurements: y = [x, y, ψ, r] with the sensors' σ (floored, so that ideal sensors keep the
-covariance well conditioned). The DGPS error is correlated in time and delayed by a step; the
-filter treats it as white and current (a known mismatch, reported as measured).
+covariance well conditioned). Two properties of the sensors are modelled, as a navigator knows
+them from the receiver's data sheet:
+
+- A position error correlated in time (``SensorModel.position_time_constant`` τ > 0, DGPS):
+  ξ gains its two components b_N, b_E as first-order Gauss–Markov states, the same process the
+  env draws (``gauss_markov_step``), and y = [x + b_N, y + b_E, ψ, r] with the floor's σ as
+  the white part: the shaping filter of coloured measurement noise (Brown & Hwang 2012, §8.6).
+  Treated as white, a minute-long drift reads as a current, and its innovations fail the
+  divergence test (traced: 39 restarts in 360 steps on the paper plant with DGPS, current
+  estimates off by up to 21 m/s).
+- A delay of d control steps (``SensorModel.delay_steps``): the filter runs on the measurement's
+  time, k − d, with the inputs that acted then, and predicts the estimate it reports over the
+  d intervals since with the inputs that acted over them (filtering the delayed state, then
+  predicting to now: Alexander 1991, "State estimation for distributed systems with sensing
+  delay", SPIE 1470). The first d steps of an episode report its first state again; they
+  bring no correction.
 
 Divergence: the normalised innovation squared (NIS) of each update is compared with the
 χ²(4) 99.9 % quantile; ``divergence_steps`` in a row above it, or a non-finite estimate, count as
@@ -28,6 +42,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+from collections import deque
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -37,6 +52,7 @@ from scipy.stats import chi2
 
 from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
 from mooring_gym.ops import wrap_angle
+from mooring_gym.random_processes import gauss_markov_step
 from mooring_gym.thrusters import lag_constants
 from mooring_gym.validation import as_count, require_numbers
 
@@ -46,7 +62,9 @@ if TYPE_CHECKING:
 __all__ = ["DisturbanceEKF", "Estimate", "EstimatorConfig"]
 
 NX = 11
-"""Length of ξ: vessel state (6), current (2), lumped force and moment (3)."""
+"""Length of ξ without a sensor bias: vessel state (6), current (2), lumped force and moment (3)."""
+NB = 2
+"""Length of the position error (b_N, b_E) ξ gains where the sensors' error is correlated."""
 NY = 4
 """Measured: x, y, ψ, r."""
 
@@ -149,7 +167,13 @@ class DisturbanceEKF:
             max(math.radians(sensors.heading_sigma), MIN_SIGMAS[1]),
             max(math.radians(sensors.yaw_rate_sigma), MIN_SIGMAS[2]),
         )
-        self._r = np.diag([sigmas[0] ** 2, sigmas[0] ** 2, sigmas[1] ** 2, sigmas[2] ** 2])
+        tau = sensors.position_time_constant
+        self._delay = sensors.delay_steps
+        self._bias = gauss_markov_step(sensors.position_sigma, tau, self._dt) if tau > 0 else None
+        self._nx = NX + (NB if self._bias is not None else 0)
+        # With the error's coloured part in ξ, the measurement's own σ is the floor's white part.
+        white = MIN_SIGMAS[0] if self._bias is not None else sigmas[0]
+        self._r = np.diag([white**2, white**2, sigmas[1] ** 2, sigmas[2] ** 2])
         walks = [
             cfg.position_walk,
             cfg.position_walk,
@@ -163,16 +187,21 @@ class DisturbanceEKF:
             cfg.force_walk,
             cfg.moment_walk,
         ]
-        self._q = np.diag(np.square(walks) * self._dt)
-        self._h = np.zeros((NY, NX))
+        q = list(np.square(walks) * self._dt)
+        if self._bias is not None:
+            q += [self._bias[1] ** 2] * NB  # the Gauss–Markov step's driving noise
+        self._q = np.diag(q)
+        self._h = np.zeros((NY, self._nx))
         self._h[0, 0] = self._h[1, 1] = self._h[2, 2] = self._h[3, 5] = 1.0
+        if self._bias is not None:
+            self._h[0, NX] = self._h[1, NX + 1] = 1.0
         self._nis_limit = float(chi2.ppf(0.999, NY))
         self._step = self._transition(self.world, plant, substeps)
         self._unstarted()
 
     def _transition(self, world: World, plant: Any, substeps: int) -> casadi.Function:
         """ξ⁺ = f(ξ, u, thrust, wind, q) and ∂ξ⁺/∂ξ, from the package's control_interval."""
-        xi = casadi.SX.sym("xi", NX)
+        xi = casadi.SX.sym("xi", self._nx)
         u = casadi.SX.sym("u", 3)  # the command acting over the interval (F_T, F_B, α)
         thrust = casadi.SX.sym("thrust", 2)  # the actual thrusts at its start (a lag's state)
         wind = casadi.SX.sym("wind", 2)
@@ -200,19 +229,22 @@ class DisturbanceEKF:
             lag,
             extra,
         )
-        out = casadi.vertcat(*nxt, xi[6:])
+        held = [xi[6:NX]]  # the random walks
+        if self._bias is not None:
+            held.append(self._bias[0] * xi[NX:])
+        out = casadi.vertcat(*nxt, *held)
         return casadi.Function(
             "ekf_step", [xi, u, thrust, wind, q], [out, casadi.jacobian(out, xi)]
         )
 
     @property
     def covariance(self) -> np.ndarray:
-        """P (11 × 11)."""
+        """P (11 × 11, or 13 × 13 with the position error) at the measurement's time."""
         return self._p.copy()
 
     @property
     def estimate(self) -> np.ndarray:
-        """ξ̂ (11,)."""
+        """ξ̂ (11, or 13 with the position error) at the measurement's time (k − d)."""
         return self._xi.copy()
 
     def fresh(self) -> DisturbanceEKF:
@@ -223,32 +255,44 @@ class DisturbanceEKF:
 
     def _unstarted(self) -> None:
         self.resets = 0
-        self._xi = np.zeros(NX)
-        self._p = np.eye(NX)
+        self._xi = np.zeros(self._nx)
+        self._p = np.eye(self._nx)
         self._above = 0
+        # The inputs of the intervals since the measurement's time (at most d of them).
+        self._since: deque[tuple[Any, ...]] = deque()
 
     def reset(self, measured: Any) -> None:
-        """Start from a reported state [x, y, ψ, u_r, v_r, r]: pose measured, the rest prior."""
+        """Start from a reported state [x, y, ψ, u_r, v_r, r]: pose measured, the rest prior.
+
+        With the position error in ξ: b̂ = 0 ± σ and x̂ = y − b̂, so x̂ and b̂ start correlated
+        (−σ²). The inputs since the measurement's time are kept (a restart within an episode).
+        """
         cfg = self.config
-        self._xi = np.zeros(NX)
+        self._xi = np.zeros(self._nx)
         self._xi[:3] = measured[:3]
         self._xi[5] = measured[5]
         r = self._r
-        self._p = np.diag(
-            [
-                r[0, 0],
-                r[1, 1],
-                r[2, 2],
-                cfg.initial_speed_sigma**2,
-                cfg.initial_speed_sigma**2,
-                r[3, 3],
-                cfg.initial_current_sigma**2,
-                cfg.initial_current_sigma**2,
-                cfg.initial_force_sigma**2,
-                cfg.initial_force_sigma**2,
-                cfg.initial_moment_sigma**2,
-            ]
-        )
+        prior = [
+            r[0, 0],
+            r[1, 1],
+            r[2, 2],
+            cfg.initial_speed_sigma**2,
+            cfg.initial_speed_sigma**2,
+            r[3, 3],
+            cfg.initial_current_sigma**2,
+            cfg.initial_current_sigma**2,
+            cfg.initial_force_sigma**2,
+            cfg.initial_force_sigma**2,
+            cfg.initial_moment_sigma**2,
+        ]
+        if self._bias is not None:
+            var = self.world.sensors.position_sigma**2
+            prior += [var] * NB
+        self._p = np.diag(prior)
+        if self._bias is not None:
+            for i in range(NB):
+                self._p[i, i] += var
+                self._p[i, NX + i] = self._p[NX + i, i] = -var
         self._above = 0
 
     def update(
@@ -262,6 +306,9 @@ class DisturbanceEKF:
     ) -> Estimate:
         """Predict over the last interval with the input that acted, then correct with ``measured``.
 
+        With a delay of d steps the interval predicted over and corrected at is the one d steps
+        back, and the returned estimate is predicted over the d intervals since.
+
         Args:
             measured: The reported state [x, y, ψ, u_r, v_r, r] at the interval's end (x, y, ψ
                 and r are used).
@@ -273,11 +320,12 @@ class DisturbanceEKF:
         """
         if predict:
             w = wind if self.anemometer else (0.0, 0.0)
-            xi_next, jac = self._step(self._xi, acting, thrust, w, q)
-            xi_pred = np.asarray(xi_next).ravel()
-            f = np.asarray(jac)
-            p_pred = f @ self._p @ f.T + self._q
+            self._since.append((acting, thrust, w, q))
+            if len(self._since) <= self._delay:  # still the episode's first state: nothing new
+                return self._result(0.0, False)
+            xi_pred, p_pred = self._predicted(self._xi, self._p, self._since.popleft())
         else:
+            self._since.clear()
             xi_pred, p_pred = self._xi, self._p
         y = np.array([measured[0], measured[1], measured[2], measured[5]])
         innovation = y - self._h @ xi_pred
@@ -287,7 +335,7 @@ class DisturbanceEKF:
         gain = p_pred @ self._h.T @ s_inv
         xi = xi_pred + gain @ innovation
         xi[2] = xi_pred[2] + wrap_angle(float(xi[2] - xi_pred[2]))
-        joseph = np.eye(NX) - gain @ self._h
+        joseph = np.eye(self._nx) - gain @ self._h
         p = joseph @ p_pred @ joseph.T + gain @ self._r @ gain.T  # Joseph form: stays symmetric
         nis = float(innovation @ s_inv @ innovation)
         self._above = self._above + 1 if nis > self._nis_limit else 0
@@ -303,17 +351,28 @@ class DisturbanceEKF:
             self._xi, self._p = xi, 0.5 * (p + p.T)
         return self._result(nis, diverged)
 
+    def _predicted(
+        self, xi: np.ndarray, p: np.ndarray, interval: tuple[Any, ...]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """ξ and P predicted over one interval (its acting input, thrusts, wind, q)."""
+        xi_next, jac = self._step(xi, *interval)
+        f = np.asarray(jac)
+        return np.asarray(xi_next).ravel(), f @ p @ f.T + self._q
+
     def force_estimate(self, xi: np.ndarray) -> None:
         """Overwrite ξ̂ (to test the divergence detection); P is kept."""
         self._xi = np.asarray(xi, dtype=float).copy()
 
     def _result(self, nis: float, diverged: bool) -> Estimate:
-        xi = self._xi
+        """The estimate now: ξ̂ at the measurement's time predicted over the intervals since."""
+        xi, p = self._xi, self._p
+        for interval in self._since:
+            xi, p = self._predicted(xi, p, interval)
         return Estimate(
             state=tuple(float(v) for v in xi[:6]),
             current=(float(xi[6]), float(xi[7])),
             force=(float(xi[8]), float(xi[9]), float(xi[10])),
-            covariance_trace=float(np.trace(self._p[:6, :6])),
+            covariance_trace=float(np.trace(p[:6, :6])),
             nis=nis,
             diverged=diverged,
         )

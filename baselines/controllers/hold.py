@@ -18,9 +18,12 @@ quay. Once the env reports the hold phase the preset's reference moves
    thrusters (``mooring_gym.dynamics.station_keeping`` for the disturbance the NMPC predicts
    with), among the headings that keep ``HOLD_MARGIN`` of eq. (21) there; where none does, the
    δ that takes the least. A skipper holds the bow up into a wind or current the bow thruster
-   cannot hold beam-on. Where no yaw at the sensors' station holds, the vessel moves out to the
-   offset with the most margin instead, whose room allows the larger yaw (at the default berth
-   10° against 1°), if that takes less.
+   cannot hold beam-on. Only where the thrusters cannot hold the vessel at the sensors' station
+   at all (a share above 1 at every heading allowed there) does it move out to the offset with
+   the most margin instead, whose room allows the larger yaw (at the default berth 10° against
+   1°), if that takes less. (Moving out wherever the share exceeded ``HOLD_SHARE`` cost a heavy
+   hold with RTK that the berth point kept: the move and the 11° turn took the bow thruster
+   off the disturbance.)
 
 Both are chosen once, at arrival, for the disturbance estimated then (a choice that flipped
 with the estimate would move the reference back and forth during the hold), and reached
@@ -127,12 +130,13 @@ def hold_pose(task: Task, world: World, hold_offset: float, hold: Holding) -> Ho
     """The hold station and heading for the disturbance ``hold`` holds against.
 
     At the sensors' station (:func:`station_offset`) the least yaw within ``HOLD_SHARE``
-    (:func:`hold_heading`); where none holds there, the offset with the most margin of eq. (21)
-    instead if its room for a yaw takes less: the vessel moves out only to turn its bow up.
+    (:func:`hold_heading`); where the thrusters cannot hold it there at all (share > 1), the
+    offset with the most margin of eq. (21) instead if its room for a yaw takes less: the vessel
+    moves out only to turn its bow up, and only as the last resort.
     """
     near = station_offset(task, world, hold_offset)
     pose = HoldPose(near, *hold_heading(task, near, hold))
-    if pose.share <= HOLD_SHARE:
+    if pose.share <= 1.0:
         return pose
     far = hold_station_offset(task.port, task.criterion)
     wide = HoldPose(far, *hold_heading(task, far, hold))

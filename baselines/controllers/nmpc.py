@@ -703,7 +703,8 @@ class NMPCPolicy:
 
         nz = self._nz
         p_z0 = casadi.SX.sym("z0", nz)
-        p_ref = casadi.SX.sym("ref", 3, n)  # x_r, y_r, ψ_r at stages 1..N
+        # x_r, y_r, ψ_r at stages 1..N[, the hooks' weight there]
+        p_ref = casadi.SX.sym("ref", self._reference_rows, n)
         env_p = casadi.SX.sym("env", self._np)
         zs = [casadi.SX.sym(f"z{k}", nz) for k in range(n + 1)]
         us = [casadi.SX.sym(f"u{k}", _NU) for k in range(n)]
@@ -751,7 +752,7 @@ class NMPCPolicy:
             cost += q_pos * ((zn[0] - ref[0]) ** 2 + (zn[1] - ref[1]) ** 2)
             cost += q_psi * (zn[2] - ref[2]) ** 2
             if cfg.quay_clearance is not None or cfg.hook_clearance is not None:
-                cost += self._quay_penalty(zn)
+                cost += self._quay_penalty(zn, ref[3] if cfg.hook_clearance is not None else 0)
         w.append(zs[n])
         lbw += [-np.inf] * nz
         ubw += [np.inf] * nz
@@ -763,47 +764,61 @@ class NMPCPolicy:
         }
         return nlp, (lbw, ubw, lbg, ubg), equality, blocks
 
-    def _quay_penalty(self, z: Any) -> Any:
+    def _quay_penalty(self, z: Any, hooks: Any) -> Any:
         """The soft quay clearance of a stage: w Σ max(0, m − c)², smoothed (scaled).
 
-        Over the hull's vertices, and the hooks with s_safety taken off their offset;
-        c = max(offset, beyond) in the quay's frame, with beyond = max(0, −along) +
-        max(0, along − length) the vertex's distance past the segment's ends along it: the offset
-        from the quay line on the quay's stretch, and never more than the distance to the
-        segment elsewhere, so the term acts only where the hull can touch the quay segment.
+        Over the hull's vertices: c = max(offset, beyond) in the quay's frame, with beyond =
+        max(0, −along) + max(0, along − length) the vertex's distance past the segment's ends
+        along it: the offset from the quay line on the quay's stretch, and never more than the
+        distance to the segment elsewhere, so the term acts only where the hull can touch the
+        quay segment. Over the hooks, times ``hooks`` (the stage's parameter, 0 to 1): their
+        offset less s_safety against ``hook_clearance``, the hold's lateral limit of eq. (21).
+        Its weight follows the reference, not the hooks' own position along the quay, so the
+        term pushes the hooks out and never holds the vessel back (measured along the segment,
+        it held a vessel with its bow turned 8° in still 90 m before the berth, at the quay's
+        start).
         """
         cfg, quay = self.config, self.task.port.quay
 
         def positive(x: Any) -> Any:
             return smooth_max(x, 0.0, SMOOTHING, casadi.sqrt)
 
-        def shortfall(point: tuple[Any, Any], standoff: float, margin: float) -> Any:
-            along, offset = quay.coordinates(*point)
-            offset = offset - standoff
-            beyond = positive(-along) + positive(along - quay.length)
-            clearance = smooth_max(offset, beyond, SMOOTHING, casadi.sqrt)
-            return positive(margin - clearance) ** 2
-
         total: Any = 0
         if cfg.quay_clearance is not None:
             for vertex in hull_outline(z[0], z[1], z[2], self.task.loa, self.task.beam, casadi):
-                total += shortfall(vertex, 0.0, cfg.quay_clearance)
+                along, offset = quay.coordinates(*vertex)
+                beyond = positive(-along) + positive(along - quay.length)
+                clearance = smooth_max(offset, beyond, SMOOTHING, casadi.sqrt)
+                total += positive(cfg.quay_clearance - clearance) ** 2
         if cfg.hook_clearance is not None:
             criterion = self.task.criterion
             for hook in hook_positions(z[0], z[1], z[2], criterion, casadi):
-                total += shortfall(hook, criterion.safety_distance, cfg.hook_clearance)
+                _, offset = quay.coordinates(*hook)
+                margin = cfg.hook_clearance + criterion.safety_distance
+                total += hooks * positive(margin - offset) ** 2
         return cfg.quay_clearance_weight * cfg.cost_scale * total
 
+    @property
+    def _reference_rows(self) -> int:
+        """Rows of the NLP's reference parameter: x_r, y_r, ψ_r[, the hooks' weight]."""
+        return 3 if self.config.hook_clearance is None else 4
+
     def _shaped(self, ref: np.ndarray, current: tuple[float, float]) -> np.ndarray:
-        """The NLP's reference rows x_r, y_r, ψ_r (3, N): the offset berth, the crab heading."""
+        """The NLP's reference rows x_r, y_r, ψ_r[, hooks] (3 or 4, N).
+
+        The offset berth, the crab heading, and the hook clearance's weight: both of the
+        latter rise from 0 to 1 over the last ship length of the reference (a cosine ramp).
+        """
         cfg = self.config
         rows = ref[1:, :3].T.copy()
         remaining = self.route.length * (1.0 - ref[1:, 4])
+        near = 0.5 * (1.0 + np.cos(np.pi * np.minimum(remaining / self.task.loa, 1.0)))
         if cfg.hold_offset > 0.0:
             quay = self.task.port.quay
-            near = 0.5 * (1.0 + np.cos(np.pi * np.minimum(remaining / self.task.loa, 1.0)))
             rows[0] += cfg.hold_offset * near * quay.nx
             rows[1] += cfg.hold_offset * near * quay.ny
+        if cfg.hook_clearance is not None:
+            rows = np.vstack([rows, near])
         if cfg.crab:
             psi, u_d = rows[2], ref[1:, 3]
             north = u_d * np.cos(psi) - current[0]
