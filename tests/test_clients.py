@@ -186,8 +186,9 @@ def test_package_registers_once():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", ["ppo", "td3"])
-def test_rl_zoo_trains_with_the_packaged_hyperparameter_file(tmp_path, algo):
+@pytest.mark.parametrize(("algo", "zoo_algo"), [("ppo", "ppo"), ("td3", "td3"),
+                                               ("recurrentppo", "ppo_lstm")])  # fmt: skip
+def test_rl_zoo_trains_with_the_packaged_hyperparameter_file(tmp_path, algo, zoo_algo):
     """rl-baselines3-zoo's own trainer reads our file unchanged (a few hundred steps)."""
     import subprocess
     import sys
@@ -197,17 +198,18 @@ def test_rl_zoo_trains_with_the_packaged_hyperparameter_file(tmp_path, algo):
     pytest.importorskip("rl_zoo3")
     small = {
         "ppo": ["n_envs:2", "n_steps:64", "batch_size:64"],
+        "recurrentppo": ["n_envs:2", "n_steps:64", "batch_size:64"],
         "td3": ["n_envs:2", "learning_starts:64", "batch_size:32", "buffer_size:1000"],
     }[algo]
     command = [
-        sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", ENV_ID,
+        sys.executable, "-m", "rl_zoo3.train", "--algo", zoo_algo, "--env", ENV_ID,
         "--gym-packages", "mooring_gym", "-conf", str(hyperparams_path(algo)), "-n", "256",
         "--eval-freq", "128", "--eval-episodes", "1", "--seed", "0", "-f", str(tmp_path),
         "-params", *small,
     ]  # fmt: skip
     done = subprocess.run(command, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
-    (run,) = (tmp_path / algo).iterdir()
+    (run,) = (tmp_path / zoo_algo).iterdir()
     assert (run / f"{ENV_ID}.zip").is_file()
     evaluations = np.load(run / "evaluations.npz")
     assert evaluations["successes"].size >= 1  # zoo's EvalCallback read info["is_success"]

@@ -21,10 +21,12 @@ from mooring_gym.path import Route
 
 TINY = {
     "ppo": {"n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1},
+    "recurrentppo": {"n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1},
     "sac": {"n_envs": 2, "learning_starts": 64, "batch_size": 32, "buffer_size": 2000},
     "td3": {"n_envs": 2, "learning_starts": 64, "batch_size": 32, "buffer_size": 2000},
     "tqc": {"n_envs": 2, "learning_starts": 64, "batch_size": 32, "buffer_size": 2000},
 }
+LSTM = {"recurrentppo": {"lstm_hidden_size": 8}}
 
 
 @pytest.mark.parametrize(
@@ -37,7 +39,7 @@ def test_training_a_few_hundred_steps_saves_a_loadable_model(tmp_path, algo):
         algo,
         out,
         total_timesteps=256,
-        overrides={**TINY[algo], "policy_kwargs": {"net_arch": [16, 16]}},
+        overrides={**TINY[algo], "policy_kwargs": {"net_arch": [16, 16], **LSTM.get(algo, {})}},
         eval_freq=128,
         eval_episodes=1,
         checkpoint_freq=128,
@@ -58,6 +60,52 @@ def test_training_a_few_hundred_steps_saves_a_loadable_model(tmp_path, algo):
     obs, _ = env.reset(seed=0)
     action, _ = policy.predict(obs, deterministic=True)
     assert env.action_space.contains(np.asarray(action, dtype=np.float32))
+
+
+def test_a_recurrent_policy_carries_its_lstm_state_through_the_evaluation(tmp_path):
+    # RecurrentPPO through the evaluation's predict(obs, state, episode_start): the episode's
+    # actions are those of SB3's own loop with the state fed back and reset at the start; an
+    # action depends on the state (the same observation, a fresh state, another action).
+    from sb3_contrib import RecurrentPPO
+
+    out = tmp_path / "rppo"
+    tiny = {**TINY["recurrentppo"], "policy_kwargs": {"net_arch": [16], "lstm_hidden_size": 8}}
+    train("recurrentppo", out, total_timesteps=128, overrides=tiny, eval_freq=128,
+          eval_episodes=1, checkpoint_freq=128, progress_bar=False)  # fmt: skip
+    env = gym.make(mooring_gym.ENV_ID)
+    policy = make_policy(f"recurrentppo:{out / 'model.zip'}", env)
+    model = RecurrentPPO.load(str(out / "model.zip"), device="cpu")
+    obs, _ = env.reset(seed=4)
+    state, start, actions = None, np.ones(1, dtype=bool), []
+    for _ in range(12):
+        action, state = policy.predict(obs, state=state, episode_start=start)
+        raw = policy.normalize(np.asarray(obs, dtype=np.float32))
+        if not actions:
+            first_state = state
+        actions.append(action)
+        start = np.zeros(1, dtype=bool)
+        obs, *_ = env.step(action)
+    by_hand, hand_state, start = [], None, np.ones(1, dtype=bool)
+    obs, _ = env.reset(seed=4)
+    for _ in range(12):
+        normalised = policy.normalize(np.asarray(obs, dtype=np.float32))
+        action, hand_state = model.predict(
+            normalised, state=hand_state, episode_start=start, deterministic=True
+        )
+        by_hand.append(action)
+        start = np.zeros(1, dtype=bool)
+        obs, *_ = env.step(action)
+    np.testing.assert_array_equal(np.array(actions), np.array(by_hand))
+    fresh, _ = model.predict(raw, state=None, episode_start=np.ones(1, dtype=bool))
+    carried, _ = model.predict(raw, state=state, episode_start=np.zeros(1, dtype=bool))
+    assert not np.allclose(fresh, carried)
+    assert first_state is not None and len(first_state) == 2  # (h, c) of the LSTM
+    # The evaluation command runs it with its records (the engine feeds the state back).
+    summary = evaluate(
+        EvalConfig(policy=f"recurrentppo:{out / 'model.zip'}", scenarios=("none",), episodes=1),
+        tmp_path / "eval", figures=False, quiet=True,
+    )  # fmt: skip
+    assert summary["scenarios"]["none"]["episodes"] == 1
 
 
 def test_hyperparams_file_has_every_algorithm_and_rejects_unknown_entries(tmp_path):

@@ -20,7 +20,15 @@ from typing import Any
 
 from baselines.common import cli
 
-__all__ = ["POLICY_KINDS", "SB3_ALGORITHMS", "PolicyKind", "check_policy_spec", "make_policy"]
+__all__ = [
+    "POLICY_KINDS",
+    "SB3_ALGORITHMS",
+    "SB3_CONTRIB_CLASSES",
+    "PolicyKind",
+    "check_policy_spec",
+    "make_policy",
+    "sb3_class",
+]
 
 
 @dataclass(frozen=True)
@@ -38,8 +46,18 @@ class PolicyKind:
     extras: tuple[str, ...] = ()
 
 
-SB3_ALGORITHMS = ("a2c", "ddpg", "ppo", "sac", "td3", "tqc")
+SB3_ALGORITHMS = ("a2c", "ddpg", "ppo", "recurrentppo", "sac", "td3", "tqc")
 """The stable-baselines3 (and sb3-contrib) algorithms a model spec may name."""
+SB3_CONTRIB_CLASSES = {"recurrentppo": "RecurrentPPO", "tqc": "TQC"}
+"""The algorithms of sb3-contrib, by their class names there (the rest are SB3's, upper case)."""
+
+
+def sb3_class(algo: str) -> Any:
+    """The algorithm class of an :data:`SB3_ALGORITHMS` name (imports its library)."""
+    if algo in SB3_CONTRIB_CLASSES:
+        return getattr(importlib.import_module("sb3_contrib"), SB3_CONTRIB_CLASSES[algo])
+    return getattr(importlib.import_module("stable_baselines3"), algo.upper())
+
 
 POLICY_KINDS: dict[str, PolicyKind] = {
     "nmpc": PolicyKind("baselines.controllers.nmpc", extras=("casadi",)),
@@ -50,7 +68,8 @@ POLICY_KINDS: dict[str, PolicyKind] = {
         algo: PolicyKind(
             "baselines.controllers.sb3_policy",
             argument=True,
-            extras=("stable_baselines3", "torch") + (("sb3_contrib",) if algo == "tqc" else ()),
+            extras=("stable_baselines3", "torch")
+            + (("sb3_contrib",) if algo in SB3_CONTRIB_CLASSES else ()),
         )
         for algo in SB3_ALGORITHMS
     },

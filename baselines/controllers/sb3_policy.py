@@ -17,7 +17,6 @@ file: load only models you trust.
 
 from __future__ import annotations
 
-import importlib
 import json
 import zipfile
 from pathlib import Path
@@ -31,7 +30,7 @@ from baselines.controllers.normalization import (
     find_statistics,
     load_statistics,
 )
-from baselines.controllers.policies import SB3_ALGORITHMS
+from baselines.controllers.policies import SB3_ALGORITHMS, sb3_class
 from baselines.controllers.residual import ResidualPolicy, find_residual, load_residual
 from mooring_gym.observation import OBSERVATION_FIELDS
 
@@ -85,6 +84,10 @@ def saved_algorithm(path: Path) -> tuple[str, ...]:
             data = json.loads(archive.read("data"))
     except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError, UnicodeDecodeError):
         raise ValueError(f"{path}: not a stable-baselines3 model file") from None
+    policy_class = data.get("policy_class")
+    module = policy_class.get("__module__", "") if isinstance(policy_class, dict) else ""
+    if module.startswith("sb3_contrib.common.recurrent"):
+        return ("recurrentppo",)  # its other keys are PPO's
     for key, algorithms in _ALGORITHM_MARKS:
         if key in data:
             return algorithms
@@ -124,8 +127,7 @@ def load_sb3(algo: str, path: str, statistics: str | None = None) -> Any:
     base = load_residual(residual) if residual is not None else None
     size = len(OBSERVATION_FIELDS)
     normalize = None if stats_path is None else load_statistics(stats_path, size)
-    module = importlib.import_module("sb3_contrib" if algo == "tqc" else "stable_baselines3")
-    model = getattr(module, algo.upper()).load(str(file), device="cpu")
+    model = sb3_class(algo).load(str(file), device="cpu")
     announce(
         f"loaded {algo.upper()} model {file}"
         + (

@@ -45,6 +45,7 @@ import mooring_gym
 from baselines.common import cli
 from baselines.common.files import provenance, write_json
 from baselines.common.run_lock import writer_lock
+from baselines.controllers.policies import SB3_CONTRIB_CLASSES, sb3_class
 from baselines.running.engine import BACKENDS
 from baselines.running.evaluate import add_world_flags
 from baselines.running.protocol import WORLD_OPTIONS
@@ -62,7 +63,7 @@ __all__ = [
     "train",
 ]
 
-ALGORITHMS = ("ppo", "sac", "td3", "tqc")
+ALGORITHMS = ("ppo", "recurrentppo", "sac", "td3", "tqc")
 #: Keys of a hyperparameter entry that configure the run rather than the algorithm.
 RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs")
 #: rl-zoo keys that name Python code or wrappers; this trainer does not evaluate code.
@@ -70,7 +71,7 @@ ZOO_CODE_KEYS = ("env_wrapper", "vec_env_wrapper", "callback", "frame_stack", "m
 #: The evaluation protocol's start (``baselines.evaluate --start paper``).
 PROTOCOL_START = StartDistribution(0.0, 0.0, 0.0, 0.0)
 #: Whole-rollout algorithms: they collect n_steps x n_envs steps between updates.
-ON_POLICY = ("ppo", "a2c")
+ON_POLICY = ("ppo", "recurrentppo", "a2c")
 #: The residual's largest change of a normalised action component (``--residual-scale``).
 DEFAULT_RESIDUAL_SCALE = 0.1
 
@@ -87,16 +88,6 @@ class LinearSchedule:
 
     def __repr__(self) -> str:
         return f"lin_{self.initial}"
-
-
-def _algorithm_class(algo: str) -> type:
-    if algo == "tqc":
-        from sb3_contrib import TQC
-
-        return TQC
-    import stable_baselines3
-
-    return getattr(stable_baselines3, algo.upper())
 
 
 def hyperparams_path(algo: str) -> Path:
@@ -259,7 +250,7 @@ def _algorithm_kwargs(algo: str, params: Mapping[str, Any], n_actions: int) -> d
             "hyperparams policy_kwargs must be a YAML mapping (rl-zoo's Python strings are not "
             f"evaluated here), got {policy_kwargs!r}"
         )
-    accepted = set(inspect.signature(_algorithm_class(algo)).parameters) - {"policy", "env"}
+    accepted = set(inspect.signature(sb3_class(algo)).parameters) - {"policy", "env"}
     unknown = sorted(set(kwargs) - accepted)
     if unknown:
         raise ValueError(
@@ -512,7 +503,7 @@ def _train(plan: TrainingPlan) -> dict[str, Any]:
         True,
         residual,
     )
-    model = _algorithm_class(plan.algo)(
+    model = sb3_class(plan.algo)(
         params.get("policy", "MlpPolicy"),
         venv,
         seed=plan.seed,
@@ -744,7 +735,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         return _plan_one(args, seed, folder, command, evaluation_required=seeds is not None)
 
     def plan() -> tuple[list[TrainingPlan], str]:
-        needed = ("yaml", "stable_baselines3", "torch") + (("sb3_contrib",) * (args.algo == "tqc"))
+        contrib = ("sb3_contrib",) * (args.algo in SB3_CONTRIB_CLASSES)
+        needed = ("yaml", "stable_baselines3", "torch", *contrib)
         for module in needed:
             cli.require_extra(module, f"training {args.algo}")
         if args.residual_scale is not None and args.residual_on is None:
