@@ -108,6 +108,61 @@ def test_a_recurrent_policy_carries_its_lstm_state_through_the_evaluation(tmp_pa
     assert summary["scenarios"]["none"]["episodes"] == 1
 
 
+def test_frame_stack_trains_on_the_last_k_observations_and_evaluates_on_the_same_history(tmp_path):
+    # rl-zoo's frame_stack: k = 3 normalised observations, oldest first, zeros before the first.
+    from stable_baselines3 import PPO
+
+    out = tmp_path / "stacked"
+    tiny = {**TINY["ppo"], "frame_stack": 3, "policy_kwargs": {"net_arch": [16]}}
+    train("ppo", out, total_timesteps=128, overrides=tiny, eval_freq=128, eval_episodes=1,
+          checkpoint_freq=128, progress_bar=False)  # fmt: skip
+    assert json.loads((out / "config.json").read_text())["hyperparams"]["frame_stack"] == 3
+    env = gym.make(mooring_gym.ENV_ID)
+    policy = make_policy(f"ppo:{out / 'model.zip'}", env)
+    model = PPO.load(str(out / "model.zip"), device="cpu")
+    assert model.observation_space.shape == (84,) and policy.frame_stack == 3
+    history, by_hand, actions = [np.zeros(28, np.float32)] * 2, [], []
+    obs, _ = env.reset(seed=5)
+    start = np.ones(1, dtype=bool)
+    for _ in range(8):
+        actions.append(policy.predict(obs, episode_start=start)[0])
+        history.append(policy.normalize(np.asarray(obs, dtype=np.float32)))
+        by_hand.append(model.predict(np.concatenate(history[-3:]), deterministic=True)[0])
+        start = np.zeros(1, dtype=bool)
+        obs, *_ = env.step(actions[-1])
+    np.testing.assert_array_equal(np.array(actions), np.array(by_hand))
+    # A new episode empties the history: its first action is that of [0, 0, o_0].
+    obs, _ = env.reset(seed=6)
+    first = policy.predict(obs, episode_start=np.ones(1, dtype=bool))[0]
+    fresh = np.concatenate([np.zeros(56, np.float32), policy.normalize(obs.astype(np.float32))])
+    np.testing.assert_array_equal(first, model.predict(fresh, deterministic=True)[0])
+    with pytest.raises(ValueError, match="frame_stack must be a whole number"):
+        train("ppo", tmp_path / "bad", total_timesteps=10, overrides={"frame_stack": 0},
+              progress_bar=False)  # fmt: skip
+
+
+def test_the_training_env_stacks_each_vessels_history_across_its_own_resets():
+    # VecFrameStack over the batched env: at a vessel's truncation its terminal observation is
+    # its last three, and its next observation starts a new stack (zeros, zeros, o_0).
+    from baselines.learning.train import make_vec_env
+
+    venv = make_vec_env(2, "none", {"max_duration": 4.0}, None, 0.99, 0, frame_stack=3)
+    stacked = venv.reset()
+    assert stacked.shape == (2, 84) and np.all(stacked[:, :56] == 0.0)
+    seen = [stacked[:, 56:].copy()]
+    for step in range(5):  # noqa: B007  (the step that truncates is checked below)
+        stacked, _, dones, infos = venv.step(np.zeros((2, 3), dtype=np.float32))
+        if dones.any():
+            break
+        seen.append(stacked[:, 56:].copy())
+        np.testing.assert_array_equal(stacked[:, 28:56], seen[-2])
+    assert dones.all() and step == 4  # 4 s at 0.8 s a step: the 5th step truncates
+    for i in range(2):
+        terminal = infos[i]["terminal_observation"]
+        np.testing.assert_array_equal(terminal[:56], np.concatenate([seen[-2][i], seen[-1][i]]))
+        assert np.all(stacked[i, :56] == 0.0) and not np.array_equal(stacked[i, 56:], terminal[56:])
+
+
 def test_hyperparams_file_has_every_algorithm_and_rejects_unknown_entries(tmp_path):
     for algo in ALGORITHMS:
         params = load_hyperparams(algo)

@@ -126,6 +126,11 @@ class ResidualPolicy:
     def __init__(self, base: OutputPolicy, agent: Any, scale: float) -> None:
         self.base, self.agent, self.scale = base, agent, scale
 
+    def reset(self) -> None:
+        """A new episode for the agent (its stacked observations, if it stacks them)."""
+        if hasattr(self.agent, "reset"):
+            self.agent.reset()
+
     def predict(
         self,
         observation: np.ndarray,

@@ -38,6 +38,7 @@ __all__ = [
     "SB3Policy",
     "build_policy",
     "check_policy",
+    "frame_stack_of_model",
     "load_sb3",
     "saved_algorithm",
     "sb3_files",
@@ -45,11 +46,23 @@ __all__ = [
 
 
 class SB3Policy:
-    """A stable-baselines3 model, with the observation filter it was trained under, if any."""
+    """A stable-baselines3 model, with the observation filter it was trained under, if any.
+
+    A model trained on k stacked observations (rl-zoo's ``frame_stack``, an observation space of
+    k × 28 features) sees them stacked here as ``VecFrameStack`` stacked them in training: the
+    normalised observations, oldest first, zeros before the episode's first; a new episode
+    starts at ``episode_start`` (per vessel of a batch), at :meth:`reset`, or at the first call.
+    """
 
     def __init__(self, model: Any, normalize: ObservationFilter | None = None) -> None:
         self.model = model
         self.normalize = normalize
+        self.frame_stack = frame_stack_of_model(model)
+        self._stack: Any = None
+
+    def reset(self) -> None:
+        """Forget the stacked observations (the next call starts an episode)."""
+        self._stack = None
 
     def predict(
         self,
@@ -62,9 +75,41 @@ class SB3Policy:
         obs = np.asarray(observation, dtype=np.float32)
         if self.normalize is not None:
             obs = self.normalize(obs)
+        if self.frame_stack > 1:
+            obs = self._stacked(obs, episode_start)
         return self.model.predict(
             obs, state=state, episode_start=episode_start, deterministic=deterministic
         )
+
+    def _stacked(self, obs: np.ndarray, episode_start: Any) -> np.ndarray:
+        """The last ``frame_stack`` observations of each vessel, by SB3's own stacking."""
+        from gymnasium import spaces
+        from stable_baselines3.common.vec_env.stacked_observations import StackedObservations
+
+        batch = obs[None] if obs.ndim == 1 else obs
+        n = batch.shape[0]
+        if self._stack is None or self._stack.stacked_obs.shape[0] != n:
+            space = spaces.Box(-np.inf, np.inf, shape=batch.shape[1:], dtype=np.float32)
+            self._stack = StackedObservations(n, self.frame_stack, space)
+            stacked = self._stack.reset(batch)
+        else:
+            starts = np.zeros(n, dtype=bool) if episode_start is None else episode_start
+            starts = np.asarray(starts, dtype=bool).reshape(n)
+            # A start empties that vessel's stack (the terminal observation is not needed).
+            infos = [{"terminal_observation": batch[i]} if starts[i] else {} for i in range(n)]
+            stacked, _ = self._stack.update(batch, starts, infos)
+        return np.array(stacked[0] if obs.ndim == 1 else stacked)
+
+
+def frame_stack_of_model(model: Any) -> int:
+    """The k of a model trained on k stacked observations (its observation space's k × 28)."""
+    size = len(OBSERVATION_FIELDS)
+    shape = getattr(getattr(model, "observation_space", None), "shape", None) or (size,)
+    if len(shape) != 1 or shape[0] % size:
+        raise ValueError(
+            f"the model observes shape {tuple(shape)}, not a stack of {size}-field observations"
+        )
+    return int(shape[0] // size)
 
 
 # Keys of a model zip's "data" JSON that tell its algorithm (read as data, nothing unpickled).

@@ -65,9 +65,11 @@ __all__ = [
 
 ALGORITHMS = ("ppo", "recurrentppo", "sac", "td3", "tqc")
 #: Keys of a hyperparameter entry that configure the run rather than the algorithm.
-RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs")
+RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "frame_stack")
 #: rl-zoo keys that name Python code or wrappers; this trainer does not evaluate code.
-ZOO_CODE_KEYS = ("env_wrapper", "vec_env_wrapper", "callback", "frame_stack", "monitor_kwargs")
+ZOO_CODE_KEYS = ("env_wrapper", "vec_env_wrapper", "callback", "monitor_kwargs")
+#: The longest observation history ``frame_stack`` may ask for [observations] (80 s).
+MAX_FRAME_STACK = 100
 #: The evaluation protocol's start (``baselines.evaluate --start paper``).
 PROTOCOL_START = StartDistribution(0.0, 0.0, 0.0, 0.0)
 #: Whole-rollout algorithms: they collect n_steps x n_envs steps between updates.
@@ -167,14 +169,18 @@ def make_vec_env(
     seed: int,
     evaluation: bool = False,
     residual: Any = None,
+    frame_stack: int = 1,
 ) -> Any:
-    """The batched env under VecMonitor (and VecNormalize), for training or for evaluation.
+    """The batched env under VecMonitor (VecNormalize, VecFrameStack), to train or evaluate on.
 
     ``residual`` (a :class:`~baselines.controllers.residual.ResidualSpec`): the actions are
-    corrections of
-    its base policy, which reads the raw observations (the wrapper sits below the others).
+    corrections of its base policy, which reads the raw observations (the wrapper sits below the
+    others). ``frame_stack`` k > 1: the policy sees the last k (normalised) observations, oldest
+    first, zeros before the episode's first, as rl-zoo stacks them (``VecFrameStack`` over
+    ``VecNormalize``); each observation carries the previous action, so that is the last k
+    commands too.
     """
-    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+    from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
     from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
 
@@ -192,6 +198,8 @@ def make_vec_env(
         if evaluation:
             options.update(training=False, norm_reward=False)
         venv = VecNormalize(venv, **options)
+    if frame_stack > 1:
+        venv = VecFrameStack(venv, frame_stack)
     venv.seed(seed)
     return venv
 
@@ -208,6 +216,17 @@ def _normalize_options(value: Any) -> dict[str, Any] | None:
         "hyperparams normalize must be true, false or a mapping of VecNormalize options "
         f"(rl-zoo's Python strings are not evaluated here), got {value!r}"
     )
+
+
+def frame_stack_of(params: Mapping[str, Any]) -> int:
+    """rl-zoo's ``frame_stack``: the observations the policy sees at once (absent: 1)."""
+    value = params.get("frame_stack", 1)
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_FRAME_STACK:
+        raise ValueError(
+            f"hyperparams frame_stack must be a whole number in [1, {MAX_FRAME_STACK}], "
+            f"got {value!r}"
+        )
+    return value
 
 
 def _algorithm_kwargs(algo: str, params: Mapping[str, Any], n_actions: int) -> dict[str, Any]:
@@ -393,6 +412,7 @@ def plan_training(
     if not (isinstance(n_envs, int) and n_envs >= 1):
         raise ValueError(f"hyperparams n_envs must be a whole number >= 1, got {n_envs!r}")
     normalize = _normalize_options(params.get("normalize"))
+    frame_stack_of(params)
     given = {k: v for k, v in (world or {}).items() if v is not None}
     env_kwargs = env_options(_with_world(params.get("env_kwargs") or {}, given))
     algo_kwargs = _algorithm_kwargs(algo, params, 3)
@@ -490,8 +510,16 @@ def _train(plan: TrainingPlan) -> dict[str, Any]:
         residual = ResidualSpec(*plan.residual)
         for folder in (out, out / "best", out / "checkpoints"):  # beside every model saved
             write_residual(residual, folder)
+    stack = frame_stack_of(params)
     venv = make_vec_env(
-        n_envs, plan.scenario, plan.env_kwargs, normalize, gamma, plan.seed, residual=residual
+        n_envs,
+        plan.scenario,
+        plan.env_kwargs,
+        normalize,
+        gamma,
+        plan.seed,
+        residual=residual,
+        frame_stack=stack,
     )
     eval_env = make_vec_env(
         min(plan.eval_episodes, 8),
@@ -502,6 +530,7 @@ def _train(plan: TrainingPlan) -> dict[str, Any]:
         plan.seed + 10_000,
         True,
         residual,
+        stack,
     )
     model = sb3_class(plan.algo)(
         params.get("policy", "MlpPolicy"),
@@ -537,7 +566,7 @@ def _train(plan: TrainingPlan) -> dict[str, Any]:
     wall = time.perf_counter() - start
     _save_model(model, out / "model.zip")
     if normalize is not None:
-        _save_normalization(venv, out)
+        _save_normalization(model.get_vec_normalize_env(), out)
     result = _result(config, model, wall, out, eval_cb)
     write_json(out / "training.json", result)
     venv.close()
