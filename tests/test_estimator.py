@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from baselines.controllers.estimator import NX, DisturbanceEKF, EstimatorConfig
 from baselines.controllers.nmpc import NMPCConfig, NMPCPolicy
 from mooring_gym.dynamics import ModelCoefficients
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
+from mooring_gym.estimation import NX, DisturbanceEKF, EstimatorConfig
 
 AT_REST = {"along_track": 0.0, "cross_track": 0.0, "heading": 0.0, "surge": 0.0}
 CURRENT = (0.5, 0.3)

@@ -42,7 +42,7 @@ current and wind coefficients: the paper's ideal measurements, with the disturba
 predictor (``know_disturbance=False`` hides it: the predictor then assumes still air and water).
 
 Without the oracle (``estimator="ekf"``): an extended Kalman filter on the same model
-(``baselines.controllers.estimator``) estimates the state, the current and a lumped body force and
+(``mooring_gym.estimation``) estimates the state, the current and a lumped body force and
 moment
 from the sensors' position, heading and yaw rate; the predictor starts from the estimated state,
 moves the vessel in the estimated current and adds the estimated force over the horizon (an
@@ -83,7 +83,6 @@ from baselines.controllers.approach import (
     planned_profile,
     with_alongside,
 )
-from baselines.controllers.estimator import DisturbanceEKF
 from baselines.controllers.hold import Holding, HoldPose, hold_pose, station_ramp
 from mooring_gym.berth import hook_positions, hull_outline
 from mooring_gym.dynamics import (
@@ -92,6 +91,7 @@ from mooring_gym.dynamics import (
     control_interval,
     station_keeping,
 )
+from mooring_gym.estimation import DisturbanceEKF, feed
 from mooring_gym.governor import NO_FLOOR, SpeedProfile, reference_horizon
 from mooring_gym.observation import OBSERVATION_FIELDS
 from mooring_gym.ops import smooth_max, wrap_angle
@@ -178,7 +178,7 @@ class NMPCConfig:
             see the module docstring).
         estimator: "none" (the paper: the measured state and the episode's disturbance) or
             "ekf": the state, current and a lumped disturbance force from an extended Kalman
-            filter on the sensors (``baselines.controllers.estimator``): the offset-free NMPC.
+            filter on the sensors (``mooring_gym.estimation``): the offset-free NMPC.
         anemometer: With the estimator: the measured wind enters the model (else the wind is
             part of the lumped force).
         compiled: Generate C code of the NLP's functions, compile it with the system's C compiler
@@ -1142,25 +1142,13 @@ class NMPCPolicy:
     def _estimate(self, m: Any) -> Any:
         """The estimator's update for the measurement ``m`` (None without an estimator).
 
-        The input that acted over the last interval: the oldest pending command of the previous
-        measurement with a dead time, else the last commanded forces, with the actual azimuth
-        angle; the thrust lag starts from the previous measurement's actual thrusts.
+        ``mooring_gym.estimation.feed``: the input that acted over the last interval, from the
+        previous measurement of the episode.
         """
-        ekf = self.estimator
-        if ekf is None:
+        if self.estimator is None:
             return None
-        prev = self._previous
-        self._previous = m
-        if prev is None:  # a new episode: the filter starts from the measurement
-            ekf.resets = 0
-            ekf.reset(m.state)
-            return ekf.update(
-                m.state, (0.0, 0.0, m.applied_input[2]), m.thrust, m.disturbance.wind,
-                self._q_nominal, predict=False,
-            )  # fmt: skip
-        forces = prev.pending[0][:2] if prev.pending else m.applied_input[:2]
-        acting = (forces[0], forces[1], m.applied_input[2])
-        return ekf.update(m.state, acting, prev.thrust, m.disturbance.wind, self._q_nominal)
+        prev, self._previous = self._previous, m
+        return feed(self.estimator, prev, m, self._q_nominal)
 
     # -------------------------------------------------------------- internals
     def _initial_state(self, m: Any, x0: np.ndarray, u_last: np.ndarray) -> np.ndarray:

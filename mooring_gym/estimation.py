@@ -57,9 +57,10 @@ from mooring_gym.thrusters import lag_constants
 from mooring_gym.validation import as_count, require_numbers
 
 if TYPE_CHECKING:
+    from mooring_gym.envs.inline_mooring import Measurement
     from mooring_gym.world import World
 
-__all__ = ["DisturbanceEKF", "Estimate", "EstimatorConfig"]
+__all__ = ["DisturbanceEKF", "Estimate", "EstimatorConfig", "feed"]
 
 NX = 11
 """Length of ξ without a sensor bias: vessel state (6), current (2), lumped force and moment (3)."""
@@ -376,3 +377,27 @@ class DisturbanceEKF:
             nis=nis,
             diverged=diverged,
         )
+
+
+def feed(
+    ekf: DisturbanceEKF,
+    previous: Measurement | None,
+    measurement: Measurement,
+    q: tuple[float, float, float],
+) -> Estimate:
+    """One update of ``ekf`` from an env's consecutive measurements (``env.measurement()``).
+
+    ``previous`` None: a new episode, the filter restarts from ``measurement``. Else the input
+    that acted over the interval between them: the oldest pending command of ``previous`` with
+    a dead time, else the command last applied, with the actual azimuth angle; the thrust lag
+    starts from ``previous``'s actual thrusts. The anemometer's wind is the measurement's.
+    """
+    m = measurement
+    if previous is None:
+        ekf.resets = 0
+        ekf.reset(m.state)
+        acting = (0.0, 0.0, m.applied_input[2])
+        return ekf.update(m.state, acting, m.thrust, m.disturbance.wind, q, predict=False)
+    forces = previous.pending[0][:2] if previous.pending else m.applied_input[:2]
+    acting = (forces[0], forces[1], m.applied_input[2])
+    return ekf.update(m.state, acting, previous.thrust, m.disturbance.wind, q)
