@@ -17,30 +17,54 @@ AT_REST = {"along_track": 0.0, "cross_track": 0.0, "heading": 0.0, "surge": 0.0}
 CURRENT = (0.5, 0.3)
 
 
-def _open_loop(sensors, steps, seed=3):
-    """Constant thrust and a turn in a constant current; the filter on the sensors' reports."""
+def _unaware(env, plant=None, substeps=1):
+    """A filter that takes the env's sensors for white and current (no delay, no correlation)."""
+    sensors = env.world.sensors.replace(delay_steps=0, position_time_constant=0.0)
+    world = dataclasses.replace(env.world, sensors=sensors)
+    bound = types.SimpleNamespace(task=env.task, world=world)
+    return DisturbanceEKF(bound, plant, substeps=substeps)
+
+
+def _filters_open_loop(filters, sensors="dgps", steps=250, seed=3):
+    """Constant thrust and a turn in a constant current, filters on the sensors' reports.
+
+    Per filter and step: the estimate it returns (now), ξ̂ and P (at the fix's time), and the
+    truth [x, y, ψ, u_r, v_r, r, v_cN, v_cE] from the start.
+    """
     env = InlineMooringEnv(sensors=sensors, current=CURRENT, wind=(0.0, 0.0), start=AT_REST)
     env.reset(seed=seed)
-    ekf = DisturbanceEKF(env)
+    ekfs = [make(env) for make in filters]
     c = ModelCoefficients.from_params(env.world.vessel, env.world.wind_coefficients)
     m = env.measurement()
-    ekf.reset(m.state)
+    for ekf in ekfs:
+        ekf.reset(m.state)
     action = np.array([0.03, 0.05, 0.3], dtype=np.float32)
-    errors, covariances = [], []
+    truths = [np.array([*env.physical_state, *CURRENT])]
+    rows = [[] for _ in ekfs]
     for k in range(steps):
         if k == 100:  # the other way round: the vessel stays within the corridor to step 290
             action = np.array([0.05, -0.05, -0.2], dtype=np.float32)
         previous = m
         *_, terminated, truncated, _ = env.step(action)
+        assert not (terminated or truncated)
         m = env.measurement()
-        ekf.update(m.state, m.applied_input, previous.thrust, (0.0, 0.0), (c.q_x, c.q_y, c.q_n))
-        truth = np.array([*env.physical_state, *CURRENT, 0.0, 0.0, 0.0])
-        error = truth - ekf.estimate
+        truths.append(np.array([*env.physical_state, *CURRENT]))
+        for ekf, row in zip(ekfs, rows, strict=True):
+            q = (c.q_x, c.q_y, c.q_n)
+            now = ekf.update(m.state, m.applied_input, previous.thrust, (0.0, 0.0), q)
+            row.append((now, ekf.estimate, ekf.covariance))
+    return truths, rows
+
+
+def _open_loop(sensors, steps):
+    """The open loop of :func:`_filters_open_loop` for one filter: ξ's errors and P per step."""
+    truths, (rows,) = _filters_open_loop([DisturbanceEKF], sensors, steps)
+    errors = []
+    for truth, (_, xi, _) in zip(truths[1:], rows, strict=True):
+        error = np.array([*truth, 0.0, 0.0, 0.0]) - xi
         error[2] = math.remainder(error[2], 2.0 * math.pi)
         errors.append(error)
-        covariances.append(ekf.covariance)
-        assert not (terminated or truncated)
-    return np.array(errors), np.array(covariances)
+    return np.array(errors), np.array([p for *_, p in rows])
 
 
 def test_ekf_current_converges_and_its_error_stays_within_the_chi_square_bound():
@@ -57,42 +81,8 @@ def test_ekf_current_converges_and_its_error_stays_within_the_chi_square_bound()
     assert nees[20:].mean() <= chi2.ppf(0.975, 8 * t) / t
 
 
-def _unaware(env, plant=None, substeps=1):
-    """A filter that takes the env's sensors for white and current (no delay, no correlation)."""
-    sensors = env.world.sensors.replace(delay_steps=0, position_time_constant=0.0)
-    world = dataclasses.replace(env.world, sensors=sensors)
-    bound = types.SimpleNamespace(task=env.task, world=world)
-    return DisturbanceEKF(bound, plant, substeps=substeps)
-
-
-def _dgps_open_loop(filters, steps=250, seed=3):
-    """The open loop of ``_open_loop`` with DGPS; per filter its estimates against the truth."""
-    env = InlineMooringEnv(sensors="dgps", current=CURRENT, wind=(0.0, 0.0), start=AT_REST)
-    env.reset(seed=seed)
-    ekfs = [make(env) for make in filters]
-    c = ModelCoefficients.from_params(env.world.vessel, env.world.wind_coefficients)
-    m = env.measurement()
-    for ekf in ekfs:
-        ekf.reset(m.state)
-    action = np.array([0.03, 0.05, 0.3], dtype=np.float32)
-    truths = [np.array([*env.physical_state, *CURRENT])]
-    rows = [[] for _ in ekfs]
-    for k in range(steps):
-        if k == 100:
-            action = np.array([0.05, -0.05, -0.2], dtype=np.float32)
-        previous = m
-        env.step(action)
-        m = env.measurement()
-        truths.append(np.array([*env.physical_state, *CURRENT]))
-        for ekf, row in zip(ekfs, rows, strict=True):
-            q = (c.q_x, c.q_y, c.q_n)
-            now = ekf.update(m.state, m.applied_input, previous.thrust, (0.0, 0.0), q)
-            row.append((now, ekf.estimate, ekf.covariance))
-    return truths, rows
-
-
 def test_ekf_on_dgps_filters_the_delayed_correlated_fix_and_reports_the_state_now():
-    truths, (aware, unaware) = _dgps_open_loop([DisturbanceEKF, _unaware])
+    truths, (aware, unaware) = _filters_open_loop([DisturbanceEKF, _unaware])
     # On its own timeline (the fix's, one step back) the filter with the error's Gauss–Markov
     # states is consistent: NEES of the vessel state and current (8 dof) against χ²(8).
     nees = []
