@@ -10,7 +10,7 @@ from mooring_gym.disturbances import SCENARIOS, Disturbance, Scenario
 from mooring_gym.envs.inline_mooring import InlineMooringEnv
 from mooring_gym.governor import SurgeProfile
 from mooring_gym.gusts import GUST_PRESETS, NO_GUSTS, STANDARD_GUSTS, GustModel
-from mooring_gym.observation import OBSERVATION_FIELDS
+from mooring_gym.observation import ESTIMATE_FIELDS, OBSERVATION_FIELDS
 from mooring_gym.plant import PAPER_PLANT, PLANT_PRESETS, REALISTIC_PLANT, PlantModel
 from mooring_gym.rewards import RewardWeights
 from mooring_gym.sensors import IDEAL_SENSORS, SENSOR_PRESETS, SensorModel
@@ -37,6 +37,7 @@ __all__ = [
     "CONTROL_DT",
     "DEFAULT_PORT",
     "ENV_ID",
+    "ESTIMATE_FIELDS",
     "GUST_PRESETS",
     "IDEAL_SENSORS",
     "KEMPENAAR_BALLAST",

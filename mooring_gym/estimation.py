@@ -51,16 +51,20 @@ import numpy as np
 from scipy.stats import chi2
 
 from mooring_gym.dynamics import ModelCoefficients, VesselState, control_interval
+from mooring_gym.observation import estimate_terms
 from mooring_gym.ops import wrap_angle
 from mooring_gym.random_processes import gauss_markov_step
 from mooring_gym.thrusters import lag_constants
 from mooring_gym.validation import as_count, require_numbers
 
 if TYPE_CHECKING:
-    from mooring_gym.envs.inline_mooring import Measurement
     from mooring_gym.world import World
 
-__all__ = ["DisturbanceEKF", "Estimate", "EstimatorConfig", "feed"]
+# An env's ``measurement()`` (``mooring_gym.envs.inline_mooring.Measurement``, which imports
+# this module: named here by its fields only).
+Measurement = Any
+
+__all__ = ["DisturbanceEKF", "Estimate", "EstimateObserver", "EstimatorConfig", "feed"]
 
 NX = 11
 """Length of ξ without a sensor bias: vessel state (6), current (2), lumped force and moment (3)."""
@@ -401,3 +405,39 @@ def feed(
     forces = previous.pending[0][:2] if previous.pending else m.applied_input[:2]
     acting = (forces[0], forces[1], m.applied_input[2])
     return ekf.update(m.state, acting, previous.thrust, m.disturbance.wind, q)
+
+
+class EstimateObserver:
+    """The env's ``observation="estimate"``: the EKF on one vessel's sensor stream.
+
+    The filter of the realistic NMPC preset (``prediction_model="plant"``, anemometer on,
+    one RK4 step per interval, the nominal wind constants), fed by :func:`feed` from the env's
+    :meth:`measurement` after every reset and step, so the estimate an agent sees is the one the
+    NMPC would decide on at that step.
+
+    Args:
+        env: The env (anything with ``task`` and ``world``, as :class:`DisturbanceEKF`).
+    """
+
+    def __init__(self, env: Any) -> None:
+        world = env.world
+        self.ekf = DisturbanceEKF(env, world.plant)
+        nominal = ModelCoefficients.from_params(world.vessel, world.wind_coefficients)
+        self._q = (nominal.q_x, nominal.q_y, nominal.q_n)
+        self._scales = (world.actuators.max_azimuth_force, env.task.loa)
+        self._previous: Measurement | None = None
+        self.estimate: Estimate | None = None
+
+    def fresh(self) -> EstimateObserver:
+        """Another observer on the same compiled model, with its own filter and stream."""
+        other = copy.copy(self)
+        other.ekf = self.ekf.fresh()
+        other._previous, other.estimate = None, None  # noqa: SLF001  (a copy of this one)
+        return other
+
+    def observe(self, measurement: Measurement, start: bool) -> list[float]:
+        """The estimate's observation fields after ``measurement`` (``start``: a new episode)."""
+        previous = None if start else self._previous
+        self.estimate = feed(self.ekf, previous, measurement, self._q)
+        self._previous = measurement
+        return estimate_terms(self.estimate, measurement.state, *self._scales)

@@ -14,9 +14,13 @@ from mooring_gym.berth import MooringCriterion, PortLayout, hook_positions
 from mooring_gym.ops import to_body, wrap_angle
 
 __all__ = [
+    "ESTIMATE_FIELDS",
     "LOOKAHEAD_DISTANCES",
+    "OBSERVATIONS",
     "OBSERVATION_FIELDS",
     "OBSERVATION_INDEX",
+    "estimate_bounds",
+    "estimate_terms",
     "observation_bounds",
     "observation_terms",
 ]
@@ -58,6 +62,26 @@ OBSERVATION_FIELDS: tuple[tuple[str, str, str], ...] = (
 
 OBSERVATION_INDEX: dict[str, int] = {name: i for i, (name, _, _) in enumerate(OBSERVATION_FIELDS)}
 """Position of each field in the observation vector, by name."""
+
+OBSERVATIONS = ("standard", "estimate")
+"""The env option ``observation``: the 28 fields above, or those and :data:`ESTIMATE_FIELDS`."""
+
+ESTIMATE_FIELDS: tuple[tuple[str, str, str], ...] = (
+    ("estimate_forward_offset", "m", "EKF position minus the reported position, body x"),
+    ("estimate_starboard_offset", "m", "EKF position minus the reported position, body y"),
+    ("estimate_heading_offset", "rad", "EKF heading minus the reported heading, wrapped"),
+    ("estimate_surge_water", "m/s", "EKF surge speed through the water u_r"),
+    ("estimate_sway_water", "m/s", "EKF sway speed through the water v_r"),
+    ("estimate_yaw_rate", "rad/s", "EKF yaw rate r"),
+    ("estimate_current_surge", "m/s", "EKF current in the body frame (EKF heading), x"),
+    ("estimate_current_sway", "m/s", "EKF current in the body frame, y"),
+    ("estimate_force_surge", "-", "EKF lumped force d_X over the azimuth's F_T,max"),
+    ("estimate_force_sway", "-", "EKF lumped force d_Y over F_T,max"),
+    ("estimate_moment", "-", "EKF lumped moment d_N over F_T,max L_oa / 2"),
+    ("estimate_uncertainty", "-", "log10 of the trace of the EKF's vessel-state covariance"),
+)
+"""The fields ``observation="estimate"`` appends: the EKF of ``mooring_gym.estimation`` on the
+sensors' reports (the offset-free NMPC's filter), in the order of :func:`estimate_terms`."""
 
 
 def observation_bounds(
@@ -108,6 +132,40 @@ def observation_bounds(
         low.append(lo)
         high.append(hi)
     return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
+
+
+def estimate_bounds() -> tuple[np.ndarray, np.ndarray]:
+    """Finite bounds of :data:`ESTIMATE_FIELDS` (as :func:`observation_bounds`'s, clipped to).
+
+    Offsets 50 m (the filter restarts from the report long before), angles π, speeds 100 m/s,
+    the current 20 m/s, the lumped loads 100 times the azimuth's thrust, the covariance's
+    logarithm ±12.
+    """
+    half = [50.0, 50.0, math.pi, 100.0, 100.0, math.pi, 20.0, 20.0, 100.0, 100.0, 100.0, 12.0]
+    high = np.array(half, dtype=np.float32)
+    return -high, high
+
+
+def estimate_terms(
+    estimate: Any, reported: Any, max_azimuth_force: float, loa: float
+) -> list[float]:
+    """The :data:`ESTIMATE_FIELDS` of an EKF ``Estimate`` and the reported state it filtered."""
+    x, y, psi, u_r, v_r, r = estimate.state
+    c, s = math.cos(reported[2]), math.sin(reported[2])
+    ce, se = math.cos(psi), math.sin(psi)
+    d_x, d_y, d_n = estimate.force
+    return [
+        *to_body(c, s, x - reported[0], y - reported[1]),
+        float(wrap_angle(psi - reported[2])),
+        u_r,
+        v_r,
+        r,
+        *to_body(ce, se, *estimate.current),
+        d_x / max_azimuth_force,
+        d_y / max_azimuth_force,
+        d_n / (0.5 * max_azimuth_force * loa),
+        math.log10(max(estimate.covariance_trace, 1e-12)),
+    ]
 
 
 def observation_terms(

@@ -19,7 +19,7 @@ import numpy as np
 
 from mooring_gym.berth import MooringCriterion, PortLayout, route_bounds
 from mooring_gym.governor import SurgeProfile
-from mooring_gym.observation import observation_bounds
+from mooring_gym.observation import OBSERVATIONS, estimate_bounds, observation_bounds
 from mooring_gym.path import Route
 from mooring_gym.rewards import RewardWeights
 from mooring_gym.start import StartDistribution
@@ -87,6 +87,8 @@ class Task:
         max_duration: The episode's time limit [s].
         control_dt: One env step [s].
         plant_dt: One RK4 plant step [s]; ``control_dt`` is a whole number of them.
+        observation: ``"standard"`` (the 28 fields) or ``"estimate"`` (those and the EKF's
+            ``ESTIMATE_FIELDS``).
     """
 
     port: PortLayout
@@ -99,8 +101,13 @@ class Task:
     max_duration: float = DEFAULT_MAX_DURATION
     control_dt: float = CONTROL_DT
     plant_dt: float = PLANT_DT
+    observation: str = "standard"
 
     def __post_init__(self) -> None:
+        if not isinstance(self.observation, str) or self.observation not in OBSERVATIONS:
+            raise ValueError(
+                f"observation must be one of {list(OBSERVATIONS)}, got {self.observation!r}"
+            )
         if not CONTROL_DT <= self.max_duration <= MAX_DURATION:
             raise ValueError(
                 f"max_duration must lie in [{CONTROL_DT}, {MAX_DURATION:g}] s, "
@@ -150,13 +157,21 @@ class Task:
 
     @cached_property
     def observation_low(self) -> np.ndarray:
-        """Lower bounds of the observation (float32, clipped to)."""
+        """Lower bounds of the 28 standard fields (float32, clipped to)."""
         return self._bounds[0]
 
     @cached_property
     def observation_high(self) -> np.ndarray:
-        """Upper bounds of the observation (float32, clipped to)."""
+        """Upper bounds of the 28 standard fields (float32, clipped to)."""
         return self._bounds[1]
+
+    @cached_property
+    def observation_space_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds of the whole observation: the standard fields[, then the estimate's]."""
+        if self.observation == "standard":
+            return self._bounds
+        low, high = estimate_bounds()
+        return np.concatenate([self._bounds[0], low]), np.concatenate([self._bounds[1], high])
 
     @cached_property
     def _bounds(self) -> tuple[np.ndarray, np.ndarray]:

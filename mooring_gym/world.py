@@ -109,6 +109,7 @@ def resolve_options(
     reward_weights: RewardWeights | Mapping[str, float] | None = None,
     start: StartDistribution | None = None,
     max_duration: float = DEFAULT_MAX_DURATION,
+    observation: str = "standard",
 ) -> tuple[Task, World]:
     """The env's task and world options as a :class:`Task` and a :class:`World`.
 
@@ -141,6 +142,7 @@ def resolve_options(
         loa=the_vessel.loa,
         beam=the_vessel.beam,
         max_duration=duration,
+        observation=observation,
     )
     world = World(
         scenario=the_scenario,

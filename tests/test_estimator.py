@@ -183,3 +183,61 @@ def test_bad_estimator_settings_raise_naming_the_field():
         EstimatorConfig(current_walk=-1.0)
     with pytest.raises(ValueError, match="divergence_steps"):
         EstimatorConfig(divergence_steps=0)
+
+
+def test_the_env_observes_the_estimate_the_preset_nmpc_decides_on():
+    # observation="estimate": the env runs the realistic preset's filter on its own sensor
+    # stream; at every decision the 12 fields equal those formed by hand from the NMPC's own
+    # estimate (last_info) and the measurement it decided on.
+    from mooring_gym.observation import ESTIMATE_FIELDS, OBSERVATION_FIELDS
+
+    kw = {"plant": "realistic", "gusts": "standard", "sensors": "dgps", "scenario": "mild"}
+    env = InlineMooringEnv(observation="estimate", **kw)
+    assert env.observation_space.shape == (len(OBSERVATION_FIELDS) + len(ESTIMATE_FIELDS),)
+    policy = NMPCPolicy(env, NMPCConfig.preset("realistic", compiled=False))
+    obs, _ = env.reset(seed=3)
+    limits = env.world.actuators
+    for _ in range(40):
+        m = env.measurement()
+        action, _ = policy.predict(obs)
+        info = policy.last_info
+        x, y, psi, u_r, v_r, r = info["estimate_state"]
+        mx, my, mpsi = m.state[:3]
+        cn, ce = info["estimate_current"]
+        fx, fy, fn = info["estimate_force"]
+        by_hand = [
+            math.cos(mpsi) * (x - mx) + math.sin(mpsi) * (y - my),
+            -math.sin(mpsi) * (x - mx) + math.cos(mpsi) * (y - my),
+            math.remainder(psi - mpsi, 2.0 * math.pi),
+            u_r,
+            v_r,
+            r,
+            math.cos(psi) * cn + math.sin(psi) * ce,
+            -math.sin(psi) * cn + math.cos(psi) * ce,
+            fx / limits.max_azimuth_force,
+            fy / limits.max_azimuth_force,
+            fn / (0.5 * limits.max_azimuth_force * env.task.loa),
+            math.log10(info["covariance_trace"]),
+        ]
+        np.testing.assert_allclose(obs[28:], np.float32(by_hand), rtol=1e-6, atol=1e-6)
+        obs, *_ = env.step(action)
+    # The standard 28 are those of the env without the option (the same episode and actions).
+    plain = InlineMooringEnv(**kw)
+    first, _ = plain.reset(seed=3)
+    again, _ = env.reset(seed=3)
+    np.testing.assert_array_equal(again[:28], first)
+
+
+def test_the_estimate_observation_passes_gymnasiums_and_sb3s_checkers():
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    from mooring_gym.envs.sb3 import InlineMooringSB3VecEnv
+
+    env = InlineMooringEnv(observation="estimate", sensors="rtk")
+    check_env(env)
+    sb3_check_env(env)
+    venv = InlineMooringSB3VecEnv(num_envs=2, observation="estimate", sensors="rtk")
+    assert venv.observation_space.shape == (40,) and venv.reset().shape == (2, 40)
+    with pytest.raises(ValueError, match=r"observation must be one of \['standard', 'estimate'\]"):
+        InlineMooringEnv(observation="ekf")

@@ -234,6 +234,13 @@ def test_earlier_infos_are_not_changed_by_later_steps_or_resets():
             "plant": mooring_gym.REALISTIC_PLANT.replace(randomisation="standard"),
             "actuators": "realistic",
         },
+        {
+            "scenario": "heavy",
+            "plant": "realistic",
+            "gusts": "standard",
+            "sensors": "dgps",
+            "observation": "estimate",
+        },
     ],
     ids=[
         "fixed-wind-and-current",
@@ -250,6 +257,7 @@ def test_earlier_infos_are_not_changed_by_later_steps_or_resets():
         "randomised-vessel",
         "realistic-randomised-gusts-dgps",
         "realistic-randomised-thrusters",
+        "estimate-observation",
     ],
 )
 def test_native_vector_env_equals_single_envs_with_other_options(options):
@@ -270,6 +278,17 @@ def test_native_vector_env_equals_single_envs_with_other_options(options):
         assert len(set(np.round(info["disturbance"]["c_x"], 12))) == 3
     if "randomisation" in str(options.get("plant")):  # each vessel drew its own loading
         assert len({v.draught for v in sync.get_attr("episode_vessel")}) == 3
+
+
+def test_the_estimate_observation_restarts_its_filter_with_each_same_step_autoreset():
+    # SAME_STEP: a vessel's final observation carries the filter's last estimate of the ended
+    # episode, its next the new episode's first (as a single env's reset gives it).
+    options = {"plant": "realistic", "sensors": "dgps", "observation": "estimate"}
+    native, sync = make_pair(3, AutoresetMode.SAME_STEP, max_duration=8.0, **options)
+    rng = np.random.default_rng(4)
+    outcomes = run_pair(native, sync, lambda o, k: rng.uniform(-1.0, 1.0, (3, 3)), 25, seed=9)
+    assert len(outcomes) >= 6
+    assert native.single_observation_space.shape == (40,)
 
 
 def test_sb3_adapter_attributes_and_methods_are_those_of_the_shared_configuration():

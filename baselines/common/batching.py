@@ -11,11 +11,13 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from mooring_gym.observation import OBSERVATION_FIELDS
+from mooring_gym.observation import ESTIMATE_FIELDS, OBSERVATION_FIELDS
 
-__all__ = ["OBSERVATION_SHAPE", "Policy", "act_on_each"]
+__all__ = ["OBSERVATION_SHAPE", "OBSERVATION_SIZES", "Policy", "act_on_each"]
 
 OBSERVATION_SHAPE = (len(OBSERVATION_FIELDS),)
+OBSERVATION_SIZES = (len(OBSERVATION_FIELDS), len(OBSERVATION_FIELDS) + len(ESTIMATE_FIELDS))
+"""The observation's lengths: ``observation="standard"`` and ``"estimate"``."""
 
 
 @runtime_checkable
@@ -40,13 +42,16 @@ class Policy(Protocol):
 def act_on_each(
     observation: np.ndarray, act: Callable[[np.ndarray], np.ndarray], owner: str
 ) -> np.ndarray:
-    """``act`` on one observation (28,), or on each row of a batch (n, 28), as float32 actions."""
+    """``act`` on one observation (28,), or on each row of a batch (n, 28), as float32 actions.
+
+    (Or 40 fields, ``observation="estimate"``'s: the first 28 are the same.)
+    """
     obs = np.asarray(observation, dtype=np.float64)
-    if obs.shape == OBSERVATION_SHAPE:
+    if obs.ndim == 1 and obs.shape[0] in OBSERVATION_SIZES:
         return np.asarray(act(obs), dtype=np.float32)
-    if obs.ndim == 2 and obs.shape[1:] == OBSERVATION_SHAPE:
+    if obs.ndim == 2 and obs.shape[1] in OBSERVATION_SIZES:
         return np.stack([np.asarray(act(o), dtype=np.float32) for o in obs])
+    sizes = " or ".join(str(k) for k in OBSERVATION_SIZES)
     raise ValueError(
-        f"{owner}.predict: observation must have shape {OBSERVATION_SHAPE} or (n, "
-        f"{OBSERVATION_SHAPE[0]}), got {obs.shape}"
+        f"{owner}.predict: observation must have shape (k,) or (n, k), k = {sizes}, got {obs.shape}"
     )

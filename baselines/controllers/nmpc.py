@@ -93,7 +93,6 @@ from mooring_gym.dynamics import (
 )
 from mooring_gym.estimation import DisturbanceEKF, feed
 from mooring_gym.governor import NO_FLOOR, SpeedProfile, reference_horizon
-from mooring_gym.observation import OBSERVATION_FIELDS
 from mooring_gym.ops import smooth_max, wrap_angle
 from mooring_gym.propulsion import axial_inflow
 from mooring_gym.task import MAX_EPISODE_STEPS
@@ -956,10 +955,11 @@ class NMPCPolicy:
         """Every vessel's action: each member on its vessel's ``measurement(i)``."""
         assert self.members is not None
         n = len(self.members)
-        if observations.shape != (n, len(OBSERVATION_FIELDS)):
+        size = self.env.single_observation_space.shape[0]
+        if observations.shape != (n, size):
             raise ValueError(
                 f"NMPCPolicy on a batched env of {n} vessels: observations of shape "
-                f"({n}, {len(OBSERVATION_FIELDS)}), got {observations.shape}"
+                f"({n}, {size}), got {observations.shape}"
             )
         starts = np.zeros(n, dtype=bool) if episode_start is None else np.asarray(episode_start)
         actions = []

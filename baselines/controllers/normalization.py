@@ -66,7 +66,7 @@ def save_statistics(vec_normalize: Any, path: Path) -> None:
     )
 
 
-def load_statistics(path: Path, size: int) -> ObservationFilter | None:
+def load_statistics(path: Path, size: int | tuple[int, ...]) -> ObservationFilter | None:
     """The observation filter of a statistics file; None where it does not normalise.
 
     ``.json`` is read as data. ``.pkl`` is a stable-baselines3 VecNormalize pickle: it is
@@ -118,9 +118,11 @@ def load_statistics(path: Path, size: int) -> ObservationFilter | None:
             f"normalization statistics {path}: needs numbers mean, var, clip_obs and epsilon "
             f"({type(exc).__name__}: {exc})"
         ) from None
-    if mean.shape != (size,) or var.shape != (size,):
+    sizes = (size,) if isinstance(size, int) else size
+    if mean.shape != var.shape or mean.ndim != 1 or mean.shape[0] not in sizes:
+        accepted = " or ".join(str(k) for k in sizes)
         raise ValueError(
-            f"normalization statistics {path}: mean and var must have {size} elements, "
+            f"normalization statistics {path}: mean and var must have {accepted} elements, "
             f"got {mean.shape} and {var.shape}"
         )
     if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(var)) and np.all(var >= 0.0)):

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from baselines.common.batching import OBSERVATION_SIZES
 from baselines.controllers.normalization import (
     ObservationFilter,
     announce,
@@ -54,10 +55,15 @@ class SB3Policy:
     starts at ``episode_start`` (per vessel of a batch), at :meth:`reset`, or at the first call.
     """
 
-    def __init__(self, model: Any, normalize: ObservationFilter | None = None) -> None:
+    def __init__(
+        self,
+        model: Any,
+        normalize: ObservationFilter | None = None,
+        observation_size: int = len(OBSERVATION_FIELDS),
+    ) -> None:
         self.model = model
         self.normalize = normalize
-        self.frame_stack = frame_stack_of_model(model)
+        self.frame_stack = frame_stack_of_model(model, observation_size)
         self._stack: Any = None
 
     def reset(self) -> None:
@@ -101,13 +107,13 @@ class SB3Policy:
         return np.array(stacked[0] if obs.ndim == 1 else stacked)
 
 
-def frame_stack_of_model(model: Any) -> int:
-    """The k of a model trained on k stacked observations (its observation space's k × 28)."""
-    size = len(OBSERVATION_FIELDS)
+def frame_stack_of_model(model: Any, size: int = len(OBSERVATION_FIELDS)) -> int:
+    """The k of a model trained on k stacked observations of ``size`` fields (k × size)."""
     shape = getattr(getattr(model, "observation_space", None), "shape", None) or (size,)
     if len(shape) != 1 or shape[0] % size:
         raise ValueError(
-            f"the model observes shape {tuple(shape)}, not a stack of {size}-field observations"
+            f"the model observes shape {tuple(shape)}, not a stack of the env's {size}-field "
+            "observations (an observation='estimate' model needs that option on the env)"
         )
     return int(shape[0] // size)
 
@@ -161,16 +167,22 @@ def sb3_files(algo: str, path: str, statistics: str | None) -> tuple[Path, Path 
     return file, stats
 
 
-def load_sb3(algo: str, path: str, statistics: str | None = None) -> Any:
+def load_sb3(
+    algo: str,
+    path: str,
+    statistics: str | None = None,
+    observation_size: int = len(OBSERVATION_FIELDS),
+) -> Any:
     """Load ``ALGO:PATH[@STATS]`` (see the module docstring); says what it loaded from where.
 
     A model trained as a residual (a ``residual.json`` beside it) acts on its base policy:
-    a :class:`~baselines.controllers.residual.ResidualPolicy`.
+    a :class:`~baselines.controllers.residual.ResidualPolicy`. ``observation_size``: the
+    env's observation (28 fields, or 40 with ``observation="estimate"``).
     """
     file, stats_path = sb3_files(algo, path, statistics)
     residual = find_residual(file)
     base = load_residual(residual) if residual is not None else None
-    size = len(OBSERVATION_FIELDS)
+    size = observation_size
     normalize = None if stats_path is None else load_statistics(stats_path, size)
     model = sb3_class(algo).load(str(file), device="cpu")
     announce(
@@ -183,8 +195,8 @@ def load_sb3(algo: str, path: str, statistics: str | None = None) -> Any:
         + (f", a residual on the base policy of {residual}" if residual is not None else "")
     )
     if base is not None:
-        return ResidualPolicy(base[0], SB3Policy(model, normalize), base[1])
-    return SB3Policy(model, normalize)
+        return ResidualPolicy(base[0], SB3Policy(model, normalize, size), base[1])
+    return SB3Policy(model, normalize, size)
 
 
 def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None:
@@ -198,10 +210,11 @@ def check_policy(kind: str, argument: str, nmpc_options: dict[str, Any]) -> None
     if residual is not None:
         load_residual(residual)  # its base policy must load
     if stats_path is not None:  # a .pkl is opened only when the user named it
-        load_statistics(stats_path, len(OBSERVATION_FIELDS))
+        load_statistics(stats_path, OBSERVATION_SIZES)
 
 
 def build_policy(kind: str, argument: str, env: Any, seed: int | None, nmpc_options: Any) -> Any:
     """The model of ``kind:argument`` (see the module docstring)."""
     model, _, statistics = argument.partition("@")
-    return load_sb3(kind, model, statistics or None)
+    space = getattr(env, "single_observation_space", None) or env.observation_space
+    return load_sb3(kind, model, statistics or None, int(space.shape[0]))

@@ -39,6 +39,7 @@ from baselines.running.protocol import (
 from baselines.running.records import INDEX, file_hash, read_index, record_problems, write_index
 from baselines.running.report import render_report, summarize
 from mooring_gym.gusts import GUST_PRESETS
+from mooring_gym.observation import OBSERVATIONS
 from mooring_gym.plant import PLANT_PRESETS
 from mooring_gym.randomisation import RANDOMISATION_PRESETS
 from mooring_gym.sensors import SENSOR_PRESETS
@@ -56,7 +57,7 @@ def _task_name(scenario: str, index: int) -> str:
 LATER_DEFAULTS = {
     f.name: f.default
     for f in fields(EvalConfig)
-    if f.name in ("plant", "gusts", "sensors", "randomisation")
+    if f.name in ("plant", "gusts", "sensors", "randomisation", "observation")
 }
 """Settings added after the first runs were written, at their defaults: a run folder that does
 not name them ran with them, so its identity leaves them out."""
@@ -488,6 +489,12 @@ def add_world_flags(parser: Any, defaults: bool = True) -> None:
         help="paper: start on the route at rest; random: the env's default; approach: the last "
         "200 m at cruise speed",
     )
+    parser.add_argument(
+        "--observation",
+        default=default("observation"),
+        choices=list(OBSERVATIONS),
+        help="standard: the 28 fields; estimate: and the EKF's estimate on the sensors' reports",
+    )
 
 
 def add_nmpc_flags(parser: Any) -> None:
@@ -552,6 +559,7 @@ def world_options(args: Any) -> dict[str, Any]:
         "sensors": args.sensors,
         "randomisation": args.randomisation,
         "start": args.start,
+        "observation": args.observation,
         "nmpc": nmpc_options(args),
     }
 

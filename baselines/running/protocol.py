@@ -71,7 +71,16 @@ route. A start within the deceleration length L_d = 60 m is faster than the gove
 states of an arrival too fast. An episode is about half the protocol's, so a run of the same
 labelled states sees about twice as many disturbance draws near the berth."""
 START_CHOICES = ("paper", "random", "approach")
-WORLD_OPTIONS = ("actuators", "vessel", "plant", "gusts", "sensors", "randomisation", "start")
+WORLD_OPTIONS = (
+    "actuators",
+    "vessel",
+    "plant",
+    "gusts",
+    "sensors",
+    "randomisation",
+    "start",
+    "observation",
+)
 """The world's options of the commands (``--actuators`` …, :func:`world_kwargs`)."""
 
 
@@ -95,6 +104,8 @@ class EvalConfig:
         start: "paper" (start on the route at w_0, at rest: runs differ only in the disturbance),
             "random" (the env's default start perturbation) or "approach" (``APPROACH_START``:
             the last 200 m at cruise speed).
+        observation: The env's ``observation``: "standard" (the 28 fields) or "estimate"
+            (and the EKF's).
         nmpc: NMPCConfig overrides (for ``--policy nmpc``).
     """
 
@@ -109,6 +120,7 @@ class EvalConfig:
     sensors: str | dict[str, Any] = "ideal"
     randomisation: str | dict[str, Any] = "none"
     start: str = "paper"
+    observation: str = "standard"
     nmpc: dict[str, Any] = field(default_factory=dict)
 
     def plant_model(self) -> str | dict[str, Any] | PlantModel:
@@ -125,6 +137,7 @@ class EvalConfig:
             sensors=self.sensors,
             randomisation=self.randomisation,
             start=self.start,
+            observation=self.observation,
         )
         return {"scenario": scenario, **world}
 
@@ -150,7 +163,8 @@ def start_distribution(start: str) -> StartDistribution | None:
 def world_kwargs(**world: Any) -> dict[str, Any]:
     """The env's options of the world options given (the names of the commands' world flags).
 
-    ``actuators``, ``vessel``, ``plant``, ``gusts`` and ``sensors`` are the env's own;
+    ``actuators``, ``vessel``, ``plant``, ``gusts``, ``sensors`` and ``observation`` are the
+    env's own;
     ``randomisation`` goes into the plant (the paper's where no plant is given) and ``start``
     names a :data:`START_CHOICES` start. Options left out (or None) are left to the env.
     """
@@ -160,7 +174,7 @@ def world_kwargs(**world: Any) -> dict[str, Any]:
         raise ValueError(
             f"world options must be among {list(WORLD_OPTIONS)}, got {sorted(unknown)}"
         )
-    own = ("actuators", "vessel", "plant", "gusts", "sensors")
+    own = ("actuators", "vessel", "plant", "gusts", "sensors", "observation")
     kwargs: dict[str, Any] = {k: given[k] for k in own if k in given}
     if given.get("randomisation", "none") != "none":
         kwargs["plant"] = plant_model(given.get("plant", "paper"), given["randomisation"])

@@ -7,7 +7,7 @@ import inspect
 import math
 import numbers
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -37,6 +37,7 @@ from mooring_gym.episode import (
     episode_summary,
     new_record,
 )
+from mooring_gym.estimation import EstimateObserver
 from mooring_gym.governor import NO_FLOOR
 from mooring_gym.gusts import gusts_at
 from mooring_gym.hydrodynamics import HullForces
@@ -45,7 +46,7 @@ from mooring_gym.kernels import (
     StepKernels,
     Surroundings,
 )
-from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS
+from mooring_gym.observation import LOOKAHEAD_DISTANCES, OBSERVATION_FIELDS, estimate_bounds
 from mooring_gym.ops import SCALAR
 from mooring_gym.randomisation import EpisodeParameters
 from mooring_gym.rewards import (
@@ -168,9 +169,23 @@ def require_known_options(options: Mapping[str, Any]) -> None:
         )
 
 
+ESTIMATE_LOW, ESTIMATE_HIGH = estimate_bounds()
+
+
+def with_estimate(standard: np.ndarray, estimate: Sequence[float] | np.ndarray) -> np.ndarray:
+    """The ``observation="estimate"`` vector: the 28 fields, then the estimate's (float32).
+
+    The estimate's fields clipped to :func:`~mooring_gym.observation.estimate_bounds`.
+    """
+    low, high = ESTIMATE_LOW, ESTIMATE_HIGH
+    extra = np.clip(np.asarray(estimate, dtype=np.float64), low, high).astype(np.float32)
+    return np.concatenate([np.asarray(standard, dtype=np.float32), extra])
+
+
 def spaces_of(task: Task) -> tuple[spaces.Box, spaces.Box]:
     """The observation space (the task's bounds) and the action space of one vessel."""
-    observation = spaces.Box(task.observation_low, task.observation_high, dtype=np.float32)
+    low, high = task.observation_space_bounds
+    observation = spaces.Box(low, high, dtype=np.float32)
     return observation, spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
 
 
@@ -307,6 +322,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
 
         self.observation_space, self.action_space = spaces_of(task)
+        # observation="estimate": the EKF on the sensors' reports, its fields after the 28.
+        self._observer = EstimateObserver(self) if task.observation == "estimate" else None
         self._renderer: Any = None
         self._unstarted()
 
@@ -333,6 +350,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._history: list[VesselState] = []
         self._meas = VesselState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._meas_kin: Kinematics | None = None
+        self._estimate_fields: list[float] = []  # the observer's, of the last reset or step
         self._set_disturbance(Disturbance(coefficients=self.world.wind_coefficients))
 
     # ------------------------------------------------------------------ public
@@ -509,6 +527,8 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         self._terms: tuple[float, ...] = (0.0,) * len(REWARD_TERMS)
         kpis = approach_kpis(self._record, 0.0, SCALAR)
         self._kpis = (*kpis.values(), math.degrees(self._kin.he))
+        if self._observer is not None:
+            self._estimate_fields = self._observer.observe(self.measurement(), start=True)
         info = self._info() if self._full_info else {}
         if self.render_mode == "human":
             self.render()
@@ -576,6 +596,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             self._history.append(state)
             del self._history[0]
             self._sense(self._meas_kin)
+            observation = self._observation()
+        if self._observer is not None:
+            self._estimate_fields = self._observer.observe(self.measurement(), start=False)
             observation = self._observation()
         outcome = OUTCOME_CODES[outcome_code] or None
         truncated = outcome == "time_limit"
@@ -736,7 +759,7 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._meas_kin is not None:
             state, kin = self._meas, self._meas_kin
         rec, s = self._record, kin.path_parameter
-        return self._step_kernels().observe(
+        standard = self._step_kernels().observe(
             state=state,
             kinematics=kin,
             headings_ahead=self.task.route.headings_ahead(s, LOOKAHEAD_DISTANCES),
@@ -745,6 +768,9 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             hold=rec.hold,
             hold_elapsed=rec.hold_elapsed,
         )
+        if self._observer is None:
+            return standard
+        return with_estimate(standard, self._estimate_fields)
 
     def _info(self) -> dict[str, Any]:
         rec, kin = self._record, self._kin

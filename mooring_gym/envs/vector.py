@@ -38,12 +38,14 @@ from mooring_gym.envs.inline_mooring import (
     Measurement,
     require_known_options,
     spaces_of,
+    with_estimate,
 )
 from mooring_gym.episode import OUTCOME_CODES, EpisodeRecord, approach_kpis, episode_summary
+from mooring_gym.estimation import EstimateObserver
 from mooring_gym.governor import NO_FLOOR
 from mooring_gym.gusts import gusts_at, wind_speed_at
 from mooring_gym.info import EPISODE_KPIS_KEY, INFO_LEVELS, NO_HOLD_CHECK, step_info
-from mooring_gym.observation import LOOKAHEAD_DISTANCES
+from mooring_gym.observation import ESTIMATE_FIELDS, LOOKAHEAD_DISTANCES
 from mooring_gym.ops import ARRAY
 from mooring_gym.rewards import REWARD_TERMS
 from mooring_gym.sensors import reported_state
@@ -183,6 +185,11 @@ class InlineMooringVectorEnv(VectorEnv):
         self.single_observation_space, self.single_action_space = spaces_of(task)
         self.observation_space = batch_space(self.single_observation_space, n)
         self.action_space = batch_space(self.single_action_space, n)
+        # observation="estimate": one EKF per vessel (the single env's), on one compiled model.
+        self._observers: list[EstimateObserver] = []
+        if task.observation == "estimate":
+            first = EstimateObserver(self)
+            self._observers = [first] + [first.fresh() for _ in range(n - 1)]
         self._allocate(n)
 
     def _allocate(self, n: int) -> None:
@@ -198,6 +205,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._disturbance_rows = np.zeros((len(_DISTURBANCE_KEYS), n))
         self._alpha = np.zeros(n)
         self._alpha_cmd = np.zeros(n)
+        self._estimate = np.zeros((n, len(ESTIMATE_FIELDS)))  # the observers' fields
         self._forces = np.zeros((2, n))  # the actual thrusts (F_T, F_B)
         # The plant's dead time: commands not yet acting, oldest first (k, 3, N).
         self._pending = np.zeros((world.plant.dead_time_steps, 3, n))
@@ -311,6 +319,7 @@ class InlineMooringVectorEnv(VectorEnv):
         self._reset_envs(idx, options)
         self._autoreset[idx] = False
         self._needs_reset = False
+        self._observe_estimates(idx, idx)
         return self._observation(), self._info()
 
     def step(
@@ -369,6 +378,8 @@ class InlineMooringVectorEnv(VectorEnv):
         info = self._info()
         if ended.any():
             self._add_episode(info, ended, outcome, moored & ended)
+        restarted = restart_idx if restart_idx is not None else np.zeros(0, dtype=np.intp)
+        self._observe_estimates(np.arange(n), restarted)
         obs = self._observation()
         if self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any():
             final = {
@@ -380,6 +391,7 @@ class InlineMooringVectorEnv(VectorEnv):
             for k in np.flatnonzero(~ended):
                 final["final_obs"][k] = None
             self._reset_envs(np.flatnonzero(ended), {})
+            self._observe_estimates(np.flatnonzero(ended), np.flatnonzero(ended))
             info = self._info()
             info.update(final)
             obs = self._observation()
@@ -760,6 +772,14 @@ class InlineMooringVectorEnv(VectorEnv):
         for v in self._terms.values():
             v[idx] = 0.0
 
+    def _observe_estimates(self, idx: np.ndarray, starting: np.ndarray) -> None:
+        """The observers of the vessels ``idx`` fed their measurements (``starting``: anew)."""
+        if not self._observers:
+            return
+        new = set(starting.tolist())
+        for i in idx.tolist():
+            self._estimate[i] = self._observers[i].observe(self.measurement(i), i in new)
+
     def _observation(self) -> np.ndarray:
         k, state = self._kin, self._state
         if self._sensed:  # the reported states and their tracking
@@ -785,6 +805,9 @@ class InlineMooringVectorEnv(VectorEnv):
             row[...] = term
         np.minimum(rows, self._obs_high_col, out=rows)
         np.maximum(rows, self._obs_low_col, out=rows)
+        if self._observers:
+            pairs = zip(rows.T, self._estimate, strict=True)
+            return np.stack([with_estimate(o, e) for o, e in pairs])
         return np.ascontiguousarray(rows.T)
 
     def _info(self) -> dict[str, Any]:
