@@ -308,3 +308,24 @@ def test_the_dart_noise_is_the_gauss_markov_process_it_is_configured_as():
     np.testing.assert_array_equal(label_episode(job).applied, result.applied)
     quiet = label_episode(job._replace(action_noise=0.0))
     np.testing.assert_array_equal(quiet.applied, quiet.labels)
+
+
+def test_a_student_of_the_estimate_observation_reads_all_forty_fields(tmp_path):
+    # distill --observation estimate: the dataset holds the 40 fields the env observed, the
+    # learner reads them (its file names them), acts on such an env and refuses the 28 alone.
+    pytest.importorskip("torch")
+    from baselines.learning.distill import main
+
+    out = tmp_path / "estimate"
+    main(["--out", str(out), "--episodes", "1", "--scenarios", "none", "--start", "approach",
+          "--sensors", "rtk", "--observation", "estimate", "--epochs", "3", "--hidden", "16",
+          "--iterations", "1"])  # fmt: skip
+    with np.load(out / "dataset.npz", allow_pickle=False) as data:
+        assert data["observations"].shape[1] == 40
+    policy = DistilledPolicy.load(out / "policy.npz")
+    assert policy.observation_size == 40
+    env = gym.make(mooring_gym.ENV_ID, observation="estimate", sensors="rtk")
+    obs, _ = env.reset(seed=0)
+    assert env.action_space.contains(policy.predict(obs)[0])
+    with pytest.raises(ValueError, match=r"shape \(40,\).*observation='estimate'"):
+        policy.predict(obs[:28])

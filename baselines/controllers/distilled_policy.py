@@ -26,10 +26,10 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from baselines.common.batching import OBSERVATION_SHAPE
+from baselines.common.batching import OBSERVATION_SIZES
 from baselines.common.files import write_bytes
 from mooring_gym.berth import MooringCriterion
-from mooring_gym.observation import OBSERVATION_FIELDS, OBSERVATION_INDEX
+from mooring_gym.observation import ESTIMATE_FIELDS, OBSERVATION_FIELDS, OBSERVATION_INDEX
 from mooring_gym.vessel import KEMPENAAR_LOADED
 
 __all__ = [
@@ -58,6 +58,8 @@ STD_FLOOR = 1e-3
 hold-phase flag in approach-only data, are not blown up)."""
 
 FIELDS = np.array([name for name, _, _ in OBSERVATION_FIELDS])
+ALL_FIELDS = np.array([name for name, _, _ in (*OBSERVATION_FIELDS, *ESTIMATE_FIELDS)])
+"""The fields of ``observation="estimate"``: a policy reads the first 28 or all 40."""
 OUTPUTS = 4
 """The network's outputs: the two normalised forces, and cos, sin of the azimuth command."""
 
@@ -150,8 +152,11 @@ _Policy = TypeVar("_Policy", bound="OutputPolicy")
 class OutputPolicy:
     """What acts from network outputs: the action of :meth:`outputs`, SB3's ``predict``, the file.
 
-    A subclass gives :meth:`outputs` (n, 28) → (n, 4), :meth:`arrays` and :meth:`from_arrays`.
+    A subclass gives :meth:`outputs` (n, 28) → (n, 4), :meth:`arrays` and :meth:`from_arrays`,
+    and ``observation_size``: 28, or 40 for a policy of ``observation="estimate"``.
     """
+
+    observation_size: int = len(OBSERVATION_FIELDS)
 
     def outputs(self, observations: np.ndarray) -> np.ndarray:
         """The network's outputs (n, 4): F̂_T, F̂_B, c, s of raw observations (n, 28)."""
@@ -179,13 +184,15 @@ class OutputPolicy:
     ) -> tuple[np.ndarray, None]:
         """SB3's convention: (28,) gives (3,), (n, 28) gives (n, 3) float32 actions."""
         obs = np.asarray(observation, dtype=np.float64)
-        if obs.shape == OBSERVATION_SHAPE:
+        size = self.observation_size
+        if obs.shape == (size,):
             return self.forward(obs[None])[0].astype(np.float32), None
-        if obs.ndim == 2 and obs.shape[1:] == OBSERVATION_SHAPE:
+        if obs.ndim == 2 and obs.shape[1:] == (size,):
             return self.forward(obs).astype(np.float32), None
         raise ValueError(
-            f"{type(self).__name__}.predict: observation must have shape {OBSERVATION_SHAPE} or "
-            f"(n, {OBSERVATION_SHAPE[0]}), got {obs.shape}"
+            f"{type(self).__name__}.predict: observation must have shape ({size},) or "
+            f"(n, {size}), got {obs.shape}"
+            + (" (a policy of observation='estimate' needs that env option)" if size > 28 else "")
         )
 
     def save(self, path: Path) -> Path:
@@ -233,6 +240,7 @@ class DistilledPolicy(OutputPolicy):
         weights: Each layer's (outputs, inputs) matrix, input layer first.
         biases: Each layer's bias.
         features: (field, symlog scale) of each feature; none reads the observation alone.
+        observation_size: The observation's fields, 28 or 40 (``observation="estimate"``).
     """
 
     def __init__(
@@ -242,7 +250,14 @@ class DistilledPolicy(OutputPolicy):
         weights: Sequence[np.ndarray],
         biases: Sequence[np.ndarray],
         features: Sequence[tuple[str, float]] = (),
+        observation_size: int = len(OBSERVATION_FIELDS),
     ) -> None:
+        if observation_size not in OBSERVATION_SIZES:
+            raise ValueError(
+                f"distilled policy: observation_size must be one of {list(OBSERVATION_SIZES)}, "
+                f"got {observation_size!r}"
+            )
+        self.observation_size = observation_size
         unknown = [name for name, _ in features if name not in OBSERVATION_INDEX]
         if unknown:
             raise ValueError(f"distilled policy: features of unknown fields {unknown}")
@@ -250,7 +265,7 @@ class DistilledPolicy(OutputPolicy):
         if not all(math.isfinite(scale) and scale > 0.0 for _, scale in self.features):
             raise ValueError("distilled policy: every feature scale must be finite and > 0")
         self._index, self._scales = feature_map(self.features)
-        size = OBSERVATION_SHAPE[0] + len(self.features)
+        size = observation_size + len(self.features)
         self.mean = np.asarray(mean, dtype=np.float64).reshape(size)
         self.std = np.maximum(np.asarray(std, dtype=np.float64).reshape(size), STD_FLOOR)
         self.weights = [np.asarray(w, dtype=np.float64) for w in weights]
@@ -281,7 +296,8 @@ class DistilledPolicy(OutputPolicy):
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The policy as named plain arrays (what :meth:`save` writes)."""
-        data = {"format": np.array(FORMAT), "fields": FIELDS, "mean": self.mean, "std": self.std}
+        fields = ALL_FIELDS[: self.observation_size]
+        data = {"format": np.array(FORMAT), "fields": fields, "mean": self.mean, "std": self.std}
         data["feature_fields"] = np.array([name for name, _ in self.features], dtype="<U64")
         data["feature_scales"] = self._scales
         for k, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
@@ -293,8 +309,8 @@ class DistilledPolicy(OutputPolicy):
         """The policy of :meth:`arrays` (ValueError naming what is missing or mismatched)."""
         if "format" not in data or str(np.asarray(data["format"])) not in READABLE_FORMATS:
             raise ValueError(f"distilled policy: not a file of the format {FORMAT!r} (retrain it)")
-        fields = data.get("fields")
-        if fields is None or list(np.asarray(fields)) != list(FIELDS):
+        fields = [] if data.get("fields") is None else list(np.asarray(data["fields"]))
+        if len(fields) not in OBSERVATION_SIZES or fields != list(ALL_FIELDS[: len(fields)]):
             raise ValueError(
                 "distilled policy: its observation fields are not this version's "
                 "OBSERVATION_FIELDS (retrain it)"
@@ -308,7 +324,7 @@ class DistilledPolicy(OutputPolicy):
             if len(names) != len(scales):
                 raise ValueError("distilled policy: feature_fields and feature_scales differ")
             features = list(zip(names, scales.tolist(), strict=True))
-            return cls(data["mean"], data["std"], weights, biases, features)
+            return cls(data["mean"], data["std"], weights, biases, features, len(fields))
         except KeyError as exc:
             raise ValueError(f"distilled policy: the file has no array {exc}") from None
 
@@ -352,6 +368,11 @@ class DistilledEnsemble(OutputPolicy):
                     f"distilled ensemble: member {k} reads other features than member 0 "
                     "(fit them with the same --features)"
                 )
+            if member.observation_size != first.observation_size:
+                raise ValueError(
+                    f"distilled ensemble: member {k} reads {member.observation_size} observation "
+                    f"fields, member 0 {first.observation_size}"
+                )
             shapes = [w.shape for w in member.weights]
             if shapes != [w.shape for w in first.weights]:
                 raise ValueError(
@@ -363,6 +384,7 @@ class DistilledEnsemble(OutputPolicy):
         self.members = tuple(members)
         self.sources = tuple(str(s) for s in sources) or tuple("" for _ in members)
         self.features = first.features
+        self.observation_size = first.observation_size
         self._index, self._scales = feature_map(self.features)
         self._mean = np.stack([m.mean for m in members])[:, None, :]  # (M, 1, inputs)
         self._std = np.stack([m.std for m in members])[:, None, :]
@@ -392,7 +414,7 @@ class DistilledEnsemble(OutputPolicy):
         """The ensemble as named plain arrays (what :meth:`save` writes)."""
         data = {
             "format": np.array(ENSEMBLE_FORMAT),
-            "fields": FIELDS,
+            "fields": ALL_FIELDS[: self.observation_size],
             "sources": np.array(self.sources, dtype="<U1024"),
             "feature_fields": np.array([name for name, _ in self.features], dtype="<U64"),
             "feature_scales": self._scales,

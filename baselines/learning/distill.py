@@ -88,7 +88,7 @@ from baselines.running.engine import BACKENDS, make_backend, worker_env
 from baselines.running.evaluate import add_world_arguments, world_options
 from baselines.running.protocol import EvalConfig
 from mooring_gym.info import EPISODE_KPIS_KEY
-from mooring_gym.observation import OBSERVATION_FIELDS
+from mooring_gym.observation import ESTIMATE_FIELDS, OBSERVATION_FIELDS
 from mooring_gym.random_processes import gauss_markov
 from mooring_gym.task import MAX_EPISODE_STEPS
 
@@ -411,7 +411,8 @@ def fit(
     weights = [m.weight.detach().double().numpy() for m in linear]
     biases = [m.bias.detach().double().numpy() for m in linear]
     weights[-1], biases[-1] = t_std[:, None] * weights[-1], t_std * biases[-1] + t_mean
-    return DistilledPolicy(mean, std, weights, biases, features), losses
+    size = np.asarray(observations).shape[1]
+    return DistilledPolicy(mean, std, weights, biases, features, size), losses
 
 
 TARGET_STD_FLOOR = 1e-3
@@ -473,6 +474,11 @@ def _load_dataset(path: Path) -> dict[str, np.ndarray]:
         return {k: data[k] for k in DATASET_KEYS}
 
 
+def observation_size(observation: str) -> int:
+    """The observation's fields of the env option ``observation`` (28, or 40 with the EKF's)."""
+    return len(OBSERVATION_FIELDS) + (len(ESTIMATE_FIELDS) if observation == "estimate" else 0)
+
+
 def distill(
     config: DistillConfig,
     out: Path,
@@ -531,7 +537,7 @@ def _start(
     write_json(out / "config.json", {**config.as_dict(), "command": command, "provenance": made_by})
     history: list[dict[str, Any]] = []
     data: dict[str, np.ndarray] = {
-        "observations": np.zeros((0, len(OBSERVATION_FIELDS)), np.float32),
+        "observations": np.zeros((0, observation_size(config.world.observation)), np.float32),
         "labels": np.zeros((0, 3), np.float32),
         "applied": np.zeros((0, 3), np.float32),
         "iteration": np.zeros(0, np.int32),
