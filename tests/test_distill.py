@@ -329,3 +329,22 @@ def test_a_student_of_the_estimate_observation_reads_all_forty_fields(tmp_path):
     assert env.action_space.contains(policy.predict(obs)[0])
     with pytest.raises(ValueError, match=r"shape \(40,\).*observation='estimate'"):
         policy.predict(obs[:28])
+
+
+def test_a_student_of_a_distilled_teacher_is_labelled_by_that_teacher(tmp_path):
+    # --teacher distilled:PATH: the labels are the teacher's predict on the stored observations.
+    pytest.importorskip("torch")
+    from baselines.learning.distill import main
+
+    teacher = _random_policy(np.random.default_rng(3), (16,))
+    teacher.save(tmp_path / "teacher.npz")
+    out = tmp_path / "student"
+    main(["--out", str(out), "--episodes", "1", "--scenarios", "none", "--start", "approach",
+          "--teacher", f"distilled:{tmp_path / 'teacher.npz'}", "--epochs", "3",
+          "--hidden", "16", "--iterations", "1"])  # fmt: skip
+    with np.load(out / "dataset.npz", allow_pickle=False) as data:
+        labels = teacher.predict(data["observations"])[0]
+        np.testing.assert_allclose(data["labels"], labels, atol=1e-6)
+    assert json.loads((out / "config.json").read_text())["world"]["policy"].startswith("distilled:")
+    with pytest.raises(SystemExit):
+        main(["--out", str(tmp_path / "bad"), "--teacher", "pd", "--iterations", "1"])

@@ -4,7 +4,8 @@
         [--scenarios none mild heavy] [--start paper|random|approach] [--actuators ...]
         [--plant ...] [--gusts ...] [--sensors ...] [--estimator ekf] [--beta 0] [--hidden 128 128]
         [--features near-berth|none] [--lr-schedule constant|cosine] [--seed 1000]
-        [--action-noise 0] [--action-noise-time-constant 10]
+        [--action-noise 0] [--action-noise-time-constant 10] [--teacher nmpc|distilled:PATH]
+        [--observation standard|estimate]
         [--backend local|ray] [--workers N] [--address HOST:PORT] [--resume | --overwrite]
 
 Iteration 0 is behaviour cloning: the NMPC drives and each visited observation is stored with the
@@ -51,6 +52,10 @@ that learner drives on) and the collection's options (``--scenarios``, ``--episo
 aggregates whatever the iterations visited, so later iterations may, for example, drive only in
 the scenarios where the learner still fails, or only the arrivals (``--start approach``).
 Episode seeds are ``seed + 10000 i + e``, disjoint from the evaluation protocol's 0-29.
+
+``--teacher distilled:PATH`` labels with a distilled policy or ensemble instead of the NMPC: a
+student of it (one network of an ensemble's tracking at one member's cost). The teacher acts on
+the observation as it acts in evaluation; everything else is as with the NMPC.
 """
 
 from __future__ import annotations
@@ -161,9 +166,10 @@ class DistillConfig:
     action_noise_time_constant: float = 10.0
 
     def __post_init__(self) -> None:
-        if self.world.policy != "nmpc":
+        if self.world.policy != "nmpc" and not self.world.policy.startswith("distilled:"):
             raise ValueError(
-                f"world.policy must be 'nmpc' (the teacher), got {self.world.policy!r}"
+                "world.policy (the teacher) must be 'nmpc' or 'distilled:PATH', got "
+                f"{self.world.policy!r}"
             )
         checks = (
             ("iterations", self.iterations >= 1, ">= 1"),
@@ -289,13 +295,14 @@ class LabelResult(NamedTuple):
 
 def label_episode(job: LabelJob) -> LabelResult:
     """Run one episode (the learner or the NMPC driving) and label every state with the NMPC."""
-    env, nmpc = worker_env(job.world, job.scenario, job.seed)  # world.policy is the NMPC
+    env, nmpc = worker_env(job.world, job.scenario, job.seed)  # world.policy: the teacher
     learner = None if job.learner is None else DistilledPolicy.from_arrays(job.learner)
     rng = np.random.default_rng(job.seed)
     noise = _action_noise(env, job)
     low, high = env.action_space.low, env.action_space.high  # type: ignore[attr-defined]
     obs, info = env.reset(seed=job.seed)
-    nmpc.reset()
+    if hasattr(nmpc, "reset"):
+        nmpc.reset()
     observations: list[np.ndarray] = []
     labels: list[np.ndarray] = []
     applied: list[np.ndarray] = []
@@ -700,6 +707,12 @@ def _parser(prog: str) -> argparse.ArgumentParser:
         "--action-noise", type=float, default=0.0, help="σ of the DART noise on each action"
     )
     parser.add_argument("--action-noise-time-constant", type=float, default=10.0, help="its τ [s]")
+    parser.add_argument(
+        "--teacher",
+        default="nmpc",
+        help="who labels: nmpc (the NMPC of the --nmpc-* options, default) or distilled:PATH "
+        "(a distilled policy or ensemble: a student of it)",
+    )
     add_world_arguments(parser)
     parser.add_argument("--backend", choices=BACKENDS, default=None, help="local or ray")
     parser.add_argument("--workers", type=cli.positive_int, default=1, help="local workers")
@@ -720,13 +733,13 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     def plan() -> tuple[DistillConfig, str, str]:
         cli.require_extra("torch", "fitting the distilled policy")
         world = EvalConfig(
-            policy="nmpc",
+            policy=args.teacher,
             scenarios=tuple(args.scenarios),
             episodes=args.episodes,
             seed=args.seed,
             **world_options(args),
         )
-        check_policy_spec("nmpc", world.nmpc)
+        check_policy_spec(args.teacher, world.nmpc)
         try:
             config = DistillConfig(
                 world=world,
