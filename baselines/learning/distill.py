@@ -776,7 +776,8 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     last = history[-1]
     loss = (last.get("refit") or {}).get("loss_after_fit", last["loss_after_fit"])  # as written
     print(
-        f"distilled the NMPC in {len(history)} iterations: {last['dataset_states']} states, "
+        f"distilled {config.world.policy} in {len(history)} iterations: "
+        f"{last['dataset_states']} states, "
         f"imitation loss {loss:.2e}; wrote {args.out}/policy.npz (evaluate: "
         f"python -m baselines.evaluate --policy distilled:{args.out}/policy.npz)"
     )
