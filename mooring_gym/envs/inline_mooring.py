@@ -175,11 +175,12 @@ ESTIMATE_LOW, ESTIMATE_HIGH = estimate_bounds()
 def with_estimate(standard: np.ndarray, estimate: Sequence[float] | np.ndarray) -> np.ndarray:
     """The ``observation="estimate"`` vector: the 28 fields, then the estimate's (float32).
 
-    The estimate's fields clipped to :func:`~mooring_gym.observation.estimate_bounds`.
+    The estimate's fields clipped to :func:`~mooring_gym.observation.estimate_bounds`; one
+    vessel's (28,) and (12,), or a batch's (n, 28) and (n, 12).
     """
     low, high = ESTIMATE_LOW, ESTIMATE_HIGH
     extra = np.clip(np.asarray(estimate, dtype=np.float64), low, high).astype(np.float32)
-    return np.concatenate([np.asarray(standard, dtype=np.float32), extra])
+    return np.concatenate([np.asarray(standard, dtype=np.float32), extra], axis=-1)
 
 
 def spaces_of(task: Task) -> tuple[spaces.Box, spaces.Box]:
@@ -596,10 +597,10 @@ class InlineMooringEnv(gym.Env[np.ndarray, np.ndarray]):
             self._history.append(state)
             del self._history[0]
             self._sense(self._meas_kin)
-            observation = self._observation()
         if self._observer is not None:
             self._estimate_fields = self._observer.observe(self.measurement(), start=False)
-            observation = self._observation()
+        if self._series.sensor_noise is not None or self._observer is not None:
+            observation = self._observation()  # of the reported state[, with the estimate]
         outcome = OUTCOME_CODES[outcome_code] or None
         truncated = outcome == "time_limit"
         terminated = outcome is not None and not truncated

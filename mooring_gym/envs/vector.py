@@ -806,8 +806,7 @@ class InlineMooringVectorEnv(VectorEnv):
         np.minimum(rows, self._obs_high_col, out=rows)
         np.maximum(rows, self._obs_low_col, out=rows)
         if self._observers:
-            pairs = zip(rows.T, self._estimate, strict=True)
-            return np.stack([with_estimate(o, e) for o, e in pairs])
+            return with_estimate(rows.T, self._estimate)
         return np.ascontiguousarray(rows.T)
 
     def _info(self) -> dict[str, Any]:
