@@ -551,17 +551,7 @@ def nmpc_options(args: Any) -> dict[str, Any]:
 
 def world_options(args: Any) -> dict[str, Any]:
     """The EvalConfig fields of the world given on the command line (and the NMPC's options)."""
-    return {
-        "actuators": args.actuators,
-        "vessel": args.vessel,
-        "plant": args.plant,
-        "gusts": args.gusts,
-        "sensors": args.sensors,
-        "randomisation": args.randomisation,
-        "start": args.start,
-        "observation": args.observation,
-        "nmpc": nmpc_options(args),
-    }
+    return {**{name: getattr(args, name) for name in WORLD_OPTIONS}, "nmpc": nmpc_options(args)}
 
 
 PROG = "python -m baselines.evaluate"

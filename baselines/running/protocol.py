@@ -129,16 +129,7 @@ class EvalConfig:
 
     def env_kwargs(self, scenario: str) -> dict[str, Any]:
         """The kwargs of ``gymnasium.make`` for one scenario."""
-        world = world_kwargs(
-            actuators=self.actuators,
-            vessel=self.vessel,
-            plant=self.plant,
-            gusts=self.gusts,
-            sensors=self.sensors,
-            randomisation=self.randomisation,
-            start=self.start,
-            observation=self.observation,
-        )
+        world = world_kwargs(**{name: getattr(self, name) for name in WORLD_OPTIONS})
         return {"scenario": scenario, **world}
 
 
